@@ -1,0 +1,1 @@
+"""shaded's HTTP service (FastAPI). It never touches GL: renders go to the render thread."""

@@ -1,0 +1,64 @@
+"""Reading and parsing request bodies: size limit while streaming, JSON, scene validation."""
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from fastapi import HTTPException, Request
+from fastapi.exceptions import RequestValidationError
+from pydantic import ValidationError
+
+from renderer.scene import Scene
+
+
+async def read_body(request: Request, max_bytes: int) -> bytes:
+    """The body, refusing with 413 as soon as it passes `max_bytes` (uvicorn sets no limit)."""
+    declared = request.headers.get("content-length")
+    if declared is not None and declared.isdigit() and int(declared) > max_bytes:
+        raise HTTPException(413, f"request body of {declared} bytes is over the limit of {max_bytes} bytes")
+    chunks, size = [], 0
+    async for chunk in request.stream():
+        size += len(chunk)
+        if size > max_bytes:
+            raise HTTPException(413, f"request body is over the limit of {max_bytes} bytes")
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+def parse_json(request: Request, raw: bytes) -> Any:
+    ctype = request.headers.get("content-type", "application/json").split(";")[0].strip().lower()
+    if ctype not in ("application/json", "") and not ctype.endswith("+json"):
+        raise HTTPException(415, f"the body must be JSON (Content-Type: application/json), not {ctype!r}")
+    if not raw.strip():
+        raise RequestValidationError([{"type": "missing", "loc": ("body",), "msg": "a JSON scene is required",
+                                       "input": None}])
+    try:
+        return json.loads(raw)
+    except RecursionError:
+        raise RequestValidationError([{"type": "json_invalid", "loc": ("body",), "input": None,
+                                       "msg": "invalid JSON: nested too deeply"}]) from None
+    except ValueError as exc:
+        raise RequestValidationError([{"type": "json_invalid", "loc": ("body",), "input": None,
+                                       "msg": f"invalid JSON: {exc}"}]) from None
+
+
+def clean_errors(exc: ValidationError) -> list[dict]:
+    """pydantic errors as JSON-safe dicts, `loc` prefixed with "body" as FastAPI does."""
+    out = []
+    for e in exc.errors(include_url=False):
+        item = {"type": e["type"], "loc": ("body",) + tuple(e["loc"]), "msg": e["msg"]}
+        if "ctx" in e:
+            item["ctx"] = {k: (v if isinstance(v, (int, float, str, bool)) or v is None else str(v))
+                           for k, v in e["ctx"].items()}
+        out.append(item)
+    return out
+
+
+def validate_scene(data: Any) -> Scene:
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as exc:
+        raise RequestValidationError(clean_errors(exc)) from None
+    except RecursionError:
+        raise RequestValidationError([{"type": "json_invalid", "loc": ("body",), "input": None,
+                                       "msg": "scene nested too deeply"}]) from None

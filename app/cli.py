@@ -1,0 +1,68 @@
+"""The `shaded` command: render a scene file, or serve the HTTP API."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def _render(args) -> int:
+    from pydantic import ValidationError
+
+    from renderer import render_frame
+    from renderer.encode import encode_image
+    from renderer.scene import Scene
+
+    text = sys.stdin.read() if args.scene == "-" else Path(args.scene).read_text()
+    try:
+        scene = Scene.model_validate(json.loads(text))
+    except ValidationError as exc:
+        print(f"invalid scene: {exc}", file=sys.stderr)
+        return 2
+    except json.JSONDecodeError as exc:
+        print(f"invalid JSON: {exc}", file=sys.stderr)
+        return 2
+    frame = render_frame(scene)
+    data = encode_image(frame.pixels, scene.output)
+    if args.output == "-":
+        sys.stdout.buffer.write(data)
+    else:
+        Path(args.output).write_bytes(data)
+    if args.verbose:
+        print(" ".join(f"{k}={v:.2f}ms" for k, v in frame.timings.items()), file=sys.stderr)
+        print("features: " + ", ".join(frame.features), file=sys.stderr)
+    return 0
+
+
+def _serve(args) -> int:
+    import uvicorn
+
+    from .settings import get_settings
+
+    s = get_settings()
+    uvicorn.run("app.main:app", host=args.host or s.host, port=args.port or s.port,
+                workers=args.workers or s.workers, log_level=args.log_level)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="shaded", description="Render shaded images of 3D scenes.")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("render", help="render a scene JSON file to an image")
+    r.add_argument("scene", help="scene JSON file, or - for standard input")
+    r.add_argument("-o", "--output", default="out.png", help="image file to write, or - for standard output")
+    r.add_argument("-v", "--verbose", action="store_true", help="print stage timings and features")
+    r.set_defaults(fn=_render)
+    s = sub.add_parser("serve", help="serve the HTTP API (the same app as `uvicorn app.main:app`)")
+    s.add_argument("--host", default=None)
+    s.add_argument("--port", type=int, default=None)
+    s.add_argument("--workers", type=int, default=None)
+    s.add_argument("--log-level", default="info")
+    s.set_defaults(fn=_serve)
+    args = p.parse_args(argv)
+    return args.fn(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,59 @@
+"""The ASGI application: `uvicorn app.main:app` serves it."""
+from __future__ import annotations
+
+import contextlib
+
+from fastapi import FastAPI
+from fastapi.openapi.utils import get_openapi
+
+from renderer.limits import set_limits
+from renderer.scene import Scene
+
+from .render_queue import RenderQueue
+from .routes import health, render
+from .settings import Settings, get_settings
+
+DESCRIPTION = """\
+shaded renders shaded images of 3D scenes: POST a JSON scene (camera, lights,
+materials, shading mode, textures, shadows) to `/render` and get a PNG back.
+The lighting is the classic local illumination model (ambient, Lambert
+diffuse, Phong or Blinn-Phong specular, point, directional and spot lights)
+evaluated with flat, Gouraud or Phong shading. Every field of the `Scene`
+schema has a default, so `{"objects": [{"shape": "sphere"}]}` is a complete
+scene.
+"""
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or get_settings()
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: FastAPI):
+        set_limits(settings.limits())
+        app.state.queue = RenderQueue(settings.queue_size, settings.render_timeout_s)
+        try:
+            yield
+        finally:
+            app.state.queue.close()
+
+    app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
+    app.dependency_overrides[get_settings] = lambda: settings
+    app.include_router(render.router)
+    app.include_router(health.router)
+
+    def openapi() -> dict:
+        if app.openapi_schema is None:
+            schema = get_openapi(title=app.title, version=app.version, description=app.description,
+                                 routes=app.routes)
+            scene_schema = Scene.model_json_schema(ref_template="#/components/schemas/{model}")
+            components = schema.setdefault("components", {}).setdefault("schemas", {})
+            components.update(scene_schema.pop("$defs", {}))
+            components["Scene"] = scene_schema
+            app.openapi_schema = schema
+        return app.openapi_schema
+
+    app.openapi = openapi
+    return app
+
+
+app = create_app()

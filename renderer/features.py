@@ -1,0 +1,103 @@
+"""What a scene needs, as one frozen, hashable value per object.
+
+`Features` is the single source of both the shader `#define`s and the
+program-cache key: both are derived from its fields, so a feature cannot be
+added to one and forgotten in the other.  Naming rule of the defines:
+
+* ``bool`` field ``x`` → ``#define USE_X`` when true;
+* ``int`` field ``num_x`` → ``#define NUM_X <value>``;
+* ``str`` field ``x`` with value ``v`` → ``#define X_V`` (and, for an
+  optional field, ``USE_X`` as well); ``None`` defines nothing.
+"""
+from __future__ import annotations
+
+import dataclasses
+from typing import Optional
+
+from .scene import DirectionalLight, PointLight, Scene, SpotLight
+
+_LIT_LAYERS = ("combined", "ambient", "diffuse", "specular", "shadow")
+
+
+@dataclasses.dataclass(frozen=True)
+class Features:
+    shading: str = "phong"                 # flat | gouraud | phong
+    lighting: str = "phong"                # phong | blinn_phong
+    projection: str = "perspective"        # perspective | orthographic
+    num_dir_lights: int = 0
+    num_point_lights: int = 0
+    num_spot_lights: int = 0
+    diffuse: bool = True                   # any light's direct term is computed
+    specular: bool = False                 # k_s > 0 and the layer shows specular
+    layer: str = "combined"
+    encoding: str = "linear"               # linear | srgb
+    texture: Optional[str] = None          # image | checker | stripes | fake_sphere | noise
+    texture_mode: Optional[str] = None     # modulate | replace
+    uv: bool = False                       # texture coordinates are read (texture, bump or uv layer)
+
+    def defines(self) -> dict[str, str]:
+        """The `#define` lines (name → value, '' for a bare define) of this feature set."""
+        out: dict[str, str] = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            name = f.name.upper()
+            if v is None or v is False:
+                continue
+            if v is True:
+                out[f"USE_{name}"] = ""
+            elif isinstance(v, int):
+                out[name] = str(v)
+            else:
+                if f.default is None:
+                    out[f"USE_{name}"] = ""
+                out[f"{name}_{v.upper()}"] = ""
+        out["NUM_LIGHTS"] = str(self.num_dir_lights + self.num_point_lights + self.num_spot_lights)
+        return out
+
+    def key(self) -> tuple:
+        """The program-cache key: the field values in declaration order."""
+        return dataclasses.astuple(self)
+
+    def labels(self) -> list[str]:
+        """Human-readable names of what is switched on (for X-Render-Features)."""
+        return [k.lower() if not v else f"{k.lower()}={v}" for k, v in self.defines().items()
+                if not (k.startswith("NUM_") and v == "0")]
+
+
+def _light_counts(scene: Scene) -> tuple[int, int, int]:
+    return (sum(isinstance(l, DirectionalLight) for l in scene.lights),
+            sum(isinstance(l, PointLight) for l in scene.lights),
+            sum(isinstance(l, SpotLight) for l in scene.lights))
+
+
+def derive_features(scene: Scene) -> list[Features]:
+    """One `Features` per object of `scene`, in object order."""
+    layer = scene.output.layer
+    lit = layer in _LIT_LAYERS
+    n_dir, n_point, n_spot = _light_counts(scene) if lit else (0, 0, 0)
+    has_lights = n_dir + n_point + n_spot > 0
+    out = []
+    for obj in scene.objects:
+        tex = obj.texture
+        texture = None
+        if tex is not None and layer in ("combined", "ambient", "diffuse"):
+            texture = "image" if tex.image is not None else tex.procedural.kind
+        replace = texture is not None and tex.mode == "replace"
+        # A replaced (glowing) object shows no lighting at all.
+        direct = has_lights and not replace and layer in ("combined", "diffuse", "specular")
+        out.append(Features(
+            shading=scene.shading_of(obj),
+            lighting=scene.lighting,
+            projection=scene.camera.projection,
+            num_dir_lights=n_dir if direct else 0,
+            num_point_lights=n_point if direct else 0,
+            num_spot_lights=n_spot if direct else 0,
+            diffuse=direct and layer in ("combined", "diffuse"),
+            specular=direct and layer in ("combined", "specular") and obj.material.has_specular(),
+            layer=layer,
+            encoding=scene.output.encoding,
+            texture=texture,
+            texture_mode=tex.mode if texture is not None else None,
+            uv=texture is not None or layer == "uv",
+        ))
+    return out

@@ -1,0 +1,168 @@
+"""Tessellation of the analytic shapes, in object space, with numpy.
+
+Each builder returns a `Surface`.  Texture coordinates (documented in the
+README): sphere and plane as the specification gives; box: each face maps
+the whole [0, 1]² (s to the right and t up, seen from outside with +y up, or
++z up for the top and bottom faces); cylinder and cone sides: s around the
+axis as for the sphere (s = 0.5 + atan2(x, z)/2π), t = (y + h/2)/h; their
+caps: s = 0.5 + x/2r, t = 0.5 − z/2r on top and t = 0.5 + z/2r below;
+torus: s around the y axis as the sphere, t = φ/2π around the tube (φ = 0
+at the outer equator, increasing upwards).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+TAU = 2.0 * np.pi
+
+
+@dataclasses.dataclass(frozen=True)
+class Surface:
+    """Indexed triangles in object space.
+
+    positions (n, 3) f64, normals (n, 3) f64 unit, uvs (n, 2) f64,
+    faces (m, 3) i64 counter-clockwise seen from outside.
+    """
+    positions: np.ndarray
+    normals: np.ndarray
+    uvs: np.ndarray
+    faces: np.ndarray
+
+
+def _grid_faces(rows: int, cols: int) -> np.ndarray:
+    """Two CCW triangles per cell of a (rows+1)×(cols+1) vertex grid (row-major)."""
+    r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    a = r * (cols + 1) + c
+    b = a + 1
+    d = a + (cols + 1)
+    e = d + 1
+    tris = np.stack([np.stack([a, b, e], -1), np.stack([a, e, d], -1)], axis=2)
+    return tris.reshape(-1, 3).astype(np.int64)
+
+
+def _drop_degenerate(s: Surface) -> Surface:
+    p = s.positions[s.faces]
+    area2 = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    scale = max(np.abs(s.positions).max(), 1e-300)
+    keep = area2 > 1e-12 * scale * scale
+    return dataclasses.replace(s, faces=np.ascontiguousarray(s.faces[keep]))
+
+
+def sphere(radius: float, segments: int, rings: int) -> Surface:
+    t = np.linspace(0.0, 1.0, rings + 1)
+    s = np.linspace(0.0, 1.0, segments + 1)
+    lat = (t - 0.5) * np.pi
+    theta = (s - 0.5) * TAU
+    lat, theta = np.meshgrid(lat, theta, indexing="ij")
+    n = np.stack([np.cos(lat) * np.sin(theta), np.sin(lat), np.cos(lat) * np.cos(theta)], -1).reshape(-1, 3)
+    # The poles are exactly (0, ±1, 0): cos(±π/2) in floating point is not quite 0.
+    n[: segments + 1] = (0.0, -1.0, 0.0)
+    n[-(segments + 1):] = (0.0, 1.0, 0.0)
+    ss, tt = np.meshgrid(s, t)
+    uv = np.stack([ss, tt], -1).reshape(-1, 2)
+    return _drop_degenerate(Surface(n * radius, n, uv, _grid_faces(rings, segments)))
+
+
+def box(size) -> Surface:
+    hx, hy, hz = (0.5 * float(c) for c in size)
+    # (normal, right, up) per face; corners = n·h + (±right, ±up)·h
+    faces = [((1, 0, 0), (0, 0, -1), (0, 1, 0)), ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+             ((0, 1, 0), (1, 0, 0), (0, 0, -1)), ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+             ((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (-1, 0, 0), (0, 1, 0))]
+    h = np.array([hx, hy, hz])
+    pos, nor, uv, tri = [], [], [], []
+    for k, (n, r, u) in enumerate(faces):
+        n, r, u = (np.array(x, dtype=np.float64) for x in (n, r, u))
+        for (a, b) in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            pos.append((n + a * r + b * u) * h)
+            nor.append(n)
+            uv.append(((a + 1) / 2, (b + 1) / 2))
+        base = 4 * k
+        tri += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
+    return Surface(np.array(pos), np.array(nor), np.array(uv, dtype=np.float64), np.array(tri, dtype=np.int64))
+
+
+def plane(size, subdivisions: int) -> Surface:
+    w, d = (float(c) for c in size)
+    n = subdivisions
+    s = np.linspace(0.0, 1.0, n + 1)
+    ss, tt = np.meshgrid(s, s)                    # rows: t, columns: s
+    x = (ss - 0.5) * w
+    z = (0.5 - tt) * d
+    pos = np.stack([x, np.zeros_like(x), z], -1).reshape(-1, 3)
+    nor = np.tile([0.0, 1.0, 0.0], (len(pos), 1))
+    uv = np.stack([ss, tt], -1).reshape(-1, 2)
+    return Surface(pos, nor, uv, _grid_faces(n, n))
+
+
+def _around(segments: int):
+    s = np.linspace(0.0, 1.0, segments + 1)
+    theta = (s - 0.5) * TAU
+    return s, np.sin(theta), np.cos(theta)
+
+
+def _cap(radius: float, y: float, segments: int, up: bool) -> Surface:
+    _, sx, cz = _around(segments)
+    ring = np.stack([radius * sx, np.full_like(sx, y), radius * cz], -1)
+    pos = np.vstack([[0.0, y, 0.0], ring])
+    ny = 1.0 if up else -1.0
+    nor = np.tile([0.0, ny, 0.0], (len(pos), 1))
+    tsign = -1.0 if up else 1.0
+    uv = np.stack([0.5 + pos[:, 0] / (2 * radius), 0.5 + tsign * pos[:, 2] / (2 * radius)], -1)
+    j = np.arange(segments)
+    tri = np.stack([np.zeros_like(j), j + 1, j + 2], -1) if up else np.stack([np.zeros_like(j), j + 2, j + 1], -1)
+    return Surface(pos, nor, uv, tri.astype(np.int64))
+
+
+def _merge(*parts: Surface) -> Surface:
+    offs = np.cumsum([0] + [len(p.positions) for p in parts[:-1]])
+    return Surface(np.vstack([p.positions for p in parts]), np.vstack([p.normals for p in parts]),
+                   np.vstack([p.uvs for p in parts]), np.vstack([p.faces + o for p, o in zip(parts, offs)]))
+
+
+def cylinder(radius: float, height: float, segments: int) -> Surface:
+    s, sx, cz = _around(segments)
+    h2 = 0.5 * height
+    rows = []
+    for y, t in ((-h2, 0.0), (h2, 1.0)):
+        rows.append(np.stack([radius * sx, np.full_like(sx, y), radius * cz], -1))
+    pos = np.vstack(rows)
+    nor = np.vstack([np.stack([sx, np.zeros_like(sx), cz], -1)] * 2)
+    uv = np.vstack([np.stack([s, np.full_like(s, t)], -1) for t in (0.0, 1.0)])
+    side = Surface(pos, nor, uv, _grid_faces(1, segments))
+    return _merge(side, _cap(radius, h2, segments, True), _cap(radius, -h2, segments, False))
+
+
+def cone(radius: float, height: float, segments: int) -> Surface:
+    s, sx, cz = _around(segments)
+    h2 = 0.5 * height
+    k = np.hypot(height, radius)
+    base = np.stack([radius * sx, np.full_like(sx, -h2), radius * cz], -1)
+    base_n = np.stack([sx * height / k, np.full_like(sx, radius / k), cz * height / k], -1)
+    # One apex vertex per segment, its normal at the segment's middle angle: the
+    # apex has no normal of its own.
+    mid = (s[:-1] + 0.5 / segments - 0.5) * TAU
+    apex = np.tile([0.0, h2, 0.0], (segments, 1))
+    apex_n = np.stack([np.sin(mid) * height / k, np.full_like(mid, radius / k), np.cos(mid) * height / k], -1)
+    pos = np.vstack([base, apex])
+    nor = np.vstack([base_n, apex_n])
+    uv = np.vstack([np.stack([s, np.zeros_like(s)], -1),
+                    np.stack([s[:-1] + 0.5 / segments, np.ones(segments)], -1)])
+    j = np.arange(segments)
+    tri = np.stack([j, j + 1, segments + 1 + j], -1).astype(np.int64)
+    return _merge(Surface(pos, nor, uv, tri), _cap(radius, -h2, segments, False))
+
+
+def torus(radius: float, tube: float, segments: int, rings: int) -> Surface:
+    s = np.linspace(0.0, 1.0, segments + 1)
+    t = np.linspace(0.0, 1.0, rings + 1)
+    tt, ss = np.meshgrid(t, s, indexing="ij")       # rows: φ (t), columns: θ (s)
+    theta = (ss - 0.5) * TAU
+    phi = tt * TAU
+    n = np.stack([np.cos(phi) * np.sin(theta), np.sin(phi), np.cos(phi) * np.cos(theta)], -1)
+    centre = np.stack([radius * np.sin(theta), np.zeros_like(theta), radius * np.cos(theta)], -1)
+    pos = (centre + tube * n).reshape(-1, 3)
+    uv = np.stack([ss, tt], -1).reshape(-1, 2)
+    return Surface(pos, n.reshape(-1, 3), uv, _grid_faces(rings, segments))

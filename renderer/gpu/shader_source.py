@@ -1,0 +1,98 @@
+"""GLSL composition: `#include <chunk>` resolution with `#line` markers.
+
+An entry shader (``shaders/<name>``) is a list of includes of small chunks
+in ``shaders/chunks/``; each chunk guards itself with ``#ifdef``/``#if``.
+The resolver only splices files; it never rewrites shader text.  Each file
+gets a source-string number for ``#line``, so a compile error names the
+chunk and line it came from (see :func:`explain_compile_error`).
+"""
+from __future__ import annotations
+
+import functools
+import re
+from pathlib import Path
+
+SHADER_DIR = Path(__file__).resolve().parents[2] / "shaders"
+GLSL_VERSION = "#version 410 core"
+_INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([\w./-]+)[>"]\s*$')
+_MAX_DEPTH = 8
+
+
+class ShaderSourceError(RuntimeError):
+    """A missing chunk, an include cycle or too deep a nesting."""
+
+
+@functools.lru_cache(maxsize=None)
+def _read(path: Path) -> str:
+    return path.read_text()
+
+
+def _chunk_path(name: str) -> Path:
+    p = SHADER_DIR / "chunks" / (name if name.endswith(".glsl") else name + ".glsl")
+    if not p.is_file():
+        raise ShaderSourceError(f"shader chunk {name!r} not found at {p}")
+    return p
+
+
+# Some drivers (Mesa among them) print 0 for every source-string number, so
+# the file index is also carried in the line number: line = index·LINE_STRIDE + n.
+LINE_STRIDE = 100000
+
+
+def _line(index: int, lineno: int) -> int:
+    return index * LINE_STRIDE + lineno
+
+
+def resolve(entry: str) -> tuple[str, list[str]]:
+    """Splice the includes of ``shaders/<entry>``.
+
+    Returns (source without #version, list of file names indexed by the
+    source-string numbers used in its ``#line`` directives).
+    """
+    files: list[str] = []
+
+    def expand(path: Path, stack: tuple[str, ...]) -> list[str]:
+        rel = str(path.relative_to(SHADER_DIR))
+        if rel in stack:
+            raise ShaderSourceError(f"include cycle: {' -> '.join(stack + (rel,))}")
+        if len(stack) >= _MAX_DEPTH:
+            raise ShaderSourceError(f"includes nested deeper than {_MAX_DEPTH}: {' -> '.join(stack + (rel,))}")
+        files.append(rel)
+        index = len(files) - 1
+        out = [f"#line {_line(index, 1)} {index}"]
+        for lineno, line in enumerate(_read(path).splitlines(), start=1):
+            m = _INCLUDE.match(line)
+            if m:
+                out.extend(expand(_chunk_path(m.group(1)), stack + (rel,)))
+                out.append(f"#line {_line(index, lineno + 1)} {index}")
+            elif line.lstrip().startswith("#version"):
+                raise ShaderSourceError(f"{rel}:{lineno}: #version is added by the composer")
+            else:
+                out.append(line)
+        return out
+
+    entry_path = SHADER_DIR / entry
+    if not entry_path.is_file():
+        raise ShaderSourceError(f"shader {entry!r} not found at {entry_path}")
+    lines = expand(entry_path, ())
+    return "\n".join(lines) + "\n", files
+
+
+def compose(entry: str, defines: dict[str, str], stage: str) -> tuple[str, list[str]]:
+    """The full source of one stage: #version, the feature defines, the stage define, the body."""
+    body, files = resolve(entry)
+    head = [GLSL_VERSION, f"#define SHADER_STAGE_{stage.upper()}"]
+    head += [f"#define {k} {v}".rstrip() for k, v in sorted(defines.items())]
+    return "\n".join(head) + "\n" + body, files
+
+
+_ERR_LOC = re.compile(r"(?m)^(\d+):(\d+)\(")
+
+
+def explain_compile_error(message: str, files: list[str]) -> str:
+    """Replace GLSL ``<string>:<line>(`` locations with chunk file names."""
+    def repl(m: re.Match) -> str:
+        i, line = divmod(int(m.group(2)), LINE_STRIDE)
+        name = files[i] if 0 <= i < len(files) else f"<{i}>"
+        return f"{name}:{line}("
+    return _ERR_LOC.sub(repl, message)

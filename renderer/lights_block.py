@@ -1,0 +1,63 @@
+"""Packing of the scene's lights into the std140 `Lights` uniform block.
+
+Lights are grouped by type (directional, point, spot), each group in scene
+order, as the shader's arrays expect. Everything is computed in float64 and
+camera-relative (world minus eye) before the cast to float32.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .scene import DirectionalLight, PointLight, Scene, SpotLight
+
+# Intensities are bounded here so that products in the shader stay finite in float32.
+_MAX_INTENSITY = 1e15
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64)
+    v = v / np.abs(v).max()
+    return v / np.linalg.norm(v)
+
+
+def _rgb(c) -> list[float]:
+    return [min(float(x), _MAX_INTENSITY) for x in c] + [0.0]
+
+
+def grouped_lights(scene: Scene) -> tuple[list, list, list]:
+    """(directional, point, spot) lights in the order of the shader's arrays."""
+    return ([l for l in scene.lights if isinstance(l, DirectionalLight)],
+            [l for l in scene.lights if isinstance(l, PointLight)],
+            [l for l in scene.lights if isinstance(l, SpotLight)])
+
+
+def spot_cone(light: SpotLight) -> list[float]:
+    cos_cut = math.cos(math.radians(light.cutoff))
+    cos_inner = math.cos(math.radians(light.cutoff * (1.0 - light.penumbra)))
+    return [cos_cut, cos_inner, light.penumbra, 0.0]
+
+
+def pack_lights(scene: Scene, eye: np.ndarray) -> bytes:
+    """The bytes of the `Lights` block (possibly empty when there are no lights)."""
+    dirs, points, spots = grouped_lights(scene)
+    rows: list[list[float]] = []
+    for l in dirs:
+        rows += [list(-_unit(l.direction)) + [0.0], _rgb(l.diffuse_intensity()), _rgb(l.specular_intensity())]
+    for l in points:
+        rows += [list(np.asarray(l.position) - eye) + [1.0], _rgb(l.diffuse_intensity()),
+                 _rgb(l.specular_intensity()), list(l.attenuation) + [0.0]]
+    for l in spots:
+        rows += [list(np.asarray(l.position) - eye) + [1.0], list(_unit(l.direction)) + [min(l.exponent, 1e30)],
+                 _rgb(l.diffuse_intensity()), _rgb(l.specular_intensity()), list(l.attenuation) + [0.0],
+                 spot_cone(l)]
+    return np.asarray(rows, dtype=np.float32).tobytes()
+
+
+def ambient_sum(scene: Scene) -> np.ndarray:
+    """I_a + Σ A_i, shape (3,), float64."""
+    total = np.asarray(scene.ambient, dtype=np.float64).copy()
+    for l in scene.lights:
+        total += np.asarray(l.ambient, dtype=np.float64)
+    return total

@@ -1,0 +1,42 @@
+"""Server-configurable size limits that the scene model enforces.
+
+The scene model is the only place validation lives, but some of its bounds
+(image size, triangle counts, upload sizes) are deployment settings.  The
+service installs its settings here once at start-up with :func:`set_limits`;
+library users get the defaults of the scene specification.
+"""
+from __future__ import annotations
+
+import dataclasses
+import threading
+
+
+@dataclasses.dataclass(frozen=True)
+class Limits:
+    max_width: int = 4096
+    max_height: int = 4096
+    max_pixels: int = 16_777_216
+    max_lights: int = 16
+    max_objects: int = 256
+    max_segments: int = 4096
+    max_triangles_per_mesh: int = 2_000_000
+    max_triangles_per_scene: int = 4_000_000
+    max_mesh_bytes: int = 64 * 1024 * 1024
+    max_texture_bytes: int = 32 * 1024 * 1024
+    max_texture_pixels: int = 16_777_216
+    max_texture_side: int = 16384
+
+
+_lock = threading.Lock()
+_active = Limits()
+
+
+def set_limits(limits: Limits) -> None:
+    """Install the limits every later validation uses (process-wide)."""
+    global _active
+    with _lock:
+        _active = limits
+
+
+def get_limits() -> Limits:
+    return _active

@@ -1,0 +1,1 @@
+"""Render passes: each draws one thing into one target."""

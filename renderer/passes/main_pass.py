@@ -1,0 +1,76 @@
+"""The main (forward) pass: every object with its specialised program."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import moderngl
+
+from ..features import Features
+from ..lights_block import ambient_sum
+
+
+def _f32(m: np.ndarray) -> bytes:
+    """Column-major float32 bytes of a matrix, as GLSL reads it."""
+    return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
+
+
+@dataclasses.dataclass
+class DrawItem:
+    """One object ready to draw. model: (4, 4) camera-relative, float64."""
+    obj: object
+    features: Features
+    program: moderngl.Program
+    vao: moderngl.VertexArray
+    model: np.ndarray
+
+
+def normal_matrix(model: np.ndarray) -> np.ndarray:
+    """Inverse transpose of the 3×3 part, scaled to unit size (only directions matter)."""
+    n = np.linalg.inv(model[:3, :3]).T
+    return n / np.abs(n).max()
+
+
+def _set(program: moderngl.Program, name: str, value) -> None:
+    member = program.get(name, None)
+    if member is None:
+        return
+    if isinstance(value, bytes):
+        member.write(value)
+    else:
+        member.value = value
+
+
+def object_uniforms(scene, item: DrawItem) -> None:
+    """Per-object uniform writes: transforms and material (a handful of writes)."""
+    p = item.program
+    mat = item.obj.material
+    amb = np.asarray(mat.emission) + np.asarray(mat.k_a()) * ambient_sum(scene)
+    _set(p, "u_model", _f32(item.model))
+    _set(p, "u_normal_matrix", _f32(normal_matrix(item.model)))
+    _set(p, "u_ambient_term", tuple(np.minimum(amb, 1e30)))
+    _set(p, "u_kd", tuple(min(c, 1e15) for c in mat.k_d()))
+    _set(p, "u_ks", tuple(min(c, 1e15) for c in mat.k_s()))
+    _set(p, "u_shininess", float(mat.shininess))
+
+
+def frame_uniforms(program: moderngl.Program, camera, lights_binding: int) -> None:
+    _set(program, "u_view_proj", _f32(camera.view_proj))
+    _set(program, "u_view_forward", tuple(camera.forward))
+    _set(program, "u_depth_range", (camera.near, camera.far))
+    block = program.get("Lights", None)
+    if block is not None:
+        block.binding = lights_binding
+
+
+def draw(ctx: moderngl.Context, scene, camera, items: list[DrawItem], lights_binding: int) -> None:
+    seen: set[int] = set()
+    for item in items:
+        if id(item.program) not in seen:
+            frame_uniforms(item.program, camera, lights_binding)
+            seen.add(id(item.program))
+        object_uniforms(scene, item)
+        # A mirroring transform reverses the winding: keep outward faces "front".
+        ctx.front_face = "cw" if np.linalg.det(item.model[:3, :3]) < 0 else "ccw"
+        item.vao.render(moderngl.TRIANGLES)
+    ctx.front_face = "ccw"

@@ -1,0 +1,144 @@
+"""The renderer: scene → features → programs → passes → pixels.
+
+One `Renderer` owns one GL context and must be used from the thread that
+created it (see `renderer.worker` for the render thread that does).
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+import moderngl
+
+from .camera_setup import setup_camera
+from .encode import srgb_encode
+from .features import Features, derive_features
+from .geometry import build_surface, geometry_key
+from .gpu.context import DeviceInfo, create_context
+from .gpu.programs import LRU, build_program
+from .gpu.resources import Framebuffers, GpuGeometry
+from .lights_block import pack_lights
+from .passes import main_pass
+from .scene import Scene
+
+LIGHTS_BINDING = 0
+
+
+@dataclasses.dataclass
+class Frame:
+    """A rendered image. pixels: uint8 (height, width, 3 or 4), row 0 at the top."""
+    pixels: np.ndarray
+    timings: dict[str, float]          # stage → milliseconds, only stages that ran
+    features: list[str]                # what ran, for X-Render-Features
+    compiles: int                      # shader programs compiled for this frame
+    uploads: int                       # geometry buffers uploaded for this frame
+
+
+def _box_corners(b: np.ndarray, model: np.ndarray) -> np.ndarray:
+    """World corners (8, 3) of object-space bounds b (2, 3) under model (4, 4)."""
+    idx = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    corners = np.stack([b[idx[:, 0], 0], b[idx[:, 1], 1], b[idx[:, 2], 2]], -1)
+    return corners @ model[:3, :3].T + model[:3, 3]
+
+
+class Renderer:
+    def __init__(self, program_capacity: int = 64, geometry_capacity: int = 64):
+        self.ctx, self.device = create_context()
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.programs = LRU(program_capacity, self._release_program)
+        self.geometry = LRU(geometry_capacity, lambda g: g.release())
+        self.framebuffers = Framebuffers(self.ctx)
+        self._lights_ubo: moderngl.Buffer | None = None
+        self.compiles = 0
+        self.frames = 0
+
+    # ------------------------------------------------------------------ programs
+    def _release_program(self, entry) -> None:
+        key, program = entry
+        for _, geo in list(self.geometry._items.items()):
+            geo.forget_program(key)
+        program.release()
+
+    def program_for(self, features: Features) -> tuple[tuple, moderngl.Program]:
+        key = ("main",) + features.key()
+
+        def make():
+            self.compiles += 1
+            return key, build_program(self.ctx, "main.vert", "main.frag", features.defines())
+        return self.programs.get(key, make)
+
+    # ------------------------------------------------------------------ geometry
+    def geometry_for(self, obj) -> GpuGeometry:
+        return self.geometry.get(geometry_key(obj), lambda: GpuGeometry(self.ctx, build_surface(obj)))
+
+    # ------------------------------------------------------------------ lights
+    def _upload_lights(self, data: bytes) -> None:
+        if not data:
+            return
+        if self._lights_ubo is None or self._lights_ubo.size < len(data):
+            if self._lights_ubo is not None:
+                self._lights_ubo.release()
+            self._lights_ubo = self.ctx.buffer(reserve=max(len(data), 1024))
+        self._lights_ubo.write(data)
+        self._lights_ubo.bind_to_uniform_block(LIGHTS_BINDING)
+
+    # ------------------------------------------------------------------ render
+    def render(self, scene: Scene) -> Frame:
+        t0 = time.perf_counter()
+        timings: dict[str, float] = {}
+        compiles0 = self.compiles
+        features = derive_features(scene)
+        items: list[main_pass.DrawItem] = []
+        boxes = []
+        eye = np.asarray(scene.camera.position, dtype=np.float64)
+        uploads = 0
+        for obj, feat in zip(scene.objects, features):
+            geo = self.geometry_for(obj)
+            up0 = geo.uploads
+            key, program = self.program_for(feat)
+            vao = geo.vertex_array(program, key, flat=feat.shading == "flat")
+            uploads += geo.uploads - up0
+            world = obj.transform.to_matrix()
+            boxes.append(_box_corners(geo.local_bounds, world))
+            model = world.copy()
+            model[:3, 3] -= eye
+            items.append(main_pass.DrawItem(obj, feat, program, vao, model))
+        camera = setup_camera(scene.camera, scene.width, scene.height, boxes)
+        self._upload_lights(pack_lights(scene, eye))
+        t1 = time.perf_counter()
+        timings["geometry"] = (t1 - t0) * 1e3
+
+        samples = min(scene.output.samples, max(self.device.max_samples, 1))
+        fbo, resolve, *_ = self.framebuffers.get(scene.width, scene.height, samples)
+        fbo.use()
+        bg = np.asarray(scene.background, dtype=np.float64)
+        bg = srgb_encode(bg) if scene.output.encoding == "srgb" else np.clip(bg, 0.0, 1.0)
+        fbo.clear(*bg, 0.0 if scene.output.alpha else 1.0, depth=1.0)
+        main_pass.draw(self.ctx, scene, camera, items, LIGHTS_BINDING)
+        if resolve is not None:
+            self.ctx.copy_framebuffer(resolve, fbo)
+        self.ctx.finish()
+        t2 = time.perf_counter()
+        timings["draw"] = (t2 - t1) * 1e3
+
+        components = 4 if scene.output.alpha else 3
+        src = resolve if resolve is not None else fbo
+        raw = src.read(components=components, alignment=1)
+        pixels = np.frombuffer(raw, dtype=np.uint8).reshape(scene.height, scene.width, components)[::-1]
+        timings["readback"] = (time.perf_counter() - t2) * 1e3
+        self.frames += 1
+
+        labels = sorted({lab for f in features for lab in f.labels()})
+        if scene.output.samples > 1:
+            labels.append(f"samples={samples}" + (f" (asked {scene.output.samples})" if samples != scene.output.samples else ""))
+        return Frame(pixels=pixels, timings=timings, features=labels, compiles=self.compiles - compiles0,
+                     uploads=uploads)
+
+    def release(self) -> None:
+        self.programs.clear()
+        self.geometry.clear()
+        self.framebuffers.cache.clear()
+        if self._lights_ubo is not None:
+            self._lights_ubo.release()
+        self.ctx.release()

@@ -1,0 +1,57 @@
+"""The top-level scene: what a client POSTs to /render."""
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from ..limits import get_limits
+from .base import StrictModel
+from .camera import Camera
+from .lights import Light, default_lights
+from .objects import SceneObject
+from .output import Output
+from .shadows import Shadows
+from .types import Color
+
+
+class Scene(StrictModel):
+    """A complete scene. Every field has a default: `{"objects": [{"shape": "sphere"}]}` renders."""
+
+    width: int = Field(512, ge=1, description="Output width in pixels.")
+    height: int = Field(512, ge=1, description="Output height in pixels.")
+    background: Color = Field((0.0, 0.0, 0.0), description="Colour of pixels no object covers.")
+    camera: Camera = Field(default_factory=Camera)
+    ambient: Color = Field((0.2, 0.2, 0.2), description="Global ambient intensity I_a.")
+    lighting: Literal["phong", "blinn_phong"] = Field(
+        "phong", description="Specular model: phong (R·V) or blinn_phong (N·H).")
+    shading: Literal["flat", "gouraud", "phong"] = Field(
+        "phong", description="Default shading mode of objects.")
+    lights: list[Light] = Field(
+        default_factory=default_lights,
+        description="At most 16 lights. Absent: one white directional light travelling along [1, -1, -1]; "
+                    "[] means no lights.")
+    objects: list[SceneObject] = Field(default_factory=list, description="At most 256 objects.")
+    shadows: Shadows = Field(default_factory=Shadows)
+    output: Output = Field(default_factory=Output)
+
+    @model_validator(mode="after")
+    def _limits(self) -> "Scene":
+        lim = get_limits()
+        if self.width > lim.max_width:
+            raise ValueError(f"width {self.width} is over the limit of {lim.max_width}")
+        if self.height > lim.max_height:
+            raise ValueError(f"height {self.height} is over the limit of {lim.max_height}")
+        if self.width * self.height > lim.max_pixels:
+            raise ValueError(f"width × height = {self.width * self.height} is over the limit of {lim.max_pixels} pixels")
+        if len(self.lights) > lim.max_lights:
+            raise ValueError(f"{len(self.lights)} lights is over the limit of {lim.max_lights}")
+        if len(self.objects) > lim.max_objects:
+            raise ValueError(f"{len(self.objects)} objects is over the limit of {lim.max_objects}")
+        tris = sum(o.triangle_count() for o in self.objects)
+        if tris > lim.max_triangles_per_scene:
+            raise ValueError(f"the scene has {tris} triangles, over the limit of {lim.max_triangles_per_scene}")
+        return self
+
+    def shading_of(self, obj) -> str:
+        return obj.shading or self.shading

@@ -1,0 +1,67 @@
+"""Shared field types of the scene model: finite numbers, colours, vectors.
+
+Every number in a scene must be finite (NaN and Infinity are rejected even
+though Python's json module accepts them) and within ``MAX_MAGNITUDE``: past
+that, squared distances no longer fit a float32 on the GPU.
+"""
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any
+
+from pydantic import AfterValidator, BeforeValidator, Field
+
+MAX_MAGNITUDE = 1e15
+
+
+def _check_magnitude(x: float) -> float:
+    if abs(x) > MAX_MAGNITUDE:
+        raise ValueError(f"magnitude {x:g} exceeds the limit {MAX_MAGNITUDE:g}")
+    return x
+
+
+def _reject_bool(v: Any) -> Any:
+    if isinstance(v, bool):
+        raise ValueError("a number is required, not a boolean")
+    return v
+
+
+Finite = Annotated[
+    float, BeforeValidator(_reject_bool), Field(allow_inf_nan=False), AfterValidator(_check_magnitude)
+]
+NonNegative = Annotated[
+    float, BeforeValidator(_reject_bool), Field(ge=0, allow_inf_nan=False), AfterValidator(_check_magnitude)
+]
+Positive = Annotated[
+    float, BeforeValidator(_reject_bool), Field(gt=0, allow_inf_nan=False), AfterValidator(_check_magnitude)
+]
+
+
+def _scalar_to_triple(v: Any) -> Any:
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return (v, v, v)
+    return v
+
+
+Color = Annotated[tuple[NonNegative, NonNegative, NonNegative], BeforeValidator(_scalar_to_triple)]
+"""Linear RGB: a triple of finite non-negative numbers, or one number for all three."""
+
+Vec3 = tuple[Finite, Finite, Finite]
+Vec2 = tuple[Finite, Finite]
+
+
+def norm3(v: tuple[float, float, float]) -> float:
+    """Euclidean length that neither overflows nor underflows for finite input."""
+    m = max(abs(c) for c in v)
+    if m == 0.0:
+        return 0.0
+    return m * math.sqrt(sum((c / m) ** 2 for c in v))
+
+
+def _nonzero(v: tuple[float, float, float]) -> tuple[float, float, float]:
+    if norm3(v) == 0.0:
+        raise ValueError("must be a non-zero vector")
+    return v
+
+
+NonZeroVec3 = Annotated[Vec3, AfterValidator(_nonzero)]

@@ -1,0 +1,31 @@
+    // The terms of the equation, each with its material coefficients.
+    vec3 ambient_term = u_ambient_term;
+#ifdef USE_DIFFUSE
+    vec3 diffuse_term = min(u_kd * direct.diffuse, vec3(BIG));
+#else
+    vec3 diffuse_term = vec3(0.0);
+#endif
+#ifdef USE_SPECULAR
+    vec3 specular_term = min(u_ks * direct.specular, vec3(BIG));
+#else
+    vec3 specular_term = vec3(0.0);
+#endif
+    vec3 color;
+#if defined(LAYER_COMBINED)
+    color = ambient_term + diffuse_term + specular_term;
+#elif defined(LAYER_AMBIENT)
+    color = ambient_term;
+#elif defined(LAYER_DIFFUSE)
+    color = diffuse_term;
+#elif defined(LAYER_SPECULAR)
+    color = specular_term;
+#elif defined(LAYER_NORMAL)
+    color = 0.5 * (N + 1.0);
+#elif defined(LAYER_DEPTH)
+    float eye_depth = dot(v_position, u_view_forward);
+    color = vec3(clamp((u_depth_range.y - eye_depth) / (u_depth_range.y - u_depth_range.x), 0.0, 1.0));
+#elif defined(LAYER_UV)
+    color = vec3(fract(v_uv), 0.0);
+#elif defined(LAYER_SHADOW)
+    color = vec3(1.0);
+#endif

@@ -1,0 +1,3 @@
+#ifdef USE_UV
+in vec2 v_uv;
+#endif

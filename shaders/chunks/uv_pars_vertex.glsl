@@ -1,0 +1,4 @@
+#ifdef USE_UV
+in vec2 a_uv;
+out vec2 v_uv;
+#endif

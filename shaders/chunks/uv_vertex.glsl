@@ -1,0 +1,3 @@
+#ifdef USE_UV
+    v_uv = a_uv;
+#endif

@@ -1,0 +1,18 @@
+// Entry fragment shader of the main (forward) pass.
+#include <common>
+#include <lights_pars>
+#include <material_pars>
+#include <lighting_pars>
+#include <varyings_pars_fragment>
+#include <uv_pars_fragment>
+#include <gouraud_pars_fragment>
+#include <output_pars_fragment>
+
+out vec4 frag_color;
+
+void main() {
+#include <normal_fragment>
+#include <lights_fragment>
+#include <layer_fragment>
+#include <output_fragment>
+}

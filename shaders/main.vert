@@ -1,0 +1,14 @@
+// Entry vertex shader of the main (forward) pass.
+#include <common>
+#include <lights_pars>
+#include <material_pars>
+#include <lighting_pars>
+#include <transform_pars_vertex>
+#include <uv_pars_vertex>
+#include <gouraud_pars_vertex>
+
+void main() {
+#include <transform_vertex>
+#include <uv_vertex>
+#include <gouraud_vertex>
+}

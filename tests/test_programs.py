@@ -1,0 +1,103 @@
+"""Every feature combination compiles; a minimal scene's source holds nothing it does not use."""
+from __future__ import annotations
+
+import dataclasses
+import itertools
+
+import pytest
+
+from renderer.features import Features, derive_features
+from renderer.gpu.shader_source import ShaderSourceError, compose, resolve
+from renderer.scene import Scene
+
+# The values each feature field can take (light counts: 0, 1 and 2 of each kind).
+VALUES = {
+    "shading": ["flat", "gouraud", "phong"],
+    "lighting": ["phong", "blinn_phong"],
+    "projection": ["perspective", "orthographic"],
+    "num_dir_lights": [0, 1, 2],
+    "num_point_lights": [0, 1],
+    "num_spot_lights": [0, 2],
+    "diffuse": [False, True],
+    "specular": [False, True],
+    "layer": ["combined", "ambient", "diffuse", "specular", "shadow", "normal", "depth", "uv"],
+    "encoding": ["linear", "srgb"],
+}
+
+
+def test_values_cover_every_field():
+    assert set(VALUES) | {"texture", "texture_mode", "uv"} >= {f.name for f in dataclasses.fields(Features)}
+
+
+def _combinations():
+    base = ["shading", "num_dir_lights", "num_point_lights", "num_spot_lights", "specular", "lighting"]
+    for combo in itertools.product(*(VALUES[k] for k in base)):
+        yield Features(**dict(zip(base, combo)))
+    for layer, enc, proj, shading in itertools.product(VALUES["layer"], VALUES["encoding"], VALUES["projection"],
+                                                       VALUES["shading"]):
+        yield Features(layer=layer, encoding=enc, projection=proj, shading=shading, num_point_lights=1,
+                       uv=layer == "uv", diffuse=layer in ("combined", "diffuse"),
+                       specular=layer in ("combined", "specular"))
+
+
+def test_every_combination_compiles():
+    from renderer.pipeline import Renderer
+
+    r = Renderer(program_capacity=4096)
+    n = 0
+    try:
+        for f in _combinations():
+            r.program_for(f)
+            n += 1
+    finally:
+        r.release()
+    assert n > 200
+
+
+def test_minimal_scene_source_is_minimal():
+    (f,) = derive_features(Scene.model_validate({"objects": [{"shape": "sphere"}]}))
+    vs, _ = compose("main.vert", f.defines(), "vertex")
+    fs, _ = compose("main.frag", f.defines(), "fragment")
+    from renderer.gpu.context import create_context
+    ctx, _ = create_context()
+    try:
+        prog = ctx.program(vertex_shader=vs, fragment_shader=fs)
+        members = set(prog._members)
+    finally:
+        ctx.release()
+    # No specular uniform, no texture or uv input survives in a diffuse-only sphere's program.
+    assert "u_ks" not in members and "u_shininess" not in members
+    assert "a_uv" not in members
+    assert not [m for m in members if any(w in m.lower() for w in ("shadow", "tex", "bump", "map"))]
+    assert f.defines().get("NUM_POINT_LIGHTS") == "0" and "USE_SPECULAR" not in f.defines()
+
+
+def test_missing_chunk_fails_loudly(tmp_path, monkeypatch):
+    import renderer.gpu.shader_source as ss
+    (tmp_path / "chunks").mkdir()
+    (tmp_path / "entry.vert").write_text("#include <nowhere>\n")
+    monkeypatch.setattr(ss, "SHADER_DIR", tmp_path)
+    with pytest.raises(ShaderSourceError, match="nowhere"):
+        ss.resolve("entry.vert")
+
+
+def test_line_markers_name_the_chunk():
+    src, files = resolve("main.frag")
+    assert files[0] == "main.frag" and "chunks/common.glsl" in files
+    from renderer.gpu.shader_source import LINE_STRIDE, explain_compile_error
+    i = files.index("chunks/common.glsl")
+    assert f"#line {i * LINE_STRIDE + 1} {i}" in src
+    assert explain_compile_error(f"0:{i * LINE_STRIDE + 7}(3): error: x", files).startswith("chunks/common.glsl:7(")
+
+
+def test_second_identical_render_compiles_and_uploads_nothing():
+    from renderer.pipeline import Renderer
+    r = Renderer()
+    try:
+        s = Scene.model_validate({"width": 16, "height": 16, "objects": [{"shape": "sphere"}, {"shape": "box"}]})
+        first = r.render(s)
+        second = r.render(s)
+        assert first.compiles >= 1 and first.uploads >= 1
+        assert second.compiles == 0 and second.uploads == 0
+    finally:
+        r.release()
