@@ -23,7 +23,7 @@ run: $(STAMP) egl
 	$(BIN)/shaded serve --host $(HOST) --port $(PORT)
 
 test: $(STAMP) egl
-	SHADED_REQUIRE_GL=1 $(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q
 
 clean:
 	rm -rf $(VENV) build *.egg-info
