@@ -41,8 +41,8 @@ class ObjectBase(StrictModel):
 
 
 class Sphere(ObjectBase):
-    shape: Literal["sphere"]
-    radius: Positive = 1.0
+    shape: Literal["sphere"] = Field(description="A sphere centred on the origin.")
+    radius: Positive = Field(1.0, description="Radius.")
     segments: int = _segments(3, 64, "Divisions around the y axis")
     rings: int = _segments(2, 32, "Divisions from pole to pole")
 
@@ -51,7 +51,7 @@ class Sphere(ObjectBase):
 
 
 class Box(ObjectBase):
-    shape: Literal["box"]
+    shape: Literal["box"] = Field(description="A box centred on the origin.")
     size: tuple[Positive, Positive, Positive] = Field((1.0, 1.0, 1.0), description="Edge lengths along x, y, z.")
 
     def triangle_count(self) -> int:
@@ -59,7 +59,7 @@ class Box(ObjectBase):
 
 
 class Plane(ObjectBase):
-    shape: Literal["plane"]
+    shape: Literal["plane"] = Field(description="A rectangle in the xz plane, normal +y.")
     size: tuple[Positive, Positive] = Field(
         (10.0, 10.0), description="Extent along x and z: a rectangle in the xz plane through the origin, normal +y.")
     subdivisions: int = Field(
@@ -70,9 +70,9 @@ class Plane(ObjectBase):
 
 
 class Cylinder(ObjectBase):
-    shape: Literal["cylinder"]
-    radius: Positive = 1.0
-    height: Positive = 2.0
+    shape: Literal["cylinder"] = Field(description="A capped cylinder along y, centred on the origin.")
+    radius: Positive = Field(1.0, description="Radius.")
+    height: Positive = Field(2.0, description="Height along y.")
     segments: int = _segments(3, 64, "Divisions around the y axis")
 
     def triangle_count(self) -> int:
@@ -80,9 +80,9 @@ class Cylinder(ObjectBase):
 
 
 class Cone(ObjectBase):
-    shape: Literal["cone"]
-    radius: Positive = 1.0
-    height: Positive = 2.0
+    shape: Literal["cone"] = Field(description="A cone along y with its apex at +height/2 and a base cap.")
+    radius: Positive = Field(1.0, description="Radius of the base.")
+    height: Positive = Field(2.0, description="Height along y.")
     segments: int = _segments(3, 64, "Divisions around the y axis")
 
     def triangle_count(self) -> int:
@@ -90,7 +90,7 @@ class Cone(ObjectBase):
 
 
 class Torus(ObjectBase):
-    shape: Literal["torus"]
+    shape: Literal["torus"] = Field(description="A torus in the xz plane, centred on the origin.")
     radius: Positive = Field(1.0, description="Distance from the centre to the tube's centre.")
     tube: Positive = Field(0.25, description="Radius of the tube.")
     segments: int = _segments(3, 64, "Divisions around the y axis")
@@ -141,7 +141,7 @@ UVs = _array_validator(2, float, "uvs")
 
 
 class Mesh(ObjectBase):
-    shape: Literal["mesh"]
+    shape: Literal["mesh"] = Field(description="A triangle mesh: inline arrays or a mesh file.")
     data: Optional[str] = Field(None, description="An OBJ, PLY, STL or GLB file as a data URI or base64.")
     format: Optional[Literal["obj", "ply", "stl", "glb"]] = Field(
         None, description="Format of `data`; guessed from the data URI's type or the bytes when absent.")
