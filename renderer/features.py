@@ -34,6 +34,7 @@ class Features:
     texture: Optional[str] = None          # image | checker | stripes | fake_sphere | noise
     texture_mode: Optional[str] = None     # modulate | replace
     uv: bool = False                       # texture coordinates are read (texture, bump or uv layer)
+    bump: Optional[str] = None             # height source: image | checker | stripes | fake_sphere | noise
 
     def defines(self) -> dict[str, str]:
         """The `#define` lines (name → value, '' for a bare define) of this feature set."""
@@ -82,9 +83,18 @@ def derive_features(scene: Scene) -> list[Features]:
         texture = None
         if tex is not None and layer in ("combined", "ambient", "diffuse"):
             texture = "image" if tex.image is not None else tex.procedural.kind
-        replace = texture is not None and tex.mode == "replace"
-        # A replaced (glowing) object shows no lighting at all.
+        # A replaced (glowing) object shows no lighting at all, in every layer: T is its
+        # ambient layer, its diffuse and specular layers are black.
+        replace = tex is not None and tex.mode == "replace"
+        if replace and layer == "diffuse":
+            texture = None
         direct = has_lights and not replace and layer in ("combined", "diffuse", "specular")
+        diffuse = direct and layer in ("combined", "diffuse")
+        specular = direct and layer in ("combined", "specular") and obj.material.has_specular()
+        bump = None
+        if obj.bump is not None and (diffuse or specular or layer == "normal"):
+            src = obj.bump.height
+            bump = "image" if src.image is not None else src.procedural.kind
         out.append(Features(
             shading=scene.shading_of(obj),
             lighting=scene.lighting,
@@ -92,12 +102,13 @@ def derive_features(scene: Scene) -> list[Features]:
             num_dir_lights=n_dir if direct else 0,
             num_point_lights=n_point if direct else 0,
             num_spot_lights=n_spot if direct else 0,
-            diffuse=direct and layer in ("combined", "diffuse"),
-            specular=direct and layer in ("combined", "specular") and obj.material.has_specular(),
+            diffuse=diffuse,
+            specular=specular,
             layer=layer,
             encoding=scene.output.encoding,
             texture=texture,
             texture_mode=tex.mode if texture is not None else None,
-            uv=texture is not None or layer == "uv",
+            uv=texture is not None or bump is not None or layer == "uv",
+            bump=bump,
         ))
     return out

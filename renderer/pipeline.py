@@ -18,6 +18,7 @@ from .geometry import build_surface, geometry_key
 from .gpu.context import DeviceInfo, create_context
 from .gpu.programs import LRU, build_program
 from .gpu.resources import Framebuffers, GpuGeometry
+from .gpu.textures import TextureCache, object_textures
 from .lights_block import pack_lights
 from .passes import main_pass
 from .scene import Scene
@@ -32,7 +33,7 @@ class Frame:
     timings: dict[str, float]          # stage → milliseconds, only stages that ran
     features: list[str]                # what ran, for X-Render-Features
     compiles: int                      # shader programs compiled for this frame
-    uploads: int                       # geometry buffers uploaded for this frame
+    uploads: int                       # geometry buffers and texture images uploaded for this frame
 
 
 def _box_corners(b: np.ndarray, model: np.ndarray) -> np.ndarray:
@@ -49,6 +50,7 @@ class Renderer:
         self.programs = LRU(program_capacity, self._release_program)
         self.geometry = LRU(geometry_capacity, lambda g: g.release())
         self.framebuffers = Framebuffers(self.ctx)
+        self.textures = TextureCache(self.ctx, self.device.max_texture_size)
         self._lights_ubo: moderngl.Buffer | None = None
         self.compiles = 0
         self.frames = 0
@@ -99,11 +101,14 @@ class Renderer:
             key, program = self.program_for(feat)
             vao = geo.vertex_array(program, key, flat=feat.shading == "flat")
             uploads += geo.uploads - up0
+            tex0 = self.textures.uploads
+            textures = object_textures(self.textures, obj, feat)
+            uploads += self.textures.uploads - tex0
             world = obj.transform.to_matrix()
             boxes.append(_box_corners(geo.local_bounds, world))
             model = world.copy()
             model[:3, 3] -= eye
-            items.append(main_pass.DrawItem(obj, feat, program, vao, model))
+            items.append(main_pass.DrawItem(obj, feat, program, vao, model, textures=textures))
         camera = setup_camera(scene.camera, scene.width, scene.height, boxes)
         self._upload_lights(pack_lights(scene, eye))
         t1 = time.perf_counter()
@@ -116,6 +121,7 @@ class Renderer:
         bg = srgb_encode(bg) if scene.output.encoding == "srgb" else np.clip(bg, 0.0, 1.0)
         fbo.clear(*bg, 0.0 if scene.output.alpha else 1.0, depth=1.0)
         main_pass.draw(self.ctx, scene, camera, items, LIGHTS_BINDING)
+        self.textures.end_frame()
         if resolve is not None:
             self.ctx.copy_framebuffer(resolve, fbo)
         self.ctx.finish()
@@ -138,6 +144,7 @@ class Renderer:
     def release(self) -> None:
         self.programs.clear()
         self.geometry.clear()
+        self.textures.clear()
         self.framebuffers.cache.clear()
         if self._lights_ubo is not None:
             self._lights_ubo.release()

@@ -5,6 +5,11 @@
 #include <lighting_pars>
 #include <varyings_pars_fragment>
 #include <uv_pars_fragment>
+#include <image_pars>
+#include <procedural_pars>
+#include <texture_pars_fragment>
+#include <bump_pars>
+#include <bump_pars_fragment>
 #include <gouraud_pars_fragment>
 #include <output_pars_fragment>
 
@@ -12,7 +17,9 @@ out vec4 frag_color;
 
 void main() {
 #include <normal_fragment>
+#include <bump_fragment>
 #include <lights_fragment>
+#include <texture_fragment>
 #include <layer_fragment>
 #include <output_fragment>
 }

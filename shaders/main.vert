@@ -5,10 +5,15 @@
 #include <lighting_pars>
 #include <transform_pars_vertex>
 #include <uv_pars_vertex>
+#include <image_pars>
+#include <procedural_pars>
+#include <bump_pars>
+#include <bump_pars_vertex>
 #include <gouraud_pars_vertex>
 
 void main() {
 #include <transform_vertex>
 #include <uv_vertex>
+#include <bump_vertex>
 #include <gouraud_vertex>
 }

@@ -22,11 +22,15 @@ VALUES = {
     "specular": [False, True],
     "layer": ["combined", "ambient", "diffuse", "specular", "shadow", "normal", "depth", "uv"],
     "encoding": ["linear", "srgb"],
+    "texture": [None, "image", "checker", "stripes", "fake_sphere", "noise"],
+    "texture_mode": [None, "modulate", "replace"],
+    "uv": [False, True],
+    "bump": [None, "image", "checker", "stripes", "fake_sphere", "noise"],
 }
 
 
 def test_values_cover_every_field():
-    assert set(VALUES) | {"texture", "texture_mode", "uv"} >= {f.name for f in dataclasses.fields(Features)}
+    assert set(VALUES) >= {f.name for f in dataclasses.fields(Features)}
 
 
 def _combinations():
@@ -38,6 +42,25 @@ def _combinations():
         yield Features(layer=layer, encoding=enc, projection=proj, shading=shading, num_point_lights=1,
                        uv=layer == "uv", diffuse=layer in ("combined", "diffuse"),
                        specular=layer in ("combined", "specular"))
+    yield from _texture_combinations()
+
+
+def _texture_combinations():
+    # Every texture kind in both modes, every bump kind, in every shading mode and encoding,
+    # alone and together, lit and in the layers that read them.
+    kinds = VALUES["texture"][1:]
+    for shading, enc, kind, mode in itertools.product(VALUES["shading"], VALUES["encoding"], kinds,
+                                                      ["modulate", "replace"]):
+        lit = mode == "modulate"
+        yield Features(shading=shading, encoding=enc, texture=kind, texture_mode=mode, uv=True,
+                       num_point_lights=1 if lit else 0, diffuse=lit, specular=lit)
+    for shading, bump, texture, spec in itertools.product(VALUES["shading"], VALUES["bump"][1:],
+                                                          [None, "image", "noise"], [False, True]):
+        yield Features(shading=shading, bump=bump, texture=texture, texture_mode=texture and "modulate", uv=True,
+                       num_dir_lights=1, num_spot_lights=2, specular=spec)
+    for shading, bump, layer in itertools.product(VALUES["shading"], VALUES["bump"][1:], ["normal", "specular"]):
+        yield Features(shading=shading, bump=bump, layer=layer, uv=True, diffuse=False,
+                       num_point_lights=1 if layer == "specular" else 0, specular=layer == "specular")
 
 
 def test_every_combination_compiles():

@@ -8,10 +8,15 @@ axis as for the sphere (s = 0.5 + atan2(x, z)/2π), t = (y + h/2)/h; their
 caps: s = 0.5 + x/2r, t = 0.5 − z/2r on top and t = 0.5 + z/2r below;
 torus: s around the y axis as the sphere, t = φ/2π around the tube (φ = 0
 at the outer equator, increasing upwards).
+
+Every builder also gives the analytic partial derivatives ∂P/∂u and ∂P/∂v
+of the smooth shape at each vertex (the bump mapping's P_u, P_v); they
+vanish where the parametrisation degenerates (sphere poles, cone apex).
 """
 from __future__ import annotations
 
 import dataclasses
+from typing import Optional
 
 import numpy as np
 
@@ -23,12 +28,15 @@ class Surface:
     """Indexed triangles in object space.
 
     positions (n, 3) f64, normals (n, 3) f64 unit, uvs (n, 2) f64,
-    faces (m, 3) i64 counter-clockwise seen from outside.
+    faces (m, 3) i64 counter-clockwise seen from outside; dpdu, dpdv (n, 3)
+    f64: the analytic ∂P/∂u, ∂P/∂v, or None (meshes: see `geometry.tangents`).
     """
     positions: np.ndarray
     normals: np.ndarray
     uvs: np.ndarray
     faces: np.ndarray
+    dpdu: Optional[np.ndarray] = None
+    dpdv: Optional[np.ndarray] = None
 
 
 def _grid_faces(rows: int, cols: int) -> np.ndarray:
@@ -62,7 +70,13 @@ def sphere(radius: float, segments: int, rings: int) -> Surface:
     n[-(segments + 1):] = (0.0, 1.0, 0.0)
     ss, tt = np.meshgrid(s, t)
     uv = np.stack([ss, tt], -1).reshape(-1, 2)
-    return _drop_degenerate(Surface(n * radius, n, uv, _grid_faces(rings, segments)))
+    cos_lat = np.cos(lat)
+    cos_lat[0], cos_lat[-1] = 0.0, 0.0
+    zero = np.zeros_like(theta)
+    dpdu = (TAU * radius) * np.stack([cos_lat * np.cos(theta), zero, -cos_lat * np.sin(theta)], -1)
+    dpdv = (np.pi * radius) * np.stack([-np.sin(lat) * np.sin(theta), cos_lat, -np.sin(lat) * np.cos(theta)], -1)
+    return _drop_degenerate(Surface(n * radius, n, uv, _grid_faces(rings, segments),
+                                    dpdu.reshape(-1, 3), dpdv.reshape(-1, 3)))
 
 
 def box(size) -> Surface:
@@ -72,16 +86,19 @@ def box(size) -> Surface:
              ((0, 1, 0), (1, 0, 0), (0, 0, -1)), ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
              ((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (-1, 0, 0), (0, 1, 0))]
     h = np.array([hx, hy, hz])
-    pos, nor, uv, tri = [], [], [], []
+    pos, nor, uv, tri, du, dv = [], [], [], [], [], []
     for k, (n, r, u) in enumerate(faces):
         n, r, u = (np.array(x, dtype=np.float64) for x in (n, r, u))
         for (a, b) in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
             pos.append((n + a * r + b * u) * h)
             nor.append(n)
             uv.append(((a + 1) / 2, (b + 1) / 2))
+            du.append(2.0 * r * h)
+            dv.append(2.0 * u * h)
         base = 4 * k
         tri += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
-    return Surface(np.array(pos), np.array(nor), np.array(uv, dtype=np.float64), np.array(tri, dtype=np.int64))
+    return Surface(np.array(pos), np.array(nor), np.array(uv, dtype=np.float64), np.array(tri, dtype=np.int64),
+                   np.array(du), np.array(dv))
 
 
 def plane(size, subdivisions: int) -> Surface:
@@ -94,7 +111,9 @@ def plane(size, subdivisions: int) -> Surface:
     pos = np.stack([x, np.zeros_like(x), z], -1).reshape(-1, 3)
     nor = np.tile([0.0, 1.0, 0.0], (len(pos), 1))
     uv = np.stack([ss, tt], -1).reshape(-1, 2)
-    return Surface(pos, nor, uv, _grid_faces(n, n))
+    dpdu = np.tile([w, 0.0, 0.0], (len(pos), 1))
+    dpdv = np.tile([0.0, 0.0, -d], (len(pos), 1))
+    return Surface(pos, nor, uv, _grid_faces(n, n), dpdu, dpdv)
 
 
 def _around(segments: int):
@@ -113,13 +132,16 @@ def _cap(radius: float, y: float, segments: int, up: bool) -> Surface:
     uv = np.stack([0.5 + pos[:, 0] / (2 * radius), 0.5 + tsign * pos[:, 2] / (2 * radius)], -1)
     j = np.arange(segments)
     tri = np.stack([np.zeros_like(j), j + 1, j + 2], -1) if up else np.stack([np.zeros_like(j), j + 2, j + 1], -1)
-    return Surface(pos, nor, uv, tri.astype(np.int64))
+    dpdu = np.tile([2.0 * radius, 0.0, 0.0], (len(pos), 1))
+    dpdv = np.tile([0.0, 0.0, 2.0 * radius * tsign], (len(pos), 1))
+    return Surface(pos, nor, uv, tri.astype(np.int64), dpdu, dpdv)
 
 
 def _merge(*parts: Surface) -> Surface:
     offs = np.cumsum([0] + [len(p.positions) for p in parts[:-1]])
     return Surface(np.vstack([p.positions for p in parts]), np.vstack([p.normals for p in parts]),
-                   np.vstack([p.uvs for p in parts]), np.vstack([p.faces + o for p, o in zip(parts, offs)]))
+                   np.vstack([p.uvs for p in parts]), np.vstack([p.faces + o for p, o in zip(parts, offs)]),
+                   np.vstack([p.dpdu for p in parts]), np.vstack([p.dpdv for p in parts]))
 
 
 def cylinder(radius: float, height: float, segments: int) -> Surface:
@@ -131,7 +153,9 @@ def cylinder(radius: float, height: float, segments: int) -> Surface:
     pos = np.vstack(rows)
     nor = np.vstack([np.stack([sx, np.zeros_like(sx), cz], -1)] * 2)
     uv = np.vstack([np.stack([s, np.full_like(s, t)], -1) for t in (0.0, 1.0)])
-    side = Surface(pos, nor, uv, _grid_faces(1, segments))
+    dpdu = np.vstack([(TAU * radius) * np.stack([cz, np.zeros_like(sx), -sx], -1)] * 2)
+    dpdv = np.tile([0.0, height, 0.0], (len(pos), 1))
+    side = Surface(pos, nor, uv, _grid_faces(1, segments), dpdu, dpdv)
     return _merge(side, _cap(radius, h2, segments, True), _cap(radius, -h2, segments, False))
 
 
@@ -152,7 +176,11 @@ def cone(radius: float, height: float, segments: int) -> Surface:
                     np.stack([s[:-1] + 0.5 / segments, np.ones(segments)], -1)])
     j = np.arange(segments)
     tri = np.stack([j, j + 1, segments + 1 + j], -1).astype(np.int64)
-    return _merge(Surface(pos, nor, uv, tri), _cap(radius, -h2, segments, False))
+    # P = (ρ sin θ, y, ρ cos θ) with ρ = r(1 − t), y = −h/2 + t·h: ∂P/∂u vanishes at the apex.
+    dpdu = np.vstack([(TAU * radius) * np.stack([cz, np.zeros_like(sx), -sx], -1), np.zeros((segments, 3))])
+    dpdv = np.vstack([np.stack([-radius * sx, np.full_like(sx, height), -radius * cz], -1),
+                      np.stack([-radius * np.sin(mid), np.full_like(mid, height), -radius * np.cos(mid)], -1)])
+    return _merge(Surface(pos, nor, uv, tri, dpdu, dpdv), _cap(radius, -h2, segments, False))
 
 
 def torus(radius: float, tube: float, segments: int, rings: int) -> Surface:
@@ -165,4 +193,7 @@ def torus(radius: float, tube: float, segments: int, rings: int) -> Surface:
     centre = np.stack([radius * np.sin(theta), np.zeros_like(theta), radius * np.cos(theta)], -1)
     pos = (centre + tube * n).reshape(-1, 3)
     uv = np.stack([ss, tt], -1).reshape(-1, 2)
-    return Surface(pos, n.reshape(-1, 3), uv, _grid_faces(rings, segments))
+    ring = radius + tube * np.cos(phi)
+    dpdu = TAU * np.stack([ring * np.cos(theta), np.zeros_like(theta), -ring * np.sin(theta)], -1)
+    dpdv = (TAU * tube) * np.stack([-np.sin(phi) * np.sin(theta), np.cos(phi), -np.sin(phi) * np.cos(theta)], -1)
+    return Surface(pos, n.reshape(-1, 3), uv, _grid_faces(rings, segments), dpdu.reshape(-1, 3), dpdv.reshape(-1, 3))

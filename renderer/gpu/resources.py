@@ -10,6 +10,7 @@ import numpy as np
 import moderngl
 
 from ..geometry import Surface, bounds, flat_arrays
+from ..geometry import tangents
 from .programs import LRU
 
 
@@ -21,12 +22,18 @@ class GpuGeometry:
         self.surface = surface
         self.local_bounds = bounds(surface)               # (2, 3)
         self._flat: dict[str, np.ndarray] | None = None
+        self._tangents: dict[str, dict[str, np.ndarray]] = {}
         self._buffers: dict[tuple[str, str], moderngl.Buffer] = {}
         self._index: moderngl.Buffer | None = None
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
         self.uploads = 0
 
     def _array(self, variant: str, name: str) -> np.ndarray:
+        if name in tangents.SMOOTH_ATTRIBUTES + tangents.FLAT_ATTRIBUTES:
+            if variant not in self._tangents:
+                build = tangents.flat_arrays if variant == "flat" else tangents.smooth_arrays
+                self._tangents[variant] = build(self.surface)
+            return self._tangents[variant][name]
         if variant == "flat":
             if self._flat is None:
                 self._flat = flat_arrays(self.surface)
@@ -51,10 +58,11 @@ class GpuGeometry:
             return vao
         variant = "flat" if flat else "smooth"
         names = ["a_position", "a_uv"] + (["a_face_normal", "a_centroid"] if flat else ["a_normal"])
+        names += list(tangents.FLAT_ATTRIBUTES if flat else tangents.SMOOTH_ATTRIBUTES)
         content = []
         for name in names:
             if isinstance(program.get(name, None), moderngl.Attribute):
-                fmt = "2f" if name == "a_uv" else "3f"
+                fmt = "2f" if name in tangents.TWO_COMPONENT else "3f"
                 content.append((self._buffer(variant, name), fmt, name))
         index = None
         if not flat:

@@ -2,11 +2,13 @@
 from __future__ import annotations
 
 import dataclasses
+from typing import Optional
 
 import numpy as np
 import moderngl
 
 from ..features import Features
+from ..gpu.textures import ObjectTextures
 from ..lights_block import ambient_sum
 
 
@@ -23,6 +25,7 @@ class DrawItem:
     program: moderngl.Program
     vao: moderngl.VertexArray
     model: np.ndarray
+    textures: Optional[ObjectTextures] = None     # texture and bump state, when the program reads any
 
 
 def normal_matrix(model: np.ndarray) -> np.ndarray:
@@ -70,6 +73,8 @@ def draw(ctx: moderngl.Context, scene, camera, items: list[DrawItem], lights_bin
             frame_uniforms(item.program, camera, lights_binding)
             seen.add(id(item.program))
         object_uniforms(scene, item)
+        if item.textures is not None:
+            item.textures.apply(item.program)
         # A mirroring transform reverses the winding: keep outward faces "front".
         ctx.front_face = "cw" if np.linalg.det(item.model[:3, :3]) < 0 else "ccw"
         item.vao.render(moderngl.TRIANGLES)

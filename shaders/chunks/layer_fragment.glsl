@@ -10,6 +10,13 @@
 #else
     vec3 specular_term = vec3(0.0);
 #endif
+#if defined(TEXTURE_MODE_MODULATE)
+    // modulate: T ⊙ (emission + ambient + diffuse) + specular (highlights keep the light's colour).
+    ambient_term *= texture_color;
+    diffuse_term *= texture_color;
+#elif defined(TEXTURE_MODE_REPLACE)
+    ambient_term = texture_color;   // replace (a glowing object): I = T
+#endif
     vec3 color;
 #if defined(LAYER_COMBINED)
     color = ambient_term + diffuse_term + specular_term;
@@ -25,7 +32,7 @@
     float eye_depth = dot(v_position, u_view_forward);
     color = vec3(clamp((u_depth_range.y - eye_depth) / (u_depth_range.y - u_depth_range.x), 0.0, 1.0));
 #elif defined(LAYER_UV)
-    color = vec3(fract(v_uv), 0.0);
+    color = vec3(fract(lookup_st), 0.0);
 #elif defined(LAYER_SHADOW)
     color = vec3(1.0);
 #endif
