@@ -50,6 +50,8 @@ vec3 bump_normal(vec3 m, vec3 Pu, vec3 Pv, vec2 uv, vec2 dx, vec2 dy) {
     // ((m × P_v)·h_s·|r_u|·sgn r_v − (m × P_u)·h_t·|r_v|·sgn r_u) / |P_u × P_v|: finite for a
     // zero repeat too. Scaled by σ = max |component| and multiplied through by the area, so
     // that neither tiny nor huge objects under- or overflow.
+    // A flat height leaves m exactly as it was.
+    if (hs == 0.0 && ht == 0.0) return m;
     vec2 r = u_bump_st.xy;
     float sigma = max(max3(abs(Pu)), max3(abs(Pv)));
     if (!(sigma > 0.0)) return m;

@@ -7,8 +7,10 @@
 #elif defined(SHADING_GOURAUD)
     // Gouraud lights the vertices, so their normals are perturbed here, at each vertex's (s, t).
     if (max3(abs(v_normal)) > 0.0) {
-        v_normal = bump_normal(safe_normalize(v_normal, vec3(0.0, 1.0, 0.0)), mat3(u_model) * a_tangent_u,
-                               mat3(u_model) * a_tangent_v, a_uv, vec2(0.0), vec2(0.0));
+        vec3 bump_m = safe_normalize(v_normal, vec3(0.0, 1.0, 0.0));
+        vec3 bumped = bump_normal(bump_m, mat3(u_model) * a_tangent_u, mat3(u_model) * a_tangent_v, a_uv,
+                                  vec2(0.0), vec2(0.0));
+        if (bumped != bump_m) v_normal = bumped;
     }
 #else
     v_tangent_u = mat3(u_model) * a_tangent_u;
