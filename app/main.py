@@ -5,12 +5,14 @@ import contextlib
 
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
+from fastapi.staticfiles import StaticFiles
 
 from renderer.limits import set_limits
 from renderer.scene import Scene
 
 from .render_queue import RenderQueue
 from .routes import health, render
+from .routes import playground, presets
 from .settings import Settings, get_settings
 
 DESCRIPTION = """\
@@ -40,6 +42,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.dependency_overrides[get_settings] = lambda: settings
     app.include_router(render.router)
     app.include_router(health.router)
+    app.include_router(presets.router)
+    # The playground: GET / and its assets under /static (no catch-all, so API routes keep priority).
+    app.include_router(playground.router)
+    app.mount("/static", StaticFiles(directory=playground.STATIC_DIR), name="static")
 
     def openapi() -> dict:
         if app.openapi_schema is None:
