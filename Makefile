@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 HOST   ?= 0.0.0.0
 PORT   ?= 8000
 
-.PHONY: run test egl venv clean
+.PHONY: run test egl chromium gallery venv clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,11 +19,17 @@ venv: $(STAMP)
 egl:
 	@bash scripts/ensure-egl.sh
 
+chromium:
+	@bash scripts/ensure-chromium.sh
+
 run: $(STAMP) egl
 	$(BIN)/shaded serve --host $(HOST) --port $(PORT)
 
-test: $(STAMP) egl
+test: $(STAMP) egl chromium
 	$(BIN)/python -m pytest -q
+
+gallery: $(STAMP) egl
+	$(BIN)/python scripts/gallery.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
