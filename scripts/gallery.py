@@ -1,0 +1,70 @@
+"""Render every preset to docs/gallery/<name>.png and rewrite the README's gallery table.
+
+Presets with a `sweep` are rendered once per value and stacked top to bottom, so
+that a scene-wide switch (lighting, shadows.technique) shows both states.
+Run with `make gallery`.
+"""
+from __future__ import annotations
+
+import copy
+import io
+import sys
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from app.routes.presets import load_presets  # noqa: E402
+from renderer import render  # noqa: E402
+
+OUT = ROOT / "docs" / "gallery"
+README = ROOT / "README.md"
+START, END = "<!-- gallery:start -->", "<!-- gallery:end -->"
+
+
+def set_path(obj: dict, path: str, value) -> None:
+    keys = [int(k) if k.isdigit() else k for k in path.split(".")]
+    for k in keys[:-1]:
+        obj = obj.setdefault(k, {}) if isinstance(k, str) else obj[k]
+    obj[keys[-1]] = value
+
+
+def preset_image(preset: dict) -> np.ndarray:
+    """uint8 (rows, cols, 3): the scene, or its sweep values stacked vertically."""
+    sweep = preset.get("sweep")
+    if sweep is None:
+        return render(preset["scene"])
+    frames = []
+    for v in sweep["values"]:
+        scene = copy.deepcopy(preset["scene"])
+        set_path(scene, sweep["path"], v)
+        frames.append(render(scene))
+    return np.concatenate(frames, axis=0)
+
+
+def main() -> None:
+    OUT.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for name, preset in load_presets().items():
+        img = Image.fromarray(preset_image(preset))
+        buf = io.BytesIO()
+        img.save(buf, format="PNG", optimize=True)
+        (OUT / f"{name}.png").write_bytes(buf.getvalue())
+        sweep = preset.get("sweep")
+        note = f" (top to bottom: `{sweep['path']}` = {', '.join(map(str, sweep['values']))})" if sweep else ""
+        rows.append(f"| <img src=\"docs/gallery/{name}.png\" width=\"360\" alt=\"{preset['title']}\"> | "
+                    f"**{preset['title']}** (`{name}`){note}: {preset['description']} |")
+        print(f"{name}: {img.width}×{img.height}")
+    table = "\n".join(["| image | preset |", "| --- | --- |", *rows])
+    text = README.read_text(encoding="utf-8")
+    if START in text and END in text:
+        head, rest = text.split(START, 1)
+        _, tail = rest.split(END, 1)
+        README.write_text(f"{head}{START}\n{table}\n{END}{tail}", encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()
