@@ -135,6 +135,19 @@ def test_playground_in_chromium(server, browser):
     wait_next_render(page, n)
     expect(err).to_be_hidden()
 
+    # Dragging the image orbits the camera: the JSON and the camera controls follow.
+    box = page.locator("#stage").bounding_box()
+    n = renders(page)
+    page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    page.mouse.down()
+    page.mouse.move(box["x"] + box["width"] / 2 + 60, box["y"] + box["height"] / 2 + 10, steps=5)
+    page.mouse.up()
+    wait_next_render(page, n)
+    cam = json.loads(page.input_value("#json"))["camera"]
+    assert cam["position"] != [0, 0, 10] and cam["target"] == [0, 0, 0]
+    assert abs(sum(c * c for c in cam["position"]) - 100) < 0.1  # orbit keeps the distance
+    assert float(page.input_value("#c-camera-position")) == cam["position"][0]
+
     # The strip: the same scene once per value.
     page.select_option("#preset", "flat-gouraud-phong")
     page.fill("#sweep-path", "shading")
