@@ -1,0 +1,145 @@
+"""The reference camera: one ray per pixel (sub)sample, derived from the spec.
+
+Conventions (the specification's, re-derived here): vertical field of view,
+aspect = width / height, pixel (col, row) has its centre at (col + ½, row + ½)
+with row 0 at the top; an `up` parallel to the view is replaced by world +z,
+or +x when the view itself is along z. Automatic near/far include everything
+in front of the eye (the reference clips nothing); explicit near/far clip
+at those eye depths, as the GL path's depth range does.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..scene import Camera, Scene
+
+# The GL path's automatic depth range (README): far just beyond the farthest bound corner,
+# near the nearest depth a visible point can have, never below far·1e-5. Only the `depth`
+# layer shows these numbers, so the reference needs them only there.
+_FAR_MARGIN = 1e-3
+_NEAR_FLOOR = 1e-5
+
+
+def unit(v: np.ndarray) -> np.ndarray:
+    """Unit vector(s) along the last axis, robust to huge and tiny components."""
+    v = np.asarray(v, dtype=np.float64)
+    m = np.abs(v).max(axis=-1, keepdims=True)
+    m = np.where(m > 0, m, 1.0)
+    w = v / m
+    n = np.linalg.norm(w, axis=-1, keepdims=True)
+    return w / np.where(n > 0, n, 1.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class RayCamera:
+    """An explicit camera: eye, orthonormal basis and the image plane.
+
+    right, up, forward: (3,) unit vectors, right-handed (right × up = −forward).
+    """
+    eye: np.ndarray
+    right: np.ndarray
+    up: np.ndarray
+    forward: np.ndarray
+    width: int
+    height: int
+    orthographic: bool
+    half_h: float            # half the image-plane height at unit depth (perspective) or in units (ortho)
+    near: float | None       # explicit clip depths; None = automatic
+    far: float | None
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> "RayCamera":
+        cam: Camera = scene.camera
+        eye = np.asarray(cam.position, dtype=np.float64)
+        f = unit(np.asarray(cam.target, dtype=np.float64) - eye)
+        r = None
+        for up in (unit(np.asarray(cam.up, dtype=np.float64)), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])):
+            c = np.cross(f, up)
+            if np.linalg.norm(c) > 1e-6:
+                r = c / np.linalg.norm(c)
+                break
+        u = np.cross(r, f)
+        ortho = cam.projection == "orthographic"
+        half = cam.height / 2.0 if ortho else math.tan(math.radians(cam.fov) / 2.0)
+        return cls(eye, r, u, f, scene.width, scene.height, ortho, half, cam.near, cam.far)
+
+    @property
+    def aspect(self) -> float:
+        return self.width / self.height
+
+    def sample_offsets(self, k: int) -> np.ndarray:
+        """(k², 2) sub-pixel positions of a k×k stratified grid, in [0, 1)², centre first when k is odd."""
+        g = (np.arange(k) + 0.5) / k
+        xs, ys = np.meshgrid(g, g)
+        off = np.stack([xs.ravel(), ys.ravel()], -1)
+        order = np.argsort(np.hypot(off[:, 0] - 0.5, off[:, 1] - 0.5), kind="stable")
+        return off[order]
+
+    def rays(self, offset=(0.5, 0.5)) -> tuple[np.ndarray, np.ndarray]:
+        """(origins (h·w, 3), unit directions (h·w, 3)) through the pixels at `offset` in each pixel.
+
+        Rows are row-major with row 0 at the top of the image.
+        """
+        rows, cols = np.mgrid[0:self.height, 0:self.width]
+        x = 2.0 * (cols.ravel() + offset[0]) / self.width - 1.0
+        y = 1.0 - 2.0 * (rows.ravel() + offset[1]) / self.height
+        sx = (x * self.half_h * self.aspect)[:, None]
+        sy = (y * self.half_h)[:, None]
+        if self.orthographic:
+            o = self.eye + sx * self.right + sy * self.up
+            d = np.broadcast_to(self.forward, o.shape).copy()
+            return o, d
+        d = unit(self.forward + sx * self.right + sy * self.up)
+        return np.broadcast_to(self.eye, d.shape).copy(), d
+
+    def t_range(self, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per-ray parameter interval [t_min, t_max] that the clip depths allow. d: (n, 3) unit."""
+        cos = d @ self.forward
+        near = 0.0 if self.near is None else self.near
+        t_min = np.full(len(d), near) / cos
+        t_max = np.full(len(d), np.inf) if self.far is None else self.far / cos
+        return t_min, t_max
+
+    def eye_depth(self, p: np.ndarray) -> np.ndarray:
+        """Depth along the view direction of world points p (n, 3)."""
+        return (p - self.eye) @ self.forward
+
+    def view_vectors(self, p: np.ndarray) -> np.ndarray:
+        """Unit V at world points p (n, 3): towards the eye, or −forward for orthographic."""
+        if self.orthographic:
+            return np.broadcast_to(-self.forward, p.shape).copy()
+        return unit(self.eye - p)
+
+    def depth_range(self, world_corners: list[np.ndarray]) -> tuple[float, float]:
+        """(near, far) of the `depth` layer: explicit values, else the documented automatic fit.
+
+        world_corners: per object the 8 world corners of its bounds, (8, 3).
+        """
+        if world_corners:
+            rel = [c - self.eye for c in world_corners]
+            depth = np.vstack(rel) @ self.forward
+            far = float(depth.max())
+        else:
+            far = -1.0
+        if far <= 0:
+            near, far = 0.1, 100.0
+        else:
+            far *= 1.0 + _FAR_MARGIN
+            if not self.orthographic:
+                cos_corner = 1.0 / math.sqrt(1.0 + self.half_h ** 2 * (1.0 + self.aspect ** 2))
+                dist = min(float(np.linalg.norm(np.clip(0.0, b.min(0), b.max(0)))) for b in rel)
+                nearest = dist * cos_corner * (1.0 - _FAR_MARGIN)
+            else:
+                nearest = float(depth.min()) * (1.0 - _FAR_MARGIN) if depth.min() > 0 else 0.0
+            near = max(nearest, far * _NEAR_FLOOR)
+        if self.near is not None:
+            near = self.near
+            far = max(far, near * 2.0) if self.far is None else far
+        if self.far is not None:
+            far = self.far
+            if self.near is None:
+                near = min(near, far * 0.5)
+        return near, far

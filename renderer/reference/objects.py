@@ -1,0 +1,91 @@
+"""Scene objects prepared for ray casting: shape, transforms, textures, shading mode."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..scene import Scene
+from . import shapes
+from .mesh import TriangleMesh
+from .textures import TextureSampler
+
+
+def make_shape(obj):
+    """The exact intersector of a scene object, in its object space."""
+    s = obj.shape
+    if s == "sphere":
+        return shapes.Sphere(obj.radius)
+    if s == "box":
+        return shapes.Box(obj.size)
+    if s == "plane":
+        return shapes.Plane(obj.size)
+    if s == "cylinder":
+        return shapes.Cylinder(obj.radius, obj.height)
+    if s == "cone":
+        return shapes.Cone(obj.radius, obj.height)
+    if s == "torus":
+        return shapes.Torus(obj.radius, obj.tube)
+    if s == "mesh":
+        return TriangleMesh(*obj.arrays)
+    raise ValueError(f"unknown shape {s!r}")
+
+
+@dataclasses.dataclass
+class PreparedObject:
+    """One object: M (4, 4) object → world, its inverse, the normal matrix (3, 3) = M⁻ᵀ."""
+    index: int
+    obj: object
+    shape: object
+    M: np.ndarray
+    Minv: np.ndarray
+    normal_matrix: np.ndarray
+    mode: str                 # "exact" for analytic shapes; flat | gouraud | phong for meshes
+    texture: TextureSampler | None
+    bump: TextureSampler | None
+
+    @property
+    def is_mesh(self) -> bool:
+        return isinstance(self.shape, TriangleMesh)
+
+    def to_object(self, o: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        A = self.Minv[:3, :3]
+        return o @ A.T + self.Minv[:3, 3], d @ A.T
+
+    def intersect(self, o, d, t_min, t_max):
+        """World rays → (t (n,), part (n,)); t is the world ray's parameter."""
+        oo, dd = self.to_object(o, d)
+        return self.shape.intersect(oo, dd, t_min, t_max)
+
+    def world_corners(self) -> np.ndarray:
+        b = self.shape.bounds()
+        idx = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+        c = np.stack([b[idx[:, 0], 0], b[idx[:, 1], 1], b[idx[:, 2], 2]], -1)
+        return c @ self.M[:3, :3].T + self.M[:3, 3]
+
+    def vectors_to_world(self, v: np.ndarray) -> np.ndarray:
+        return v @ self.M[:3, :3].T
+
+    def normals_to_world(self, n: np.ndarray) -> np.ndarray:
+        return n @ self.normal_matrix.T
+
+
+def prepare(scene: Scene) -> list[PreparedObject]:
+    srgb = scene.output.encoding == "srgb"
+    out = []
+    for i, obj in enumerate(scene.objects):
+        M = obj.transform.to_matrix()
+        Minv = np.linalg.inv(M)
+        shape = make_shape(obj)
+        mode = scene.shading_of(obj) if isinstance(shape, TriangleMesh) else "exact"
+        tex = TextureSampler(obj.texture, decode_srgb=srgb) if obj.texture is not None else None
+        bump = TextureSampler(obj.bump.height) if obj.bump is not None else None
+        out.append(PreparedObject(i, obj, shape, M, Minv, Minv[:3, :3].T, mode, tex, bump))
+    return out
+
+
+def scene_scale(objs: list[PreparedObject], eye: np.ndarray) -> float:
+    """A length for relative tolerances: the extent of all bounds and the eye."""
+    pts = [eye[None]] + [o.world_corners() for o in objs]
+    allp = np.vstack(pts)
+    return float(max(np.abs(allp).max(), (allp.max(0) - allp.min(0)).max(), 1e-300))

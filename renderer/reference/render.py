@@ -1,0 +1,201 @@
+"""The reference renderer: exact float64 ray casting of a whole scene.
+
+One ray per pixel centre (or a k×k stratified grid per pixel with
+`supersample=k`, to compare with multisampled renders: the samples'
+encoded colours are averaged, as a multisample resolve averages stored
+values). Rays are cast in chunks so memory stays bounded and a deadline
+can stop a render between chunks.
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from ..scene import Scene
+from .camera import RayCamera
+from .objects import PreparedObject, prepare, scene_scale
+from .shadows import casting_lights
+from .stages import fragment_stage
+
+CHUNK = 1 << 16
+
+
+class ReferenceTimeout(RuntimeError):
+    """The reference render passed its deadline."""
+
+
+@dataclasses.dataclass
+class ReferenceImage:
+    """The exact image and its buffers; row 0 at the top.
+
+    color: float64 (h, w, 3 or 4), the final encoded values in [0, 1] before rounding;
+    pixels: uint8 of the same shape; ids: int (h, w) object index, −1 for background;
+    depth: (h, w) eye depth, inf for background; visibility: (h, w, lights) mean
+    visibility of each light (1 for lights that cast no shadow);
+    edges: bool (h, w), pixels on a silhouette or an object/part boundary;
+    shadow_edges: bool (h, w), pixels where a casting light's visibility changes.
+    """
+    color: np.ndarray
+    pixels: np.ndarray
+    ids: np.ndarray
+    depth: np.ndarray
+    visibility: np.ndarray
+    edges: np.ndarray
+    shadow_edges: np.ndarray
+    casting_lights: list
+    ms: float
+
+
+def srgb_encode(c: np.ndarray) -> np.ndarray:
+    c = np.clip(c, 0.0, 1.0)
+    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
+
+
+def _neighbour_differs(a: np.ndarray) -> np.ndarray:
+    """Pixels whose value differs from a 4-neighbour's; a: (h, w) or (h, w, k)."""
+    a = a if a.ndim == 3 else a[..., None]
+    out = np.zeros(a.shape[:2], dtype=bool)
+    dx = (a[:, 1:] != a[:, :-1]).any(-1)
+    dy = (a[1:] != a[:-1]).any(-1)
+    out[:, 1:] |= dx
+    out[:, :-1] |= dx
+    out[1:] |= dy
+    out[:-1] |= dy
+    return out
+
+
+class _Caster:
+    """Rays into the scene: nearest hit over all objects."""
+
+    def __init__(self, objs: list[PreparedObject]):
+        self.objs = objs
+
+    def nearest(self, o, d, t_min, t_max):
+        best = np.full(len(o), np.inf)
+        ids = np.full(len(o), -1, dtype=np.int64)
+        part = np.zeros(len(o), dtype=np.int64)
+        for obj in self.objs:
+            t, p = obj.intersect(o, d, t_min, np.minimum(t_max, best))
+            better = t < best
+            best[better] = t[better]
+            ids[better] = obj.index
+            part[better] = p[better]
+        return best, ids, part
+
+
+def _footprint(cam, P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy, size):
+    """ρ: the pixel's footprint in texels, from ray differentials on the tangent plane."""
+    def on_plane(o, d):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.einsum("ij,ij->i", P - o, Ng) / np.einsum("ij,ij->i", d, Ng)
+        return o + t[:, None] * d - P
+    A = np.stack([ps, pt], -1)                                 # (n, 3, 2)
+    AtA = np.einsum("nki,nkj->nij", A, A)
+    det = AtA[:, 0, 0] * AtA[:, 1, 1] - AtA[:, 0, 1] ** 2
+    ok = np.abs(det) > 0
+    inv = np.zeros_like(AtA)
+    safe = np.where(ok, det, 1.0)
+    inv[:, 0, 0], inv[:, 1, 1] = AtA[:, 1, 1] / safe, AtA[:, 0, 0] / safe
+    inv[:, 0, 1] = inv[:, 1, 0] = -AtA[:, 0, 1] / safe
+    rho = np.zeros(len(P))
+    for o, d in ((o_dx, d_dx), (o_dy, d_dy)):
+        dp = on_plane(o, d)
+        st = np.einsum("nij,nj->ni", inv, np.einsum("nki,nk->ni", A, dp))
+        r = np.hypot(st[:, 0] * size[0], st[:, 1] * size[1])
+        rho = np.maximum(rho, np.nan_to_num(r, nan=0.0, posinf=1e300))
+    return np.where(ok, rho, 0.0)
+
+
+def render_reference(scene: Scene, supersample: int = 1, deadline: float | None = None) -> ReferenceImage:
+    """Render `scene` exactly. deadline: a time.monotonic() value past which it raises ReferenceTimeout."""
+    t_start = time.perf_counter()
+
+    def check():
+        if deadline is not None and time.monotonic() > deadline:
+            raise ReferenceTimeout("the reference render passed its time limit")
+
+    cam = RayCamera.from_scene(scene)
+    objs = prepare(scene)
+    caster = _Caster(objs)
+    casters = [o for o in objs if o.obj.cast_shadows]
+    scale = scene_scale(objs, cam.eye)
+    depth_range = cam.depth_range([o.world_corners() for o in objs])
+    h, w = scene.height, scene.width
+    alpha = scene.output.alpha
+    ch = 4 if alpha else 3
+    srgb = scene.output.encoding == "srgb"
+    bg = np.asarray(scene.background, dtype=np.float64)
+    bg = srgb_encode(bg) if srgb else np.clip(bg, 0.0, 1.0)
+    n_lights = len(scene.lights)
+    mip = any(o.texture is not None and o.texture.src.filter == "mipmap" and o.texture.levels is not None for o in objs) \
+        or any(o.bump is not None and o.bump.src.filter == "mipmap" and o.bump.levels is not None for o in objs)
+
+    k = max(int(supersample), 1)
+    offsets = cam.sample_offsets(k)
+    acc = np.zeros((h * w, ch))
+    vis_acc = np.ones((h * w, n_lights)) * 0.0
+    ids_all = np.zeros((len(offsets), h * w), dtype=np.int64)
+    depth0 = np.full(h * w, np.inf)
+    for si, off in enumerate(offsets):
+        o_all, d_all = cam.rays(off)
+        if mip:
+            o_dx, d_dx = cam.rays((off[0] + 1.0, off[1]))
+            o_dy, d_dy = cam.rays((off[0], off[1] + 1.0))
+        for start in range(0, h * w, CHUNK):
+            check()
+            sl = slice(start, min(start + CHUNK, h * w))
+            o, d = o_all[sl], d_all[sl]
+            t_min, t_max = cam.t_range(d)
+            t, ids, part = caster.nearest(o, d, t_min, t_max)
+            ids_all[si, sl] = ids
+            color = np.tile(np.concatenate([bg, [0.0]])[:ch], (len(o), 1))
+            vis = np.ones((len(o), n_lights))
+            hit = ids >= 0
+            P = o + np.where(hit, t, 0.0)[:, None] * d
+            if si == 0:
+                depth0[sl] = np.where(hit, cam.eye_depth(P), np.inf)
+            for obj in objs:
+                sel = np.nonzero(ids == obj.index)[0]
+                if len(sel) == 0:
+                    continue
+                check()
+                fp = None
+                sampler = obj.texture if obj.texture is not None else obj.bump
+                if mip and sampler is not None and sampler.levels is not None and sampler.src.filter == "mipmap":
+                    p_obj = P[sel] @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
+                    surf = obj.shape.surface(p_obj, part[sel])
+                    from .camera import unit
+                    Ng = unit(obj.normals_to_world(surf.normal))
+                    rep = sampler.repeat
+                    ps = obj.vectors_to_world(surf.dpdu / rep[0])
+                    pt = obj.vectors_to_world(surf.dpdv / rep[1])
+                    rows, cols = sampler.levels[0].shape[:2]
+                    g = sel + start
+                    fp = _footprint(cam, P[sel], Ng, ps, pt, o_dx[g], d_dx[g], o_dy[g], d_dy[g], (cols, rows))
+                frag = fragment_stage(scene, cam, obj, P[sel], part[sel], casters, scale, depth_range, fp)
+                c = np.nan_to_num(frag.color, nan=0.0, posinf=1.0, neginf=0.0)
+                c = np.clip(c, 0.0, 1.0)
+                if srgb:
+                    c = srgb_encode(c)
+                color[sel, :3] = c
+                if alpha:
+                    color[sel, 3] = 1.0
+                vis[sel] = frag.vis
+            acc[sl] += color
+            vis_acc[sl] += vis
+    color = (acc / len(offsets)).reshape(h, w, ch)
+    vis_img = (vis_acc / len(offsets)).reshape(h, w, n_lights)
+    ids_img = ids_all[0].reshape(h, w)
+    mixed = (ids_all != ids_all[:1]).any(0).reshape(h, w)
+    edges = _neighbour_differs(ids_img) | mixed
+    lights = casting_lights(scene)
+    if lights:
+        v = vis_img[..., lights]
+        shadow_edges = _neighbour_differs(v) | ((v > 0) & (v < 1)).any(-1)
+    else:
+        shadow_edges = np.zeros((h, w), dtype=bool)
+    pixels = np.floor(color * 255.0 + 0.5).astype(np.uint8)
+    return ReferenceImage(color, pixels, ids_img, depth0.reshape(h, w), vis_img, edges, shadow_edges,
+                          lights, (time.perf_counter() - t_start) * 1e3)

@@ -1,0 +1,168 @@
+"""The reference's two shader stages, in float64, mirroring the GL pipeline.
+
+`vertex_stage` does what the GL vertex shader does for a mesh triangle's
+corners: world positions and normals and, for Gouraud, the lighting
+equation at each corner for the side the triangle shows. `fragment_stage`
+does the per-pixel part: the shading normal (exact for analytic shapes,
+interpolated with the ray's barycentric weights for meshes, which is the
+perspective-correct interpolation), bump, shadows, textures, the layer
+and the clamp. Inputs are the hits of one object; every array is (n, …).
+
+Decisions the specification leaves open (README): bump mapping perturbs
+the normal where the mode evaluates the equation — per pixel for `phong`
+and analytic shapes, per pixel on the face normal for `flat` (lighting
+still at the centroid), at each corner for `gouraud`; a `replace` texture
+shows T in the `combined` and `ambient` layers and no lit terms.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..scene import Scene
+from .camera import RayCamera, unit
+from .lighting import LightTerms, ambient_term, direct_terms
+from .objects import PreparedObject
+from .shadows import casting_lights, visibility
+from .textures import bump_normal
+
+
+@dataclasses.dataclass
+class Fragments:
+    """Per-hit outputs: color (n, 3) before the clamp, normal (n, 3) shading normal, vis (n, lights)."""
+    color: np.ndarray
+    normal: np.ndarray
+    vis: np.ndarray
+
+
+def _flip(n: np.ndarray, front: np.ndarray) -> np.ndarray:
+    return np.where(front[:, None], n, -n)
+
+
+def _bumped(prep: PreparedObject, m, uv, ps_obj, pt_obj, footprint=None):
+    """m perturbed by the object's bump map at texture coordinates uv; m, ps_obj, pt_obj: (n, 3)."""
+    b = prep.bump
+    if b is None:
+        return m
+    rep = b.repeat
+    ps = prep.vectors_to_world(ps_obj / rep[0])
+    pt = prep.vectors_to_world(pt_obj / rep[1])
+    hs, ht = b.height_gradient(b.lookup(uv), prep.obj.bump.strength, footprint)
+    return bump_normal(m, ps, pt, hs, ht)
+
+
+def vertex_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, tri: np.ndarray, front: np.ndarray,
+                 with_specular: bool):
+    """Gouraud corners of triangles `tri` (n,): per-light terms at each corner, each (n, 3, 3).
+
+    The corner normal is the vertex normal (bumped at the corner's own
+    texture coordinates with the triangle's P_s, P_t), negated for a triangle
+    seen from its back, as the GL path picks its back-side vertex terms.
+    """
+    mesh = prep.shape
+    n = len(tri)
+    P = (mesh.v[mesh.f[tri]].reshape(-1, 3)) @ prep.M[:3, :3].T + prep.M[:3, 3]
+    N = unit(prep.normals_to_world(mesh.corner_normals[tri].reshape(-1, 3)))
+    if prep.bump is not None:
+        ps, pt = mesh.triangle_uv_derivatives(tri)
+        N = _bumped(prep, N, mesh.corner_uv[tri].reshape(-1, 2), np.repeat(ps, 3, 0), np.repeat(pt, 3, 0))
+    N = _flip(N, np.repeat(front, 3))
+    V = cam.view_vectors(P)
+    terms = direct_terms(scene, P, N, V, prep.obj.material.shininess, with_specular)
+    shape = (n, 3, 3)
+    return LightTerms([d.reshape(shape) for d in terms.diffuse], [s.reshape(shape) for s in terms.specular]), N.reshape(shape)
+
+
+def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.ndarray, part: np.ndarray,
+                   casters, scale: float, depth_range, footprint: np.ndarray | None) -> Fragments:
+    """Shade the hits P (n, 3) on `prep` (parts `part`)."""
+    layer = scene.output.layer
+    mat = prep.obj.material
+    p_obj = P @ prep.Minv[:3, :3].T + prep.Minv[:3, 3]
+    surf = prep.shape.surface(p_obj, part)
+    Ng = unit(prep.normals_to_world(surf.normal))
+    V = cam.view_vectors(P)
+    front = np.einsum("ij,ij->i", Ng, V) >= 0
+    with_specular = mat.has_specular() and layer in ("combined", "specular")
+    tex = prep.texture
+    replace = tex is not None and prep.obj.texture.mode == "replace"
+
+    # The shading normal m (before the two-sided flip) and where the equation is evaluated.
+    bary = prep.shape.barycentric(p_obj, part) if prep.is_mesh else None
+    gouraud = prep.mode == "gouraud"
+    if prep.mode == "exact":
+        m = _bumped(prep, Ng, surf.uv, surf.dpdu, surf.dpdv, footprint)
+        P_shade = P
+    elif prep.mode == "flat":
+        m = _bumped(prep, Ng, surf.uv, surf.dpdu, surf.dpdv, footprint)
+        P_shade = prep.shape.centroid[part] @ prep.M[:3, :3].T + prep.M[:3, 3]
+    else:
+        corner = prep.normals_to_world(prep.shape.corner_normals[part].reshape(-1, 3)).reshape(-1, 3, 3)
+        corner = unit(corner)
+        m = np.einsum("ij,ijk->ik", bary, corner)
+        vanished = np.linalg.norm(m, axis=1) < 1e-12
+        m = np.where(vanished[:, None], Ng, unit(m))
+        if not gouraud:
+            m = _bumped(prep, m, surf.uv, surf.dpdu, surf.dpdv, footprint)
+        P_shade = P
+    N = _flip(m, front)
+
+    lights = casting_lights(scene)
+    vis = visibility(scene, casters, scale, P, Ng, prep.obj.receive_shadows)
+
+    lit_layer = layer in ("combined", "ambient", "diffuse", "specular")
+    k_d = np.asarray(mat.k_d(), dtype=np.float64)
+    k_s = np.asarray(mat.k_s(), dtype=np.float64)
+    diffuse = np.zeros_like(P)
+    specular = np.zeros_like(P)
+    if lit_layer and scene.lights and not replace and layer != "ambient":
+        if gouraud:
+            terms, corner_n = vertex_stage(scene, cam, prep, part, front, with_specular)
+            for i in range(len(scene.lights)):
+                diffuse += vis[:, i:i + 1] * np.einsum("ij,ijk->ik", bary, terms.diffuse[i])
+                specular += vis[:, i:i + 1] * np.einsum("ij,ijk->ik", bary, terms.specular[i])
+            N = unit(np.einsum("ij,ijk->ik", bary, corner_n))
+        else:
+            V_shade = cam.view_vectors(P_shade)
+            terms = direct_terms(scene, P_shade, N, V_shade, mat.shininess, with_specular)
+            for i in range(len(scene.lights)):
+                diffuse += vis[:, i:i + 1] * terms.diffuse[i]
+                specular += vis[:, i:i + 1] * terms.specular[i]
+        diffuse = np.minimum(k_d * diffuse, 1e300)
+        specular = np.minimum(k_s * specular, 1e300) if with_specular else np.zeros_like(P)
+    elif gouraud and layer == "normal":
+        _, corner_n = vertex_stage(scene, cam, prep, part, front, False)
+        N = unit(np.einsum("ij,ijk->ik", bary, corner_n))
+    ambient = np.broadcast_to(ambient_term(scene, mat), P.shape).copy()
+
+    T = None
+    if tex is not None and layer in ("combined", "ambient", "diffuse", "uv"):
+        st = tex.lookup(surf.uv)
+        if layer == "uv":
+            T = st
+        else:
+            T = tex.value(st, footprint)
+    if layer == "combined":
+        color = T if replace else ambient * (1 if T is None else T) + diffuse * (1 if T is None else T) + specular
+    elif layer == "ambient":
+        color = T if replace else ambient * (1 if T is None else T)
+    elif layer == "diffuse":
+        color = diffuse * (1 if T is None else T)
+    elif layer == "specular":
+        color = specular
+    elif layer == "shadow":
+        g = vis[:, lights].mean(axis=1) if lights else np.ones(len(P))
+        color = np.repeat(g[:, None], 3, axis=1)
+    elif layer == "normal":
+        color = 0.5 * (N + 1.0)
+    elif layer == "depth":
+        near, far = depth_range
+        z = cam.eye_depth(P)
+        g = np.clip((far - z) / (far - near), 0.0, 1.0)
+        color = np.repeat(g[:, None], 3, axis=1)
+    else:  # uv
+        st = T if T is not None else surf.uv
+        f = st - np.floor(st)
+        color = np.concatenate([f, np.zeros((len(P), 1))], axis=1)
+    return Fragments(np.asarray(color, dtype=np.float64), N, vis)
