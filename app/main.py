@@ -10,7 +10,7 @@ from renderer.limits import set_limits
 from renderer.scene import Scene
 
 from .render_queue import RenderQueue
-from .routes import health, render
+from .routes import compare, health, render
 from .settings import Settings, get_settings
 
 DESCRIPTION = """\
@@ -39,6 +39,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
     app.dependency_overrides[get_settings] = lambda: settings
     app.include_router(render.router)
+    app.include_router(compare.router)
     app.include_router(health.router)
 
     def openapi() -> dict:

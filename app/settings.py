@@ -20,6 +20,14 @@ class Settings(BaseSettings):
     retry_after_s: int = Field(1, ge=1, description="Retry-After of a 503 when the queue is full.")
     max_body_bytes: int = Field(64 * 1024 * 1024, ge=1, description="Largest request body (413 above).")
 
+    reference_max_rays: int = Field(
+        1_048_576, ge=1, description="/render/compare: most reference rays (pixels × supersamples); 422 above.")
+    reference_max_triangles: int = Field(
+        500_000, ge=1, description="/render/compare: most mesh triangles the reference traces; 422 above.")
+    reference_timeout_s: float = Field(60.0, gt=0, description="/render/compare: time limit of one reference render (503 past it).")
+    reference_workers: int = Field(1, ge=1, description="/render/compare: reference renders running at once.")
+    reference_queue_size: int = Field(2, ge=0, description="/render/compare: reference renders waiting before 503.")
+
     max_width: int = Field(4096, ge=1)
     max_height: int = Field(4096, ge=1)
     max_pixels: int = Field(16_777_216, ge=1)
