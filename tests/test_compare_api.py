@@ -1,0 +1,94 @@
+"""POST /render/compare through the HTTP API."""
+from __future__ import annotations
+
+import base64
+import io
+
+import numpy as np
+from PIL import Image
+
+from app.main import create_app
+from app.settings import Settings
+from fastapi.testclient import TestClient
+
+BOX = {"width": 64, "height": 64, "shading": "flat", "objects": [{"shape": "box"}],
+       "lights": [{"type": "directional", "direction": [0, 0, -1]}]}
+
+
+def _image(uri: str) -> np.ndarray:
+    assert uri.startswith("data:image/png;base64,")
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(uri.split(",", 1)[1]))))
+
+
+def _check_shape(j: dict) -> None:
+    assert set(j) == {"render", "reference", "difference", "metrics", "features"}
+    for part in ("render", "reference"):
+        assert isinstance(j[part]["ms"], float) and j[part]["ms"] >= 0
+    assert isinstance(j["difference"]["max_error"], float)
+    m = j["metrics"]
+    assert set(m) == {"all", "interior", "masked_share", "shadow_state_wrong"}
+    for k in ("all", "interior"):
+        assert set(m[k]) == {"rmse", "psnr", "max", "over_1", "over_8"}
+    assert all(isinstance(f, str) for f in j["features"])
+
+
+def test_flat_box_head_on_is_exact(client):
+    r = client.post("/render/compare", json=BOX)
+    assert r.status_code == 200, r.text
+    j = r.json()
+    _check_shape(j)
+    m = j["metrics"]
+    for k in ("all", "interior"):
+        assert m[k]["max"] <= 1 / 255 + 1e-9 and m[k]["over_1"] == 0.0
+    assert m["shadow_state_wrong"] is None
+    render, ref = _image(j["render"]["image"]), _image(j["reference"]["image"])
+    assert render.shape == ref.shape == (64, 64, 3)
+    assert np.abs(render.astype(int) - ref.astype(int)).max() <= 1
+    assert ref[32, 32].tolist() == [round(0.84 * 255)] * 3     # ambient 0.04 + diffuse 0.8
+    diff = _image(j["difference"]["image"])
+    assert diff.shape[0] > 64 and diff.shape[1] >= 64          # the legend below
+
+
+def test_error_grows_as_segments_shrink(client):
+    errs = []
+    for seg in (64, 16, 6):
+        scene = {"width": 64, "height": 64, "objects": [{"shape": "sphere", "segments": seg, "rings": max(seg // 2, 2),
+                                                           "material": {"specular": 0.5}}],
+                 "lights": [{"type": "point", "position": [2, 2, 4]}]}
+        j = client.post("/render/compare", json=scene).json()
+        errs.append(j["metrics"]["interior"]["rmse"])
+        assert j["metrics"]["interior"]["psnr"] < 100
+    assert errs[0] < errs[1] < errs[2], errs
+
+
+def test_shadow_state_is_reported_when_a_light_casts(client):
+    scene = {"width": 32, "height": 32, "camera": {"position": [0, 4, 3]},
+             "lights": [{"type": "directional", "direction": [0, -1, 0], "cast_shadows": True}],
+             "objects": [{"shape": "plane", "size": [4, 4]},
+                         {"shape": "sphere", "transform": {"translate": [0, 1, 0]}, "radius": 0.5}]}
+    j = client.post("/render/compare", json=scene).json()
+    assert isinstance(j["metrics"]["shadow_state_wrong"], float)
+
+
+def test_too_big_for_the_reference_is_a_422_naming_the_field():
+    settings = Settings(reference_max_rays=1000, reference_max_triangles=10)
+    with TestClient(create_app(settings)) as c:
+        r = c.post("/render/compare", json={"width": 64, "height": 64, "objects": [{"shape": "sphere"}]})
+        assert r.status_code == 422
+        d = r.json()["detail"][0]
+        assert d["loc"] == ["body", "width"] and "1000" in d["msg"]
+        mesh = {"shape": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "faces": [[0, 1, 2]] * 11}
+        r = c.post("/render/compare", json={"width": 8, "height": 8, "objects": [mesh]})
+        assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "objects", 0]
+
+
+def test_reference_time_limit_is_a_503():
+    settings = Settings(reference_timeout_s=1e-6)
+    with TestClient(create_app(settings)) as c:
+        r = c.post("/render/compare", json=BOX)
+        assert r.status_code == 503 and "time limit" in r.json()["detail"]
+
+
+def test_invalid_scene_is_a_422(client):
+    r = client.post("/render/compare", json={"width": -1})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"][:2] == ["body", "width"]
