@@ -46,6 +46,13 @@ def _serve(args) -> int:
     return 0
 
 
+def _report(args) -> int:
+    from renderer.report.study import report
+
+    report(args.quick, Path(args.out), size=args.size, repeats=args.repeats, only=args.scenes or None)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="shaded", description="Render shaded images of 3D scenes.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -60,6 +67,13 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--workers", type=int, default=None)
     s.add_argument("--log-level", default="info")
     s.set_defaults(fn=_serve)
+    rp = sub.add_parser("report", help="measure error against run time for every quality knob")
+    rp.add_argument("--quick", action="store_true", help="a small suite that finishes in under a minute")
+    rp.add_argument("--out", default="report", help="directory for report.csv and report.png")
+    rp.add_argument("--size", type=int, default=None, help="image side in pixels (96 quick, 256 full)")
+    rp.add_argument("--repeats", type=int, default=None, help="timed renders per setting (3 quick, 7 full)")
+    rp.add_argument("--scenes", nargs="*", default=None, help="only these scenes of the suite")
+    rp.set_defaults(fn=_report)
     args = p.parse_args(argv)
     return args.fn(args)
 

@@ -1,0 +1,1 @@
+"""The error-against-run-time study behind `shaded report`."""

@@ -1,0 +1,27 @@
+"""`shaded report --quick`: the convergence study runs and converges as theory says."""
+from __future__ import annotations
+
+import csv
+import re
+
+from app.cli import main
+
+
+def test_report_quick_tessellation_slope(tmp_path, capsys):
+    assert main(["report", "--quick", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    slopes = {m.group(1): float(m.group(2))
+              for m in re.finditer(r"(sphere_\w+) / segments: ([-+]\d+\.\d+)", out)}
+    assert set(slopes) == {"sphere_directional", "sphere_point", "sphere_spot"}, out
+    for name, slope in slopes.items():
+        assert -2.5 <= slope <= -1.5, (name, slope)
+    for table in ("sphere_directional", "mesh_low_poly", "| setting | median ms | RMSE | PSNR dB | max | > 1/255 |"):
+        assert table in out
+    rows = list(csv.DictReader(open(tmp_path / "report.csv")))
+    assert {r["scene"] for r in rows} >= {"sphere_directional", "sphere_point", "sphere_spot", "mesh_low_poly"}
+    # the mesh's shading modes are each exact definitions: the GPU matches them to 8-bit rounding
+    mesh = [r for r in rows if r["scene"] == "mesh_low_poly"]
+    assert len(mesh) == 3 and all(float(r["max"]) <= 2 / 255 for r in mesh)
+    seg = [float(r["rmse"]) for r in rows if r["scene"] == "sphere_directional" and r["knob"] == "segments"]
+    assert seg == sorted(seg, reverse=True)
+    assert (tmp_path / "report.png").stat().st_size > 10_000
