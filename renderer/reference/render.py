@@ -137,6 +137,10 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
     acc = np.zeros((h * w, ch))
     vis_acc = np.ones((h * w, n_lights)) * 0.0
     ids_all = np.zeros((len(offsets), h * w), dtype=np.int64)
+    parts0 = np.zeros(h * w, dtype=np.int64)
+    # Boundaries between parts count as edges where the value may jump across them: box faces,
+    # caps, flat-shaded triangles; smooth-shaded mesh triangles meet continuously.
+    faceted = np.array([not o.is_mesh or o.mode == "flat" for o in objs] + [False])
     depth0 = np.full(h * w, np.inf)
     for si, off in enumerate(offsets):
         o_all, d_all = cam.rays(off)
@@ -156,6 +160,7 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
             P = o + np.where(hit, t, 0.0)[:, None] * d
             if si == 0:
                 depth0[sl] = np.where(hit, cam.eye_depth(P), np.inf)
+                parts0[sl] = np.where(faceted[ids], part, 0)
             for obj in objs:
                 sel = np.nonzero(ids == obj.index)[0]
                 if len(sel) == 0:
@@ -189,7 +194,7 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
     vis_img = (vis_acc / len(offsets)).reshape(h, w, n_lights)
     ids_img = ids_all[0].reshape(h, w)
     mixed = (ids_all != ids_all[:1]).any(0).reshape(h, w)
-    edges = _neighbour_differs(ids_img) | mixed
+    edges = _neighbour_differs(np.stack([ids_img, parts0.reshape(h, w)], -1)) | mixed
     lights = casting_lights(scene)
     if lights:
         v = vis_img[..., lights]
