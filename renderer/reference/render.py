@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from ..scene import Scene
-from .camera import RayCamera
+from .camera import RayCamera, unit
 from .objects import PreparedObject, prepare, scene_scale
 from .shadows import casting_lights
 from .stages import fragment_stage
@@ -135,7 +135,7 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
     k = max(int(supersample), 1)
     offsets = cam.sample_offsets(k)
     acc = np.zeros((h * w, ch))
-    vis_acc = np.ones((h * w, n_lights)) * 0.0
+    vis_acc = np.zeros((h * w, n_lights))
     ids_all = np.zeros((len(offsets), h * w), dtype=np.int64)
     parts0 = np.zeros(h * w, dtype=np.int64)
     # Boundaries between parts count as edges where the value may jump across them: box faces,
@@ -171,7 +171,6 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
                 if mip and sampler is not None and sampler.levels is not None and sampler.src.filter == "mipmap":
                     p_obj = P[sel] @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
                     surf = obj.shape.surface(p_obj, part[sel])
-                    from .camera import unit
                     Ng = unit(obj.normals_to_world(surf.normal))
                     rep = sampler.repeat
                     ps = obj.vectors_to_world(surf.dpdu / rep[0])
