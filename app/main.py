@@ -11,8 +11,7 @@ from renderer.limits import set_limits
 from renderer.scene import Scene
 
 from .render_queue import RenderQueue
-from .routes import health, render
-from .routes import playground, presets
+from .routes import compare, health, playground, presets, render
 from .settings import Settings, get_settings
 
 DESCRIPTION = """\
@@ -41,6 +40,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
     app.dependency_overrides[get_settings] = lambda: settings
     app.include_router(render.router)
+    app.include_router(compare.router)
     app.include_router(health.router)
     app.include_router(presets.router)
     # The playground: GET / and its assets under /static (no catch-all, so API routes keep priority).
