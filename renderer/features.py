@@ -15,6 +15,7 @@ import dataclasses
 from typing import Optional
 
 from .scene import DirectionalLight, PointLight, Scene, SpotLight
+from .shadows import shadow_features
 
 _LIT_LAYERS = ("combined", "ambient", "diffuse", "specular", "shadow")
 
@@ -34,6 +35,13 @@ class Features:
     texture: Optional[str] = None          # image | checker | stripes | fake_sphere | noise
     texture_mode: Optional[str] = None     # modulate | replace
     uv: bool = False                       # texture coordinates are read (texture, bump or uv layer)
+    # Shadows (see renderer.shadows): shadowed lights per type that this object receives
+    # (0 when it does not receive), the technique and the map filter.
+    num_dir_light_shadows: int = 0
+    num_point_light_shadows: int = 0
+    num_spot_light_shadows: int = 0
+    shadow_technique: Optional[str] = None  # map | planar
+    shadow_filter: Optional[str] = None     # hard | pcf (map only)
 
     def defines(self) -> dict[str, str]:
         """The `#define` lines (name → value, '' for a bare define) of this feature set."""
@@ -99,5 +107,6 @@ def derive_features(scene: Scene) -> list[Features]:
             texture=texture,
             texture_mode=tex.mode if texture is not None else None,
             uv=texture is not None or layer == "uv",
+            **shadow_features(scene, obj, direct or layer == "shadow"),
         ))
     return out

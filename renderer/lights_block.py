@@ -27,10 +27,14 @@ def _rgb(c) -> list[float]:
 
 
 def grouped_lights(scene: Scene) -> tuple[list, list, list]:
-    """(directional, point, spot) lights in the order of the shader's arrays."""
-    return ([l for l in scene.lights if isinstance(l, DirectionalLight)],
-            [l for l in scene.lights if isinstance(l, PointLight)],
-            [l for l in scene.lights if isinstance(l, SpotLight)])
+    """(directional, point, spot) lights in the order of the shader's arrays.
+
+    Within each type the lights with `cast_shadows` come first (in scene
+    order), so that shadowed lights are the indices below NUM_<TYPE>_LIGHT_SHADOWS.
+    """
+    def group(kind):
+        return sorted((l for l in scene.lights if isinstance(l, kind)), key=lambda l: not l.cast_shadows)
+    return group(DirectionalLight), group(PointLight), group(SpotLight)
 
 
 def spot_cone(light: SpotLight) -> list[float]:

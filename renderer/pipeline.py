@@ -20,6 +20,7 @@ from .gpu.programs import LRU, build_program
 from .gpu.resources import Framebuffers, GpuGeometry
 from .lights_block import pack_lights
 from .passes import main_pass
+from .passes.shadow_pass import ShadowStage
 from .scene import Scene
 
 LIGHTS_BINDING = 0
@@ -50,6 +51,7 @@ class Renderer:
         self.geometry = LRU(geometry_capacity, lambda g: g.release())
         self.framebuffers = Framebuffers(self.ctx)
         self._lights_ubo: moderngl.Buffer | None = None
+        self.shadow_stage = ShadowStage(self)
         self.compiles = 0
         self.frames = 0
 
@@ -109,13 +111,22 @@ class Renderer:
         t1 = time.perf_counter()
         timings["geometry"] = (t1 - t0) * 1e3
 
+        shadow = self.shadow_stage.render(scene, items, boxes, camera)
+        if shadow is not None:
+            shadow.bind_textures()
+            self.ctx.finish()
+            t_shadow = time.perf_counter()
+            timings["shadow"] = (t_shadow - t1) * 1e3
+            t1 = t_shadow
+
         samples = min(scene.output.samples, max(self.device.max_samples, 1))
         fbo, resolve, *_ = self.framebuffers.get(scene.width, scene.height, samples)
         fbo.use()
         bg = np.asarray(scene.background, dtype=np.float64)
         bg = srgb_encode(bg) if scene.output.encoding == "srgb" else np.clip(bg, 0.0, 1.0)
         fbo.clear(*bg, 0.0 if scene.output.alpha else 1.0, depth=1.0)
-        main_pass.draw(self.ctx, scene, camera, items, LIGHTS_BINDING)
+        main_pass.draw(self.ctx, scene, camera, items, LIGHTS_BINDING,
+                       program_setup=shadow.program_uniforms if shadow is not None else None)
         if resolve is not None:
             self.ctx.copy_framebuffer(resolve, fbo)
         self.ctx.finish()
@@ -136,6 +147,7 @@ class Renderer:
                      uploads=uploads)
 
     def release(self) -> None:
+        self.shadow_stage.release()
         self.programs.clear()
         self.geometry.clear()
         self.framebuffers.cache.clear()

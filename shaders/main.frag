@@ -2,6 +2,7 @@
 #include <common>
 #include <lights_pars>
 #include <material_pars>
+#include <shadowmap_pars_fragment>
 #include <lighting_pars>
 #include <varyings_pars_fragment>
 #include <uv_pars_fragment>
@@ -12,7 +13,9 @@ out vec4 frag_color;
 
 void main() {
 #include <normal_fragment>
+#include <shadowmap_fragment>
 #include <lights_fragment>
+#include <shadowmap_gouraud_fragment>
 #include <layer_fragment>
 #include <output_fragment>
 }

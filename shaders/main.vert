@@ -2,6 +2,7 @@
 #include <common>
 #include <lights_pars>
 #include <material_pars>
+#include <shadowmap_pars_vertex>
 #include <lighting_pars>
 #include <transform_pars_vertex>
 #include <uv_pars_vertex>
@@ -11,4 +12,5 @@ void main() {
 #include <transform_vertex>
 #include <uv_vertex>
 #include <gouraud_vertex>
+#include <shadowmap_gouraud_vertex>
 }

@@ -63,11 +63,15 @@ def frame_uniforms(program: moderngl.Program, camera, lights_binding: int) -> No
         block.binding = lights_binding
 
 
-def draw(ctx: moderngl.Context, scene, camera, items: list[DrawItem], lights_binding: int) -> None:
+def draw(ctx: moderngl.Context, scene, camera, items: list[DrawItem], lights_binding: int,
+         program_setup=None) -> None:
+    """`program_setup(program)`, when given, writes further per-frame uniforms (shadows)."""
     seen: set[int] = set()
     for item in items:
         if id(item.program) not in seen:
             frame_uniforms(item.program, camera, lights_binding)
+            if program_setup is not None:
+                program_setup(item.program)
             seen.add(id(item.program))
         object_uniforms(scene, item)
         # A mirroring transform reverses the winding: keep outward faces "front".

@@ -27,5 +27,9 @@
 #elif defined(LAYER_UV)
     color = vec3(fract(v_uv), 0.0);
 #elif defined(LAYER_SHADOW)
+#if NUM_LIGHT_SHADOWS > 0
+    color = vec3(shadow_mean_visibility(v_position));
+#else
     color = vec3(1.0);
+#endif
 #endif

@@ -1,0 +1,72 @@
+"""Planar (projected) shadows: per-light screen-space masks of the casters projected onto the plane.
+
+Every casting object is drawn with the camera's view-projection times the
+planar projection from light k (`shadows.planar_projection`) into channel
+k % 4 of an RGBA8 mask k // 4 of the output's size, cleared to 1: covered
+pixels become 0, so overlapping shadows of one light darken once. The
+plane's receivers (objects lying in the plane, `shadows.planar_receiver`)
+read their pixel of the mask as the light's visibility. Parts of casters
+below the plane are discarded per fragment; lights at or below the plane
+leave their channel at 1.
+"""
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+
+from .. import shadows
+from ..gpu.programs import LRU
+
+PROGRAM_KEY = ("planar_mask",)
+
+
+class MaskTargets:
+    """RGBA8 mask textures with framebuffers per (width, height, slot), bounded, released on eviction."""
+
+    def __init__(self, ctx: moderngl.Context, capacity: int = 8):
+        self.ctx = ctx
+        self.cache = LRU(capacity, lambda entry: [obj.release() for obj in entry])
+
+    def get(self, size: tuple[int, int], slot: int) -> tuple[moderngl.Texture, moderngl.Framebuffer]:
+        def make():
+            tex = self.ctx.texture(size, 4)
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            return tex, self.ctx.framebuffer(color_attachments=[tex])
+        return self.cache.get((size[0], size[1], slot), make)
+
+
+def render_masks(stage, scene, items: list, camera, lights: list) -> list[moderngl.Texture]:
+    """The masks of `lights` (in global shadow order), one texture per four lights."""
+    from .shadow_pass import f32
+
+    ctx = stage.ctx
+    eye = camera.eye
+    plane = scene.shadows.plane
+    pi = shadows.plane_vector(plane, eye)
+    key, program = stage.caster_program(planar=True)
+    casters = [(it.model, stage.renderer.geometry_for(it.obj).vertex_array(program, key, flat=False))
+               for it in items if it.obj.cast_shadows and not shadows.planar_receiver(it.obj, plane)]
+    program["u_plane"].value = tuple(float(x) for x in pi)
+    size = (scene.width, scene.height)
+    textures = []
+    ctx.disable(moderngl.DEPTH_TEST)
+    try:
+        for slot in range((len(lights) + 3) // 4):
+            tex, fbo = stage.masks.get(size, slot)
+            fbo.use()
+            fbo.color_mask = (True, True, True, True)
+            fbo.clear(1.0, 1.0, 1.0, 1.0)
+            for k in range(slot * 4, min(len(lights), slot * 4 + 4)):
+                proj = shadows.planar_projection(pi, shadows.light_vector(lights[k], eye))
+                if proj is None or not casters:
+                    continue
+                fbo.color_mask = tuple(c == k % 4 for c in range(4))
+                program["u_caster_view_proj"].write(f32(camera.view_proj @ proj))
+                for model, vao in casters:
+                    program["u_model"].write(f32(model))
+                    vao.render(moderngl.TRIANGLES)
+            fbo.color_mask = (True, True, True, True)
+            textures.append(tex)
+    finally:
+        ctx.enable(moderngl.DEPTH_TEST)
+    return textures

@@ -1,0 +1,173 @@
+"""The shadow stage: depth buffers from each shadowed light (or planar masks), and their uniforms.
+
+`ShadowStage.render` runs before the main pass and returns a `ShadowFrame`
+(None when no light casts a shadow: then nothing is drawn, bound or set).
+The frame binds its textures to units `SHADOW_UNIT_BASE + k` and writes the
+shadow uniforms of each main-pass program that reads them.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import moderngl
+
+from .. import shadows
+from ..gpu.programs import LRU, build_program
+from ..scene import DirectionalLight, PointLight, Scene
+from . import planar_pass
+
+# Texture units of the shadow buffers (or planar masks): k-th shadowed light at BASE + k.
+SHADOW_UNIT_BASE = 8
+DEPTH_PROGRAM_KEY = ("shadow_depth",)
+
+
+def f32(m: np.ndarray) -> bytes:
+    """Column-major float32 bytes of a matrix, as GLSL reads it."""
+    return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
+
+
+class DepthTargets:
+    """Depth textures (with their framebuffers) per (width, height, slot), bounded, released on eviction.
+
+    `slot` is the texture's place among those of the same size in one frame,
+    so a frame with several shadowed lights of one size gets distinct buffers
+    and the next frame reuses them.
+    """
+
+    def __init__(self, ctx: moderngl.Context, capacity: int = 24):
+        self.ctx = ctx
+        self.cache = LRU(capacity, lambda entry: [obj.release() for obj in entry])
+
+    def get(self, size: tuple[int, int], slot: int) -> tuple[moderngl.Texture, moderngl.Framebuffer]:
+        def make():
+            tex = self.ctx.depth_texture(size)
+            tex.repeat_x = tex.repeat_y = False
+            tex.compare_func = "<="
+            return tex, self.ctx.framebuffer(depth_attachment=tex)
+        return self.cache.get((size[0], size[1], slot), make)
+
+
+@dataclasses.dataclass
+class ShadowFrame:
+    """What the main pass needs of this frame's shadows. Lists run over the global shadow index k."""
+    technique: str                       # map | planar
+    lights: list                         # the shadowed lights
+    textures: list                       # map: one depth texture per light; planar: one mask per 4 lights
+    setups: list                         # map: MapSetup per light; planar: []
+    light_vectors: np.ndarray            # (S, 4) camera-relative
+    normal_offset: float
+    explicit_bias: float
+    pcf_radius: float
+
+    def bind_textures(self) -> None:
+        for i, tex in enumerate(self.textures):
+            tex.use(location=SHADOW_UNIT_BASE + i)
+
+    def program_uniforms(self, program: moderngl.Program) -> None:
+        """Write the shadow uniforms `program` reads (programs of non-receivers read none)."""
+        n = len(self.lights)
+        _array(program, "u_shadow_light", self.light_vectors.astype(np.float32), 16)
+        _array(program, "u_shadow_light_diffuse",
+               np.array([l.diffuse_intensity() for l in self.lights], dtype=np.float32).clip(0, 1e15), 12)
+        _array(program, "u_shadow_light_specular",
+               np.array([l.specular_intensity() for l in self.lights], dtype=np.float32).clip(0, 1e15), 12)
+        if self.technique == "planar":
+            _array(program, "u_planar_mask",
+                   np.arange(SHADOW_UNIT_BASE, SHADOW_UNIT_BASE + len(self.textures), dtype=np.int32), 4)
+            return
+        _array(program, "u_shadow_map", np.arange(SHADOW_UNIT_BASE, SHADOW_UNIT_BASE + n, dtype=np.int32), 4)
+        _array(program, "u_shadow_matrix",
+               np.stack([np.ascontiguousarray(s.matrix.T) for s in self.setups]).astype(np.float32), 64)
+        _array(program, "u_shadow_params", np.array(
+            [[s.texel_scale, self.normal_offset, self.explicit_bias, 1.0 / s.tile] for s in self.setups],
+            dtype=np.float32), 16)
+        _array(program, "u_shadow_depth_range", np.array([s.depth_range for s in self.setups], dtype=np.float32), 8)
+        member = program.get("u_pcf_radius", None)
+        if member is not None:
+            member.value = float(self.pcf_radius)
+
+
+def _array(program: moderngl.Program, name: str, data: np.ndarray, item_bytes: int) -> None:
+    """Write the first `array_length` items of `data` to a uniform array, if the program has it."""
+    member = program.get(name, None)
+    if member is None:
+        return
+    count = getattr(member, "array_length", 1)
+    member.write(np.ascontiguousarray(data).tobytes()[:count * item_bytes])
+
+
+class ShadowStage:
+    """Owns the shadow targets; draws with the renderer's cached programs and geometry."""
+
+    def __init__(self, renderer):
+        self.renderer = renderer
+        self.ctx: moderngl.Context = renderer.ctx
+        self.depth_targets = DepthTargets(self.ctx)
+        self.masks = planar_pass.MaskTargets(self.ctx)
+
+    def caster_program(self, planar: bool) -> tuple[tuple, moderngl.Program]:
+        key = planar_pass.PROGRAM_KEY if planar else DEPTH_PROGRAM_KEY
+        r = self.renderer
+
+        def make():
+            r.compiles += 1
+            defines = {"USE_PLANAR_PROJECTION": ""} if planar else {}
+            return key, build_program(self.ctx, "shadow_depth.vert", "shadow_depth.frag", defines)
+        return r.programs.get(key, make)
+
+    def render(self, scene: Scene, items: list, boxes: list, camera) -> ShadowFrame | None:
+        """items: the main pass's DrawItems; boxes: world (8, 3) corners per object (same order)."""
+        dirs, points, spots = shadows.shadowed_lights(scene)
+        lights = dirs + points + spots
+        if not lights:
+            return None
+        eye = camera.eye
+        offset, bias = shadows.bias_params(scene)
+        sh = scene.shadows
+        vectors = np.array([shadows.light_vector(l, eye) for l in lights])
+        if sh.technique == "planar":
+            textures = planar_pass.render_masks(self, scene, items, camera, lights)
+            return ShadowFrame("planar", lights, textures, [], vectors, offset, bias, sh.pcf_radius)
+        casters = [(it, b) for it, b in zip(items, boxes) if it.obj.cast_shadows]
+        caster_boxes = [b for _, b in casters]
+        receiver_boxes = [b for it, b in zip(items, boxes) if it.obj.receive_shadows]
+        max_tex = self.renderer.device.max_texture_size
+        setups = []
+        for l in lights:
+            if isinstance(l, DirectionalLight):
+                setups.append(shadows.fit_directional(l, eye, caster_boxes, receiver_boxes, sh.map_size))
+            elif isinstance(l, PointLight):
+                setups.append(shadows.fit_point(l, eye, caster_boxes, receiver_boxes, sh.map_size, max_tex))
+            else:
+                setups.append(shadows.fit_spot(l, eye, caster_boxes, receiver_boxes, sh.map_size))
+        key, program = self.caster_program(planar=False)
+        vaos = [(it.model, self.renderer.geometry_for(it.obj).vertex_array(program, key, flat=False))
+                for it, _ in casters]
+        ctx = self.ctx
+        ctx.polygon_offset = shadows.POLYGON_OFFSET if bias < 0 else (0.0, 0.0)
+        textures = []
+        used: dict[tuple[int, int], int] = {}
+        flt = moderngl.LINEAR if sh.filter == "pcf" else moderngl.NEAREST
+        try:
+            for setup in setups:
+                slot = used.get(setup.size, 0)
+                used[setup.size] = slot + 1
+                tex, fbo = self.depth_targets.get(setup.size, slot)
+                tex.filter = (flt, flt)
+                fbo.use()
+                fbo.clear(depth=1.0)
+                for viewport, vp in setup.faces:
+                    ctx.viewport = viewport
+                    program["u_caster_view_proj"].write(f32(vp))
+                    for model, vao in vaos:
+                        program["u_model"].write(f32(model))
+                        vao.render(moderngl.TRIANGLES)
+                textures.append(tex)
+        finally:
+            ctx.polygon_offset = (0.0, 0.0)
+        return ShadowFrame("map", lights, textures, setups, vectors, offset, bias, sh.pcf_radius)
+
+    def release(self) -> None:
+        self.depth_targets.cache.clear()
+        self.masks.cache.clear()

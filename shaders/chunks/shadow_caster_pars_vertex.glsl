@@ -1,0 +1,9 @@
+// Casters drawn from a light (shadow_depth) or projected onto the shadow plane
+// (planar_mask): only positions are read.
+uniform mat4 u_model;               // object → camera-relative world
+uniform mat4 u_caster_view_proj;    // camera-relative world → clip of this draw
+in vec3 a_position;
+#ifdef USE_PLANAR_PROJECTION
+uniform vec4 u_plane;               // camera-relative (n, d), unit n
+out float v_plane_distance;         // signed distance of the unprojected point above the plane
+#endif

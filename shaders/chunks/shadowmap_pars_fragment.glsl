@@ -1,0 +1,141 @@
+// Per-light, per-pixel shadow visibility vis_k ∈ [0, 1] of the shadowed lights:
+// shadow buffers (SHADOW_TECHNIQUE_MAP) or the planar screen-space masks
+// (SHADOW_TECHNIQUE_PLANAR). Defines LIGHT_VISIBILITY for lighting_pars.
+#include <shadow_count>
+#if NUM_LIGHT_SHADOWS > 0
+// xyz: camera-relative light position (w = 1) or unit vector towards the light (w = 0).
+uniform vec4 u_shadow_light[NUM_LIGHT_SHADOWS];
+// The geometric normal facing the viewer, set by shadowmap_fragment.
+vec3 shadow_normal = vec3(0.0, 1.0, 0.0);
+
+#ifdef SHADOW_TECHNIQUE_MAP
+uniform sampler2DShadow u_shadow_map[NUM_LIGHT_SHADOWS];
+// Camera-relative world → light clip (directional and spot lights).
+uniform mat4 u_shadow_matrix[NUM_LIGHT_SHADOWS];
+// x: texel world size per unit of clip w (point: of face depth); y: normal offset in texels;
+// z: explicit bias in scene units (< 0: automatic); w: 1 / texels per face side.
+uniform vec4 u_shadow_params[NUM_LIGHT_SHADOWS];
+uniform vec2 u_shadow_depth_range[NUM_LIGHT_SHADOWS];   // point lights: near, far
+#ifdef SHADOW_FILTER_PCF
+uniform float u_pcf_radius;                           // in texels
+#endif
+
+// Point lights: a 3 × 2 atlas of 90° faces (forward, up), as renderer/shadows.py CUBE_FACES.
+const vec3 CUBE_FORWARD[6] = vec3[6](vec3(1, 0, 0), vec3(-1, 0, 0), vec3(0, 1, 0), vec3(0, -1, 0),
+                                     vec3(0, 0, 1), vec3(0, 0, -1));
+const vec3 CUBE_UP[6] = vec3[6](vec3(0, 1, 0), vec3(0, 1, 0), vec3(0, 0, 1), vec3(0, 0, 1),
+                                vec3(0, 1, 0), vec3(0, 1, 0));
+
+int cube_face(vec3 d) {
+    vec3 a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) return d.x >= 0.0 ? 0 : 1;
+    if (a.y >= a.z) return d.y >= 0.0 ? 2 : 3;
+    return d.z >= 0.0 ? 4 : 5;
+}
+
+// One depth comparison of receiver direction d (from the light) sampled along direction s.
+float cube_compare(int k, vec3 d, vec3 s) {
+    int face = cube_face(s);
+    vec3 fw = CUBE_FORWARD[face];
+    vec3 up = CUBE_UP[face];
+    float m = dot(s, fw);
+    vec2 xy = vec2(dot(s, cross(fw, up)), dot(s, up)) / m;
+    float inset = 0.5 * u_shadow_params[k].w;
+    vec2 uv = (vec2(face % 3, face / 3) + clamp(0.5 + 0.5 * xy, inset, 1.0 - inset)) / vec2(3.0, 2.0);
+    vec2 nf = u_shadow_depth_range[k];
+    float depth = max(dot(d, fw), 1e-30);
+    if (depth < nf.x) return 1.0;                // nearer than every caster
+    float ref = nf.y / (nf.y - nf.x) * (1.0 - nf.x / depth);
+    return texture(u_shadow_map[k], vec3(uv, ref));
+}
+
+float map_compare(int k, vec4 clip) {
+    vec3 ndc = clip.xyz / clip.w;
+    if (!(clip.w > 0.0) || any(greaterThan(abs(ndc), vec3(1.0)))) return 1.0;   // outside the buffer: unshadowed
+    return texture(u_shadow_map[k], vec3(0.5 * ndc + 0.5));
+}
+
+float shadow_visibility(int k, vec3 P) {
+    vec4 light = u_shadow_light[k];
+    vec4 prm = u_shadow_params[k];
+    vec3 L = light.w > 0.5 ? safe_normalize(light.xyz - P, shadow_normal) : light.xyz;
+    bool point = k >= NUM_DIR_LIGHT_SHADOWS && k < NUM_DIR_LIGHT_SHADOWS + NUM_POINT_LIGHT_SHADOWS;
+    vec3 offset;
+    if (prm.z >= 0.0) {
+        offset = prm.z * L;
+    } else {
+        // Normal offset of (texels) · texel world size · sin θ, on the light's side of the surface.
+        float ndl = dot(shadow_normal, L);
+        vec3 n = ndl < 0.0 ? -shadow_normal : shadow_normal;
+        float texel = prm.x * (point ? max3(abs(P - light.xyz)) : (u_shadow_matrix[k] * vec4(P, 1.0)).w);
+        offset = n * (prm.y * texel * sqrt(max(1.0 - ndl * ndl, 0.0)));
+    }
+    vec3 Q = P + offset;
+    if (point) {
+        vec3 d = Q - light.xyz;
+#ifdef SHADOW_FILTER_PCF
+        // Taps spread across the face (and over its edges) in direction space.
+        int face = cube_face(d);
+        vec3 fw = CUBE_FORWARD[face], up = CUBE_UP[face];
+        float step_dir = 2.0 * prm.w * dot(d, fw);        // one texel in direction units
+        int n = clamp(int(ceil(u_pcf_radius)), 1, 4);
+        float h = u_pcf_radius / float(n) * step_dir;
+        float sum = 0.0;
+        for (int y = -n; y <= n; ++y)
+            for (int x = -n; x <= n; ++x)
+                sum += cube_compare(k, d, d + (float(x) * h) * cross(fw, up) + (float(y) * h) * up);
+        return sum / float((2 * n + 1) * (2 * n + 1));
+#else
+        return cube_compare(k, d, d);
+#endif
+    }
+    vec4 clip = u_shadow_matrix[k] * vec4(Q, 1.0);
+#ifdef SHADOW_FILTER_PCF
+    int n = clamp(int(ceil(u_pcf_radius)), 1, 4);
+    // One texel in clip units: 2 / size, times w for a perspective buffer.
+    float h = u_pcf_radius / float(n) * 2.0 * prm.w * clip.w;
+    float sum = 0.0;
+    for (int y = -n; y <= n; ++y)
+        for (int x = -n; x <= n; ++x)
+            sum += map_compare(k, clip + vec4(float(x) * h, float(y) * h, 0.0, 0.0));
+    return sum / float((2 * n + 1) * (2 * n + 1));
+#else
+    return map_compare(k, clip);
+#endif
+}
+#endif
+
+#ifdef SHADOW_TECHNIQUE_PLANAR
+// One RGBA8 screen-space mask per four lights: channel k % 4 of mask k / 4 is 0 where
+// light k's projected casters cover the plane.
+uniform sampler2D u_planar_mask[(NUM_LIGHT_SHADOWS + 3) / 4];
+
+float shadow_visibility(int k, vec3 P) {
+    return texelFetch(u_planar_mask[k / 4], ivec2(gl_FragCoord.xy), 0)[k % 4];
+}
+#endif
+
+#ifdef SHADING_GOURAUD
+#if NUM_LIGHTS > 0
+in vec4 v_shadowed_terms[NUM_LIGHT_SHADOWS];
+uniform vec3 u_shadow_light_diffuse[NUM_LIGHT_SHADOWS];    // I_d of each shadowed light
+uniform vec3 u_shadow_light_specular[NUM_LIGHT_SHADOWS];   // I_s
+#endif
+#else
+float light_visibility_DIR(int i, vec3 p) { return i < NUM_DIR_LIGHT_SHADOWS ? shadow_visibility(i, p) : 1.0; }
+float light_visibility_POINT(int i, vec3 p) {
+    return i < NUM_POINT_LIGHT_SHADOWS ? shadow_visibility(NUM_DIR_LIGHT_SHADOWS + i, p) : 1.0;
+}
+float light_visibility_SPOT(int i, vec3 p) {
+    return i < NUM_SPOT_LIGHT_SHADOWS ? shadow_visibility(NUM_DIR_LIGHT_SHADOWS + NUM_POINT_LIGHT_SHADOWS + i, p) : 1.0;
+}
+#define LIGHT_VISIBILITY(kind, i, shadow_pos) light_visibility_##kind(i, shadow_pos)
+#endif
+
+// The shadow layer: the mean visibility of the shadowed lights.
+float shadow_mean_visibility(vec3 P) {
+    float sum = 0.0;
+    for (int k = 0; k < NUM_LIGHT_SHADOWS; ++k) sum += shadow_visibility(k, P);
+    return sum / float(NUM_LIGHT_SHADOWS);
+}
+#endif
