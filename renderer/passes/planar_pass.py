@@ -61,6 +61,7 @@ def render_masks(stage, scene, items: list, camera, lights: list) -> list[modern
                 if proj is None or not casters:
                     continue
                 fbo.color_mask = tuple(c == k % 4 for c in range(4))
+                fbo.use()   # the mask takes effect when the framebuffer is bound
                 program["u_caster_view_proj"].write(f32(camera.view_proj @ proj))
                 for model, vao in casters:
                     program["u_model"].write(f32(model))

@@ -65,10 +65,23 @@ float shadow_visibility(int k, vec3 P) {
         offset = prm.z * L;
     } else {
         // Normal offset of (texels) · texel world size · sin θ, on the light's side of the surface.
+        // θ is the larger of the angles between the normal and the ray to the light and between
+        // the normal and the buffer's depth axis (they differ off-axis in a perspective buffer).
         float ndl = dot(shadow_normal, L);
         vec3 n = ndl < 0.0 ? -shadow_normal : shadow_normal;
-        float texel = prm.x * (point ? max3(abs(P - light.xyz)) : (u_shadow_matrix[k] * vec4(P, 1.0)).w);
-        offset = n * (prm.y * texel * sqrt(max(1.0 - ndl * ndl, 0.0)));
+        vec3 axis;
+        float texel;
+        if (point) {
+            axis = CUBE_FORWARD[cube_face(P - light.xyz)];
+            texel = prm.x * max3(abs(P - light.xyz));
+        } else {
+            mat4 M = u_shadow_matrix[k];
+            axis = safe_normalize(vec3(M[0][3], M[1][3], M[2][3]), L);   // the clip-w row: zero for orthographic
+            texel = prm.x * (M * vec4(P, 1.0)).w;
+        }
+        float nda = dot(shadow_normal, axis);
+        float sin_theta = sqrt(max(1.0 - min(ndl * ndl, nda * nda), 0.0));
+        offset = n * (prm.y * texel * sin_theta);
     }
     vec3 Q = P + offset;
     if (point) {
