@@ -25,6 +25,8 @@ class Limits:
     max_texture_bytes: int = 32 * 1024 * 1024
     max_texture_pixels: int = 16_777_216
     max_texture_side: int = 16384
+    # Shadow-buffer texels of one scene: map_size² per spot or directional casting light, 6·map_size² per point.
+    max_shadow_texels: int = 1 << 29
 
 
 _lock = threading.Lock()

@@ -22,7 +22,15 @@ VALUES = {
     "specular": [False, True],
     "layer": ["combined", "ambient", "diffuse", "specular", "shadow", "normal", "depth", "uv"],
     "encoding": ["linear", "srgb"],
+    "num_dir_light_shadows": [0, 1],
+    "num_point_light_shadows": [0, 1],
+    "num_spot_light_shadows": [0, 2],
+    "shadow_technique": [None, "map", "planar"],
+    "shadow_filter": [None, "hard", "pcf"],
 }
+
+# Shadowed lights per type (dir, point, spot) for the shadow combinations.
+SHADOW_COUNTS = [(1, 0, 0), (0, 1, 0), (0, 0, 2), (1, 1, 2)]
 
 
 def test_values_cover_every_field():
@@ -38,6 +46,16 @@ def _combinations():
         yield Features(layer=layer, encoding=enc, projection=proj, shading=shading, num_point_lights=1,
                        uv=layer == "uv", diffuse=layer in ("combined", "diffuse"),
                        specular=layer in ("combined", "specular"))
+    # Every shadow technique and filter with every shading mode, lit and in the shadow layer.
+    for shading, (technique, filt), counts, layer, spec in itertools.product(
+            VALUES["shading"], [("map", "hard"), ("map", "pcf"), ("planar", None)], SHADOW_COUNTS,
+            ["combined", "shadow", "specular"], [False, True]):
+        lit = layer != "shadow"
+        yield Features(shading=shading, layer=layer, specular=lit and spec, diffuse=layer == "combined",
+                       num_dir_lights=(counts[0] + 1) if lit else 0, num_point_lights=counts[1] if lit else 0,
+                       num_spot_lights=counts[2] if lit else 0, num_dir_light_shadows=counts[0],
+                       num_point_light_shadows=counts[1], num_spot_light_shadows=counts[2],
+                       shadow_technique=technique, shadow_filter=filt)
 
 
 def test_every_combination_compiles():

@@ -397,3 +397,12 @@ def test_shadow_layer_is_the_mean_over_casting_lights(render):
     want = 0.5 * (exact_visibility(P, a, occ) + exact_visibility(P, b, occ))
     assert (check & (want == 0.5)).sum() > 100
     assert np.abs(img[check] - want[check]).max() <= 1 / 255 + 1e-9
+
+
+def test_shadow_memory_over_the_limit_is_rejected(client):
+    lights = [{"type": "point", "position": [i, 3, 0], "cast_shadows": True} for i in range(4)]
+    scene = {"lights": lights, "shadows": {"map_size": 8192}, "objects": [{"shape": "sphere"}]}
+    res = client.post("/render", json=scene)
+    assert res.status_code == 422 and "shadow buffers" in res.text
+    scene["shadows"]["technique"] = "planar"      # planar needs no buffers
+    assert client.post("/render", json=dict(scene, width=16, height=16)).status_code == 200

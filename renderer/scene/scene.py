@@ -51,6 +51,12 @@ class Scene(StrictModel):
         tris = sum(o.triangle_count() for o in self.objects)
         if tris > lim.max_triangles_per_scene:
             raise ValueError(f"the scene has {tris} triangles, over the limit of {lim.max_triangles_per_scene}")
+        sh = self.shadows
+        if sh.technique == "map" and any(o.cast_shadows for o in self.objects):
+            texels = sum((6 if l.type == "point" else 1) * sh.map_size ** 2 for l in self.lights if l.cast_shadows)
+            if texels > lim.max_shadow_texels:
+                raise ValueError(f"the shadow buffers of the casting lights need {texels} texels at map_size "
+                                 f"{sh.map_size}, over the limit of {lim.max_shadow_texels}")
         return self
 
     def shading_of(self, obj) -> str:

@@ -21,5 +21,6 @@ class Shadows(StrictModel):
     filter: Literal["hard", "pcf"] = Field("hard", description="hard (0 or 1) or pcf (percentage-closer).")
     pcf_radius: Finite = Field(1.0, gt=0, le=16, description="PCF kernel radius in texels.")
     bias: Optional[NonNegative] = Field(
-        None, description="Depth bias in light-space depth units; automatic (slope-scaled) when absent.")
+        None, description="Depth bias in scene units: the shadow test is made at the point moved this far "
+                          "towards the light. Automatic (slope-scaled plus normal offset) when absent.")
     plane: ShadowPlane = Field(default_factory=ShadowPlane, description="Receiver plane of `planar`.")
