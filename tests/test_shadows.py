@@ -406,3 +406,32 @@ def test_shadow_memory_over_the_limit_is_rejected(client):
     assert res.status_code == 422 and "shadow buffers" in res.text
     scene["shadows"]["technique"] = "planar"      # planar needs no buffers
     assert client.post("/render", json=dict(scene, width=16, height=16)).status_code == 200
+
+
+def test_explicit_bias_replaces_the_automatic_one(render):
+    # A grazing light: with no offset at all the plane shadows itself (acne); a bias of a
+    # few texels' world size in scene units removes it again.
+    light = {"type": "directional", "direction": [-1.0, -0.25, -0.3], "cast_shadows": True}
+    P, on = plane_pixels(sphere_scene(light))
+    vis = exact_visibility(P, light, sphere_scene(light)["_occluders"])
+    lit = on & (vis == 1) & ~band(P, light, sphere_scene(light)["_occluders"],
+                                  3 * texel_footprint(P, light, 512, PLANE))
+    zero = render(public(sphere_scene(light, bias=0.0)))[..., 0]
+    assert (zero[lit] < 255).sum() > 0.05 * lit.sum()
+    some = render(public(sphere_scene(light, bias=0.2)))[..., 0]
+    assert (some[lit] < 255).sum() == 0
+
+
+def test_sixteen_shadowed_lights_compile_in_every_mode():
+    from renderer.features import Features
+    from renderer.pipeline import Renderer
+
+    r = Renderer()
+    try:
+        for shading in ("flat", "gouraud", "phong"):
+            for technique, filt in (("map", "pcf"), ("planar", None)):
+                r.program_for(Features(shading=shading, specular=True, num_dir_lights=6, num_point_lights=5,
+                                       num_spot_lights=5, num_dir_light_shadows=6, num_point_light_shadows=5,
+                                       num_spot_light_shadows=5, shadow_technique=technique, shadow_filter=filt))
+    finally:
+        r.release()
