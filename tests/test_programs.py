@@ -26,7 +26,15 @@ VALUES = {
     "texture_mode": [None, "modulate", "replace"],
     "uv": [False, True],
     "bump": [None, "image", "checker", "stripes", "fake_sphere", "noise"],
+    "num_dir_light_shadows": [0, 1],
+    "num_point_light_shadows": [0, 1],
+    "num_spot_light_shadows": [0, 2],
+    "shadow_technique": [None, "map", "planar"],
+    "shadow_filter": [None, "hard", "pcf"],
 }
+
+# Shadowed lights per type (dir, point, spot) for the shadow combinations.
+SHADOW_COUNTS = [(1, 0, 0), (0, 1, 0), (0, 0, 2), (1, 1, 2)]
 
 
 def test_values_cover_every_field():
@@ -43,6 +51,7 @@ def _combinations():
                        uv=layer == "uv", diffuse=layer in ("combined", "diffuse"),
                        specular=layer in ("combined", "specular"))
     yield from _texture_combinations()
+    yield from _shadow_combinations()
 
 
 def _texture_combinations():
@@ -61,6 +70,27 @@ def _texture_combinations():
     for shading, bump, layer in itertools.product(VALUES["shading"], VALUES["bump"][1:], ["normal", "specular"]):
         yield Features(shading=shading, bump=bump, layer=layer, uv=True, diffuse=False,
                        num_point_lights=1 if layer == "specular" else 0, specular=layer == "specular")
+
+
+def _shadow_combinations():
+    # Every shadow technique and filter with every shading mode, lit and in the shadow layer.
+    for shading, (technique, filt), counts, layer, spec in itertools.product(
+            VALUES["shading"], [("map", "hard"), ("map", "pcf"), ("planar", None)], SHADOW_COUNTS,
+            ["combined", "shadow", "specular"], [False, True]):
+        lit = layer != "shadow"
+        yield Features(shading=shading, layer=layer, specular=lit and spec, diffuse=layer == "combined",
+                       num_dir_lights=(counts[0] + 1) if lit else 0, num_point_lights=counts[1] if lit else 0,
+                       num_spot_lights=counts[2] if lit else 0, num_dir_light_shadows=counts[0],
+                       num_point_light_shadows=counts[1], num_spot_light_shadows=counts[2],
+                       shadow_technique=technique, shadow_filter=filt)
+    # Textures, bump maps and shadows together: their samplers must not share a unit.
+    for shading, (technique, filt), texture, bump in itertools.product(
+            VALUES["shading"], [("map", "hard"), ("map", "pcf"), ("planar", None)], [None, "image", "checker"],
+            [None, "image", "noise"]):
+        yield Features(shading=shading, specular=True, num_dir_lights=1, num_point_lights=1, num_spot_lights=1,
+                       num_dir_light_shadows=1, num_point_light_shadows=1, num_spot_light_shadows=1,
+                       shadow_technique=technique, shadow_filter=filt, texture=texture,
+                       texture_mode=texture and "modulate", bump=bump, uv=True)
 
 
 def test_every_combination_compiles():

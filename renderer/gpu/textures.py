@@ -27,8 +27,8 @@ from ..scene.texture import Procedural, TextureSource
 GL_SRGB8_ALPHA8 = 0x8C43
 
 # Texture image units of the colour texture and the bump height map.
-COLOR_UNIT = 8
-HEIGHT_UNIT = 9
+COLOR_UNIT = 0
+HEIGHT_UNIT = 1
 
 _FILTERS = {
     "nearest": (moderngl.NEAREST, moderngl.NEAREST),

@@ -34,5 +34,9 @@
 #elif defined(LAYER_UV)
     color = vec3(fract(lookup_st), 0.0);
 #elif defined(LAYER_SHADOW)
+#if NUM_LIGHT_SHADOWS > 0
+    color = vec3(shadow_mean_visibility(v_position));
+#else
     color = vec3(1.0);
+#endif
 #endif
