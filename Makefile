@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 HOST   ?= 0.0.0.0
 PORT   ?= 8000
 
-.PHONY: run test egl venv clean
+.PHONY: run test egl venv clean bench-peers bench
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,24 @@ run: $(STAMP) egl
 
 test: $(STAMP) egl
 	$(BIN)/python -m pytest -q
+
+# Peer renderers for bench/peers, each in its own environment (pyrender needs numpy < 2).
+PEERS := bench/.venvs
+$(PEERS)/pyrender/.installed: bench/peers-requirements-pyrender.txt
+	$(PYTHON) -m venv $(PEERS)/pyrender
+	$(PEERS)/pyrender/bin/pip install --quiet --upgrade pip
+	$(PEERS)/pyrender/bin/pip install --quiet --no-deps pyrender==0.1.45
+	$(PEERS)/pyrender/bin/pip install --quiet -r bench/peers-requirements-pyrender.txt
+	touch $@
+
+$(PEERS)/pyvista/.installed: bench/peers-requirements-pyvista.txt
+	$(PYTHON) -m venv $(PEERS)/pyvista
+	$(PEERS)/pyvista/bin/pip install --quiet --upgrade pip
+	$(PEERS)/pyvista/bin/pip install --quiet -r bench/peers-requirements-pyvista.txt
+	touch $@
+
+bench-peers: $(STAMP) egl $(PEERS)/pyrender/.installed $(PEERS)/pyvista/.installed
+	$(BIN)/python bench/peers/run.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -26,7 +26,8 @@ class Output(StrictModel):
                     "shadow (mean visibility of casting lights), normal ((N+1)/2, world space), "
                     "depth (linear eye depth: near → white, far → black), uv (fract(s), fract(t)).")
     compression: Literal["fast", "small"] = Field(
-        "fast", description="PNG and WebP effort: fast (zlib level 1 / WebP method 0) or small "
+        "fast", description="PNG and WebP effort: fast (PNG: Sub-filtered rows deflated by ISA-L at level 1, "
+                            "Pillow's zlib level 1 where ISA-L is not installed; WebP method 0) or small "
                             "(zlib level 9 / WebP method 6). Pixels are identical; only size and time differ.")
 
     @model_validator(mode="after")

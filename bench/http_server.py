@@ -1,0 +1,99 @@
+"""A real shaded server (uvicorn) on a loopback port, for the benchmarks.
+
+`ShadedServer(env)` starts `python -m uvicorn app.main:app` on a free
+127.0.0.1 port, waits for /readyz and reports how long that took; `stop()`
+ends it. Only loopback addresses are ever used.
+"""
+from __future__ import annotations
+
+import http.client
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+from common import ROOT
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class ShadedServer:
+    def __init__(self, env: dict | None = None, workers: int = 1, python: str = sys.executable, timeout_s: float = 60):
+        self.port = free_port()
+        full = dict(os.environ)
+        full.update(env or {})
+        argv = [python, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(self.port),
+                "--log-level", "warning", "--no-access-log"]
+        if workers > 1:
+            argv += ["--workers", str(workers)]
+        t0 = time.perf_counter()
+        self.proc = subprocess.Popen(argv, cwd=ROOT, env=full, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        self.ready_s = self._wait_ready(t0, timeout_s)
+
+    def _wait_ready(self, t0: float, timeout_s: float) -> float:
+        deadline = t0 + timeout_s
+        while time.perf_counter() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"server exited: {self.proc.stderr.read().decode()[-3000:]}")
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{self.port}/readyz", timeout=5) as r:
+                    if r.status == 200:
+                        return time.perf_counter() - t0
+            except OSError:
+                time.sleep(0.02)
+        self.stop()
+        raise RuntimeError("server did not become ready")
+
+    def connection(self) -> http.client.HTTPConnection:
+        return http.client.HTTPConnection("127.0.0.1", self.port, timeout=60)
+
+    def pids(self) -> list[int]:
+        """The server's process and its children (uvicorn's worker processes)."""
+        out = [self.proc.pid]
+        try:
+            kids = subprocess.run(["pgrep", "-P", str(self.proc.pid)], capture_output=True, text=True).stdout.split()
+            out += [int(k) for k in kids]
+        except OSError:
+            pass
+        return out
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(15)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+
+def post_render(conn: http.client.HTTPConnection, body: bytes) -> tuple[float, bytes, dict]:
+    """POST /render on a kept-alive connection: (wall ms, body, headers)."""
+    t0 = time.perf_counter()
+    conn.request("POST", "/render", body=body, headers={"Content-Type": "application/json"})
+    r = conn.getresponse()
+    data = r.read()
+    wall = (time.perf_counter() - t0) * 1e3
+    if r.status != 200:
+        raise RuntimeError(f"/render answered {r.status}: {data[:500]!r}")
+    return wall, data, {k.lower(): v for k, v in r.getheaders()}
+
+
+def server_timing(header: str) -> dict[str, float]:
+    out = {}
+    for part in header.split(","):
+        name, _, dur = part.strip().partition(";dur=")
+        if dur:
+            out[name] = float(dur)
+    return out
+
+
+def encode_scene(scene: dict) -> bytes:
+    return json.dumps(scene, separators=(",", ":")).encode()

@@ -1,0 +1,46 @@
+"""Contender: the raw moderngl loop (bench/floor/gl_loop.py) plus a PNG encode.
+
+argv[1] picks the encoder: `pillow1` (Pillow, zlib level 1) or `shaded`
+(whatever shaded's `compression: fast` uses), so the floor is compared at
+the same compression.
+"""
+from __future__ import annotations
+
+import io
+import sys
+from pathlib import Path
+
+sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[1] / "floor")]
+
+from gl_loop import FloorLoop          # noqa: E402
+from stdio_worker import serve         # noqa: E402
+
+
+class Floor:
+    def __init__(self, encoder: str):
+        self.encoder = encoder
+        self.loop = None
+
+    def setup(self, scene):
+        self.loop = FloorLoop(scene)
+        info = self.loop.ctx.info
+        return {"renderer": info["GL_RENDERER"], "shadow_pass": self.loop.shadow}
+
+    def render(self, scene):
+        return self.loop.render(scene)
+
+    def encode(self, pixels):
+        from PIL import Image
+        if self.encoder == "shaded":
+            from renderer.encode import encode_png_fast
+            return encode_png_fast(pixels[::-1])
+        h, w, _ = pixels.shape
+        # Bottom-up rows straight from the readback buffer: orientation −1.
+        img = Image.frombuffer("RGB", (w, h), pixels, "raw", "RGB", 0, -1)
+        buf = io.BytesIO()
+        img.save(buf, format="PNG", compress_level=1)
+        return buf.getvalue()
+
+
+if __name__ == "__main__":
+    serve(Floor(sys.argv[1] if len(sys.argv) > 1 else "pillow1"))

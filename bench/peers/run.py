@@ -1,0 +1,131 @@
+"""shaded against the raw floor, pyrender and PyVista on the bench scene.
+
+    python bench/peers/run.py [SCENE] [--frames 30] [--variants bench,no-shadow,1024]
+
+Every contender runs in its own process (pyrender and PyVista in their own
+environments under bench/.venvs/, made by `make bench-peers`); shaded over
+HTTP is a real uvicorn server on a loopback port. Each frame turns the
+sphere a little further (no cache can answer), every contender renders
+that frame before the next frame starts, and the order of the contenders
+rotates from frame to frame, so a disturbance of the machine falls on all
+of them alike. The table gives medians over the frames and the ratios of
+the medians.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+
+from common import ROOT, casts_shadows, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
+from http_server import ShadedServer, encode_scene, post_render, server_timing  # noqa: E402
+from worker_client import Worker, WorkerError  # noqa: E402
+
+VENVS = ROOT / "bench" / ".venvs"
+
+
+def contenders(python: str) -> dict[str, list[str] | str]:
+    """name → argv of its worker, or the reason it cannot run here."""
+    out: dict[str, list[str] | str] = {
+        "floor (raw moderngl + shaded's PNG)": [python, str(HERE / "floor_worker.py"), "shaded"],
+        "shaded in process": [python, str(HERE / "shaded_worker.py")],
+    }
+    for name, script in (("pyrender", "pyrender_worker.py"), ("PyVista", "pyvista_worker.py")):
+        py = VENVS / name.lower() / "bin" / "python"
+        out[name] = [str(py), str(HERE / script)] if py.exists() else f"{py} is missing: run `make bench-peers`"
+    return out
+
+
+def run_variant(name: str, scene: dict, frames: int, warmup: int, python: str, out_dir: Path) -> tuple[str, dict]:
+    workers: dict[str, Worker] = {}
+    notes: list[str] = []
+    info: dict[str, dict] = {}
+    for cname, argv in contenders(python).items():
+        if isinstance(argv, str):
+            notes.append(f"{cname}: not run ({argv})")
+            continue
+        w = Worker(cname, argv, env={"PYTHONPATH": str(ROOT)}, cwd=str(ROOT))
+        try:
+            info[cname] = w.call({"op": "setup", "scene": spun(scene, 0)})["info"]
+            workers[cname] = w
+        except WorkerError as exc:
+            notes.append(f"{cname}: could not run here: {str(exc).splitlines()[0]}")
+            w.close()
+    server = ShadedServer()
+    conn = server.connection()
+    http_name = "shaded over HTTP"
+    samples: dict[str, dict[str, list[float]]] = {c: {"render": [], "encode": [], "total": []}
+                                                  for c in [http_name, *workers]}
+    features = ""
+    try:
+        order = [http_name, *workers]
+        for i in range(-warmup, frames):
+            s = spun(scene, i + warmup + 1)
+            body = encode_scene(s)
+            k = i % len(order)
+            for cname in order[k:] + order[:k]:
+                if cname == http_name:
+                    wall, data, headers = post_render(conn, body)
+                    st = server_timing(headers["server-timing"])
+                    features = headers["x-render-features"]
+                    rec = {"render": sum(st.get(x, 0.0) for x in ("shadow", "geometry", "draw", "readback")),
+                           "encode": st.get("encode", 0.0), "total": wall}
+                    if i == frames - 1:
+                        (out_dir / f"{name}-shaded-http.png").write_bytes(data)
+                else:
+                    op = {"op": "save", "path": str(out_dir / f"{name}-{cname.split()[0].lower()}.png")} \
+                        if i == frames - 1 else {"op": "frame"}
+                    r = workers[cname].call({**op, "scene": s})
+                    rec = {"render": r["render_ms"], "encode": r["encode_ms"], "total": r["render_ms"] + r["encode_ms"]}
+                if i >= 0:
+                    for key, v in rec.items():
+                        samples[cname][key].append(v)
+    finally:
+        conn.close()
+        server.stop()
+        for w in workers.values():
+            w.close()
+
+    med = {c: {k: median(v) for k, v in d.items()} for c, d in samples.items() if d["total"]}
+    floor = next((c for c in med if c.startswith("floor")), None)
+    rows = []
+    for c, m in med.items():
+        rows.append([c, f"{m['render']:.1f}", f"{m['encode']:.1f}", f"{m['total']:.1f}",
+                     f"{m['total'] / med[floor]['total']:.2f}×" if floor else "–",
+                     f"{m['total'] / med[http_name]['total']:.2f}×"])
+    shadow_note = "with its shadow-casting spot light" if casts_shadows(scene) else "no light casts shadows"
+    text = [f"**{name}** ({scene['width']}×{scene['height']}, {shadow_note}; shaded ran: {features})", "",
+            markdown_table(["contender", "render + readback (ms)", "PNG encode (ms)", "total (ms)",
+                            "total / floor", "total / shaded HTTP"], rows)]
+    for c, i_ in info.items():
+        extra = {k: v for k, v in i_.items() if k != "features"}
+        text.append(f"- {c}: {extra}")
+    text += [f"- {n}" for n in notes]
+    return "\n".join(text), med
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    scene_argument(ap)
+    ap.add_argument("--frames", type=int, default=30)
+    ap.add_argument("--warmup", type=int, default=5)
+    ap.add_argument("--variants", default="bench,no-shadow,1024")
+    ap.add_argument("--out", default=str(ROOT / "bench" / "out"), help="where the last frame of each contender goes")
+    args = ap.parse_args()
+    base = load_scene(args.scene)
+    out_dir = Path(args.out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    print(f"# bench/peers — {machine()}, commit {git_revision()}, medians of {args.frames} frames, "
+          f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}\n")
+    for name in args.variants.split(","):
+        table, _ = run_variant(name, variant(base, name), args.frames, args.warmup, sys.executable, out_dir)
+        print(table + "\n", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,54 @@
+"""The PNG writers: the fast one is lossless and gives the same pixels as Pillow's."""
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from renderer import encode
+from renderer.scene import Output
+
+
+def _decode(data: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(data)))
+
+
+@pytest.mark.parametrize("channels", [3, 4])
+def test_fast_png_round_trips_every_byte(channels):
+    rng = np.random.default_rng(7)
+    px = rng.integers(0, 256, size=(37, 53, channels), dtype=np.uint8)
+    px[:5] = 255                         # wrap-around of the Sub filter (0 − 255)
+    px[5:9, :, 0] = 0
+    back = _decode(encode.encode_png_fast(px))
+    assert back.shape == px.shape and np.array_equal(back, px)
+
+
+def test_fast_png_of_a_flipped_view_needs_no_copy_and_is_right():
+    rng = np.random.default_rng(3)
+    bottom_up = rng.integers(0, 256, size=(20, 30, 3), dtype=np.uint8)
+    view = bottom_up[::-1]
+    assert not view.flags.c_contiguous
+    assert np.array_equal(_decode(encode.encode_png_fast(view)), bottom_up[::-1])
+
+
+def test_fast_writer_is_isal_here():
+    # isal is a runtime dependency; the Pillow fallback is only for platforms without its wheels.
+    assert encode.fast_png_writer() == "isal"
+
+
+def test_fast_and_small_give_the_same_pixels():
+    rng = np.random.default_rng(5)
+    px = rng.integers(0, 256, size=(16, 16, 3), dtype=np.uint8)
+    fast = encode.encode_image(px, Output(compression="fast"))
+    small = encode.encode_image(px, Output(compression="small"))
+    assert np.array_equal(_decode(fast), _decode(small))
+
+
+def test_pillow_fallback_writes_the_same_pixels(monkeypatch):
+    rng = np.random.default_rng(9)
+    px = rng.integers(0, 256, size=(12, 14, 4), dtype=np.uint8)
+    monkeypatch.setattr(encode, "_fast_zlib", None)
+    assert encode.fast_png_writer() == "pillow"
+    assert np.array_equal(_decode(encode.encode_png_fast(px)), px)
