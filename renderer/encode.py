@@ -54,7 +54,7 @@ def encode_png_fast(pixels: np.ndarray) -> bytes:
     if _fast_zlib is None:
         return _pillow(pixels, "PNG", compress_level=_PNG_LEVEL["fast"])
     h, w, c = pixels.shape
-    flat = pixels.reshape(h, w * c)          # a view for flipped rows too: each row stays contiguous
+    flat = pixels.reshape(h, w * c)      # a view when each row is contiguous (a flipped readback is)
     rows = np.empty((h, 1 + w * c), dtype=np.uint8)
     rows[:, 0] = 1                                            # filter type Sub on every row
     rows[:, 1:1 + c] = flat[:, :c]

@@ -50,8 +50,11 @@ class Renderer:
         self.geometry = LRU(geometry_capacity, lambda g: g.release())
         self.framebuffers = Framebuffers(self.ctx)
         self._lights_ubo: moderngl.Buffer | None = None
+        self._lights_data: bytes | None = None     # what the block holds now
         self.compiles = 0
         self.frames = 0
+        self.uploads = 0                           # geometry buffers uploaded, all frames
+        self.light_uploads = 0                     # writes of the Lights block, all frames
 
     # ------------------------------------------------------------------ programs
     def _release_program(self, entry) -> None:
@@ -74,14 +77,36 @@ class Renderer:
 
     # ------------------------------------------------------------------ lights
     def _upload_lights(self, data: bytes) -> None:
+        """Write the Lights block, only when its bytes differ from what it holds."""
         if not data:
             return
         if self._lights_ubo is None or self._lights_ubo.size < len(data):
             if self._lights_ubo is not None:
                 self._lights_ubo.release()
             self._lights_ubo = self.ctx.buffer(reserve=max(len(data), 1024))
-        self._lights_ubo.write(data)
+            self._lights_data = None
+        if data != self._lights_data:
+            self._lights_ubo.write(data)
+            self._lights_data = data
+            self.light_uploads += 1
         self._lights_ubo.bind_to_uniform_block(LIGHTS_BINDING)
+
+    # ------------------------------------------------------------------ stats
+    def stats(self) -> dict:
+        """Plain counters of the caches and the work done, for /metrics.
+
+        Each cache gives size, hits, misses and evictions; the rest are
+        totals since the renderer started.
+        """
+        return {
+            "frames": self.frames,
+            "compiles": self.compiles,
+            "geometry_uploads": self.uploads,
+            "light_block_uploads": self.light_uploads,
+            "programs": self.programs.stats(),
+            "geometry": self.geometry.stats(),
+            "framebuffers": self.framebuffers.cache.stats(),
+        }
 
     # ------------------------------------------------------------------ render
     def render(self, scene: Scene) -> Frame:
@@ -122,12 +147,18 @@ class Renderer:
         t2 = time.perf_counter()
         timings["draw"] = (t2 - t1) * 1e3
 
-        components = 4 if scene.output.alpha else 3
         src = resolve if resolve is not None else fbo
-        raw = src.read(components=components, alignment=1)
-        pixels = np.frombuffer(raw, dtype=np.uint8).reshape(scene.height, scene.width, components)[::-1]
+        # Read straight into a new array (no intermediate bytes object); it is
+        # new for every frame because the encoder may still be reading the
+        # last one on another thread. Rows are flipped by a view, not a copy.
+        # (RGBA would read faster, but dropping alpha afterwards costs more.)
+        components = 4 if scene.output.alpha else 3
+        raw = np.empty((scene.height, scene.width, components), dtype=np.uint8)
+        src.read_into(raw, components=components, alignment=1)
+        pixels = raw[::-1]
         timings["readback"] = (time.perf_counter() - t2) * 1e3
         self.frames += 1
+        self.uploads += uploads
 
         labels = sorted({lab for f in features for lab in f.labels()})
         if scene.output.samples > 1:

@@ -52,3 +52,10 @@ def test_pillow_fallback_writes_the_same_pixels(monkeypatch):
     monkeypatch.setattr(encode, "_fast_zlib", None)
     assert encode.fast_png_writer() == "pillow"
     assert np.array_equal(_decode(encode.encode_png_fast(px)), px)
+
+
+def test_fast_png_of_rgb_of_rgba_view():
+    rng = np.random.default_rng(4)
+    rgba = rng.integers(0, 256, size=(9, 11, 4), dtype=np.uint8)
+    view = rgba[::-1, :, :3]
+    assert np.array_equal(_decode(encode.encode_png_fast(view)), np.ascontiguousarray(view))

@@ -32,7 +32,8 @@ class PyrenderPeer:
 
         self.pr = pyrender
         prims = _primitives()
-        self.scene = pyrender.Scene(ambient_light=[scene.get("ambient", 0.2)] * 3,
+        # pyrender's ambient term is not Hill's: a third of the scene's I_a looks alike.
+        self.scene = pyrender.Scene(ambient_light=[scene.get("ambient", 0.2) / 3] * 3,
                                     bg_color=list(scene.get("background", (0, 0, 0))) + [1.0])
         self.nodes = []
         for obj in scene["objects"]:

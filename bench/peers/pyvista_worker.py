@@ -3,7 +3,8 @@
 The bench scene as a retained VTK scene: the same tessellation with its
 normals, a positional scene light with the spot cone, VTK's shadow-map pass
 when the scene casts shadows, multisampling off. Each frame turns the
-sphere's actor, renders, reads back (`screenshot`) and encodes with Pillow
+sphere's actor, renders (`render()`: `screenshot` alone would read back
+the previous frame), reads back and encodes with Pillow
 at zlib level 1.
 """
 from __future__ import annotations
@@ -73,6 +74,8 @@ class PyVistaPeer:
     def render(self, scene):
         for actor, obj in zip(self.actors, scene["objects"]):
             actor.orientation = _orientation(obj)
+        # screenshot() alone reads the window back without rendering again.
+        self.pl.render()
         return self.pl.screenshot(None, return_img=True)
 
     def encode(self, pixels):
