@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 HOST   ?= 0.0.0.0
 PORT   ?= 8000
 
-.PHONY: run test egl venv clean bench-peers bench
+.PHONY: run test egl venv clean bench bench-peers bench-floor bench-load bench-leave-out
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -40,8 +40,21 @@ $(PEERS)/pyvista/.installed: bench/peers-requirements-pyvista.txt
 	$(PEERS)/pyvista/bin/pip install --quiet -r bench/peers-requirements-pyvista.txt
 	touch $@
 
+BENCH_SCENE ?= ../shared/bench-scene.json
+
 bench-peers: $(STAMP) egl $(PEERS)/pyrender/.installed $(PEERS)/pyvista/.installed
-	$(BIN)/python bench/peers/run.py $(BENCH_ARGS)
+	$(BIN)/python bench/peers/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+
+bench-floor: $(STAMP) egl
+	$(BIN)/python bench/floor/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+
+bench-load: $(STAMP) egl
+	$(BIN)/python bench/load/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+
+bench-leave-out: $(STAMP) egl
+	$(BIN)/python bench/leave-out/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+
+bench: bench-floor bench-peers bench-load bench-leave-out
 
 clean:
 	rm -rf $(VENV) build *.egg-info

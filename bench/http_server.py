@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 import urllib.request
+from pathlib import Path
 
 from common import ROOT
 
@@ -54,15 +55,15 @@ class ShadedServer:
     def connection(self) -> http.client.HTTPConnection:
         return http.client.HTTPConnection("127.0.0.1", self.port, timeout=60)
 
-    def pids(self) -> list[int]:
-        """The server's process and its children (uvicorn's worker processes)."""
-        out = [self.proc.pid]
-        try:
-            kids = subprocess.run(["pgrep", "-P", str(self.proc.pid)], capture_output=True, text=True).stdout.split()
-            out += [int(k) for k in kids]
-        except OSError:
-            pass
-        return out
+    def worker_pids(self) -> list[int]:
+        """The processes that render: the server itself, or uvicorn's worker processes."""
+        kids = subprocess.run(["pgrep", "-P", str(self.proc.pid)], capture_output=True, text=True).stdout.split()
+        workers = []
+        for k in kids:
+            cmd = Path(f"/proc/{k}/cmdline").read_bytes().replace(b"\0", b" ")
+            if b"resource_tracker" not in cmd:       # multiprocessing's helper renders nothing
+                workers.append(int(k))
+        return workers or [self.proc.pid]
 
     def stop(self) -> None:
         if self.proc.poll() is None:

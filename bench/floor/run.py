@@ -1,0 +1,71 @@
+"""The floor of shaded's GL path: the raw moderngl loop and the raw encoders.
+
+    python bench/floor/run.py [SCENE] [--frames 30]
+
+The loop (bench/floor/gl_loop.py) renders the bench scene, its no-shadow
+variant and its 1024² variant, one process each, frame by frame in rotating
+order; each frame is encoded by shaded's fast PNG writer and, for
+comparison, by Pillow at zlib level 1. The encoder table follows
+(bench/floor/encoders.py).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path[:0] = [str(HERE.parent), str(HERE)]
+
+from common import ROOT, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
+from worker_client import Worker  # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    scene_argument(ap)
+    ap.add_argument("--frames", type=int, default=30)
+    ap.add_argument("--warmup", type=int, default=3)
+    args = ap.parse_args()
+    base = load_scene(args.scene)
+    print(f"# bench/floor — {machine()}, commit {git_revision()}, medians of {args.frames} frames\n")
+    loops = {}
+    for name in ("bench", "no-shadow", "1024"):
+        for enc in ("shaded", "pillow1"):
+            w = Worker(f"{name}/{enc}", [sys.executable, str(ROOT / "bench/peers/floor_worker.py"), enc],
+                       env={"PYTHONPATH": str(ROOT)}, cwd=str(ROOT))
+            s = variant(base, name)
+            info = w.call({"op": "setup", "scene": s})["info"]
+            loops[(name, enc)] = (w, s, info, {"render": [], "encode": []})
+    keys = list(loops)
+    try:
+        for i in range(-args.warmup, args.frames):
+            k = i % len(keys)
+            for key in keys[k:] + keys[:k]:
+                w, s, _, t = loops[key]
+                r = w.call({"op": "frame", "scene": spun(s, i + args.warmup)})
+                if i >= 0:
+                    t["render"].append(r["render_ms"])
+                    t["encode"].append(r["encode_ms"])
+    finally:
+        for w, *_ in loops.values():
+            w.close()
+    rows = []
+    for name in ("bench", "no-shadow", "1024"):
+        _, s, info, ts = loops[(name, "shaded")]
+        _, _, _, tp = loops[(name, "pillow1")]
+        render = median(ts["render"] + tp["render"])
+        rows.append([f"{name} ({s['width']}×{s['height']})", "yes" if info["shadow_pass"] else "no",
+                     f"{render:.1f}", f"{median(ts['encode']):.2f}", f"{render + median(ts['encode']):.1f}",
+                     f"{median(tp['encode']):.2f}", f"{render + median(tp['encode']):.1f}"])
+    print(markdown_table(["scene", "shadow pass", "render + readback (ms)", "shaded fast PNG (ms)",
+                          "floor total, shaded PNG (ms)", "Pillow level 1 (ms)", "floor total, Pillow 1 (ms)"], rows))
+    print()
+    sys.stdout.flush()
+    import encoders
+    sys.argv = [sys.argv[0], args.scene, "--frames", str(args.frames)]
+    return encoders.main()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,185 @@
+"""Sustained throughput and latency of a real shaded server, against the floor's aggregate.
+
+    python bench/load/run.py [SCENE] [--seconds 6] [--clients 1,2,4,8]
+
+For each server set-up (one worker process with llvmpipe's own threads,
+or several worker processes each rasterising on its one thread with
+LP_NUM_THREADS=0) a uvicorn server is started on a loopback port, and 1, 2,
+4 and 8 clients each POST the bench scene (turned a little further each
+request) on a kept-alive connection for a bounded time. Then the raw floor
+loop (render + shaded's fast PNG) runs in the same set-ups, on the bench
+scene and on its no-shadow variant, as many loops
+at once as the set-up has workers, for its aggregate frames per second.
+Every loop is bounded by time and by count, and only 127.0.0.1 is used.
+
+Also measured for each set-up: start to ready (/readyz answers), the first
+bench-scene render (with its shader compiles), and the resident memory of
+each worker after a 1024² render.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+
+from common import ROOT, git_revision, load_scene, machine, markdown_table, median, p99, scene_argument, spun, variant  # noqa: E402
+from http_server import ShadedServer, encode_scene, post_render  # noqa: E402
+from worker_client import Worker  # noqa: E402
+
+MAX_REQUESTS = 5000     # per client and step, whatever the time says
+
+SETUPS = {
+    "1 worker, llvmpipe threads (LP_NUM_THREADS unset)": (1, {}),
+    "2 workers, LP_NUM_THREADS=0": (2, {"LP_NUM_THREADS": "0"}),
+    "3 workers, LP_NUM_THREADS=0": (3, {"LP_NUM_THREADS": "0"}),
+}
+
+
+def rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def drive(server: ShadedServer, bodies: list[bytes], clients: int, seconds: float) -> dict:
+    lat: list[list[float]] = [[] for _ in range(clients)]
+    errors: list[str] = []
+    stop_at = time.perf_counter() + seconds
+
+    def client(k: int) -> None:
+        conn = server.connection()
+        try:
+            i = k
+            while time.perf_counter() < stop_at and len(lat[k]) < MAX_REQUESTS:
+                wall, _, _ = post_render(conn, bodies[i % len(bodies)])
+                lat[k].append(wall)
+                i += clients
+        except Exception as exc:  # the step is reported as failed with it
+            errors.append(f"{type(exc).__name__}: {exc}")
+        finally:
+            conn.close()
+
+    t0 = time.perf_counter()
+    threads = [threading.Thread(target=client, args=(k,)) for k in range(clients)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    elapsed = time.perf_counter() - t0
+    all_lat = [x for l in lat for x in l]
+    return {"rps": len(all_lat) / elapsed, "p50": median(all_lat), "p99": p99(all_lat), "n": len(all_lat),
+            "errors": errors}
+
+
+def floor_aggregate(scene: dict, loops: int, env: dict, seconds: float) -> float:
+    """Frames per second of `loops` floor loops (render + shaded's PNG) running at once."""
+    workers = [Worker(f"floor{k}", [sys.executable, str(ROOT / "bench/peers/floor_worker.py"), "shaded"],
+                      env={"PYTHONPATH": str(ROOT), **env}, cwd=str(ROOT)) for k in range(loops)]
+    counts = [0] * loops
+    try:
+        for w in workers:
+            w.call({"op": "setup", "scene": scene})
+            for i in range(3):
+                w.call({"op": "frame", "scene": spun(scene, i)})
+        stop_at = time.perf_counter() + seconds
+
+        def run(k: int) -> None:
+            i = 0
+            while time.perf_counter() < stop_at and counts[k] < MAX_REQUESTS:
+                workers[k].call({"op": "frame", "scene": spun(scene, i)})
+                counts[k] += 1
+                i += 1
+        t0 = time.perf_counter()
+        threads = [threading.Thread(target=run, args=(k,)) for k in range(loops)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        return sum(counts) / (time.perf_counter() - t0)
+    finally:
+        for w in workers:
+            w.close()
+
+
+def startup(scene: dict, workers: int, env: dict) -> dict:
+    """Start to ready, first bench render (compiles included), RSS per worker after a 1024² render."""
+    server = ShadedServer(env=env, workers=workers)
+    try:
+        conn = server.connection()
+        first, _, _ = post_render(conn, encode_scene(spun(scene, 1)))
+        second, _, _ = post_render(conn, encode_scene(spun(scene, 2)))
+        big = encode_scene(spun(variant(scene, "1024"), 3))
+        # Each worker gets 1024² requests (uvicorn spreads connections over workers).
+        conns = [server.connection() for _ in range(2 * workers)]
+        for c in conns:
+            post_render(c, big)
+            c.close()
+        conn.close()
+        worker_pids = server.worker_pids()
+        return {"ready_s": server.ready_s, "first_ms": first, "second_ms": second,
+                "rss": [rss_mb(p) for p in worker_pids]}
+    finally:
+        server.stop()
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    scene_argument(ap)
+    ap.add_argument("--seconds", type=float, default=6.0, help="per step (clients × set-up)")
+    ap.add_argument("--clients", default="1,2,4,8")
+    ap.add_argument("--setups", default=",".join(str(i) for i in range(len(SETUPS))),
+                    help="indices into the set-ups, comma-separated")
+    args = ap.parse_args()
+    scene = load_scene(args.scene)
+    bodies = [encode_scene(spun(scene, i)) for i in range(360)]
+    clients = [int(c) for c in args.clients.split(",")]
+    chosen = [list(SETUPS)[int(i)] for i in args.setups.split(",")]
+    print(f"# bench/load — {machine()}, commit {git_revision()}, {args.seconds:g} s per step\n")
+    rows, start_rows, floors = [], [], {}
+    for name in chosen:
+        workers, env = SETUPS[name]
+        st = startup(scene, workers, env)
+        start_rows.append([name, f"{st['ready_s']:.2f}", f"{st['first_ms']:.0f}", f"{st['second_ms']:.0f}",
+                           ", ".join(f"{r:.0f}" for r in st["rss"])])
+        server = ShadedServer(env=env, workers=workers)
+        try:
+            warm = [server.connection() for _ in range(2 * workers)]
+            for c in warm:
+                post_render(c, bodies[0])
+                c.close()
+            for n in clients:
+                r = drive(server, bodies, n, args.seconds)
+                rows.append([name, str(n), f"{r['rps']:.1f}", f"{r['p50']:.1f}", f"{r['p99']:.1f}", str(r["n"]),
+                             "; ".join(sorted(set(r["errors"]))) or "–"])
+                print(f"  {name}, {n} clients: {r['rps']:.1f} req/s", file=sys.stderr, flush=True)
+        finally:
+            server.stop()
+        floors[name] = (floor_aggregate(scene, workers, env, args.seconds),
+                        floor_aggregate(variant(scene, "no-shadow"), workers, env, args.seconds))
+    best_floor = max(f[0] for f in floors.values())
+    best_floor_ns = max(f[1] for f in floors.values())
+    print(markdown_table(["set-up", "clients", "requests/s", "p50 (ms)", "p99 (ms)", "requests", "errors"], rows))
+    print()
+    print(markdown_table(["set-up", "floor loops at once", "floor frames/s, bench scene", "floor frames/s, no shadow"],
+                         [[n, str(SETUPS[n][0]), f"{f[0]:.1f}", f"{f[1]:.1f}"] for n, f in floors.items()]))
+    best = {}
+    for r in rows:
+        best[r[0]] = max(best.get(r[0], 0.0), float(r[2]))
+    print()
+    print(markdown_table(["set-up", "best requests/s", "÷ best floor (bench scene)", "÷ best floor (no shadow)"],
+                         [[n, f"{b:.1f}", f"{b / best_floor:.0%}", f"{b / best_floor_ns:.0%}"]
+                          for n, b in best.items()]))
+    print()
+    print(markdown_table(["set-up", "start → ready (s)", "first bench render (ms)", "second (ms)",
+                          "RSS per worker after 1024² (MB)"], start_rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
