@@ -61,6 +61,16 @@ class RenderThread:
         self.renderer.release()
         self.renderer = None
 
+    def stats(self) -> dict:
+        """The renderer's cache and work counters (`Renderer.stats()`) plus the queue depth.
+
+        The counters are plain ints that the render thread only ever
+        increments, so reading them from another thread (a /metrics route)
+        needs no GL and no lock; an empty dict before the renderer exists.
+        """
+        r = self.renderer
+        return {**(r.stats() if r is not None else {}), "queue_depth": self.depth}
+
     @property
     def depth(self) -> int:
         """Jobs waiting in the queue."""

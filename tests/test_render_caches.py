@@ -88,3 +88,15 @@ def test_framebuffer_evictions_are_counted_and_released():
         assert st["size"] == cap and st["misses"] == cap + 2 and st["evictions"] == 2
     finally:
         r.release()
+
+
+def test_render_thread_exposes_the_stats():
+    from renderer.worker import RenderThread
+    t = RenderThread(queue_size=2)
+    try:
+        t.submit(Scene.model_validate({"width": 8, "height": 8, "objects": [{"shape": "box"}]})).result(30)
+        st = t.stats()
+        assert st["frames"] == 1 and st["queue_depth"] == 0
+        assert set(st["programs"]) == {"size", "hits", "misses", "evictions"}
+    finally:
+        t.stop()
