@@ -6,7 +6,9 @@ For each server set-up (one worker process with llvmpipe's own threads,
 or several worker processes each rasterising on its one thread with
 LP_NUM_THREADS=0) a uvicorn server is started on a loopback port, and 1, 2,
 4 and 8 clients each POST the bench scene (turned a little further each
-request) on a kept-alive connection for a bounded time. Then the raw floor
+request) on kept-alive connections for a bounded time. The set-ups' servers
+are all up at once and take turns in short slices (rounds), so that a
+disturbance of the machine falls on each of them alike. Then the raw floor
 loop (render + shaded's fast PNG) runs in the same set-ups, on the bench
 scene and on its no-shadow variant, as many loops
 at once as the set-up has workers, for its aggregate frames per second.
@@ -73,8 +75,7 @@ def drive(server: ShadedServer, bodies: list[bytes], clients: int, seconds: floa
         t.join()
     elapsed = time.perf_counter() - t0
     all_lat = [x for l in lat for x in l]
-    return {"rps": len(all_lat) / elapsed, "p50": median(all_lat), "p99": p99(all_lat), "n": len(all_lat),
-            "errors": errors}
+    return {"n": len(all_lat), "elapsed": elapsed, "lat": all_lat, "errors": errors}
 
 
 def floor_aggregate(scene: dict, loops: int, env: dict, seconds: float) -> float:
@@ -131,7 +132,8 @@ def startup(scene: dict, workers: int, env: dict) -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     scene_argument(ap)
-    ap.add_argument("--seconds", type=float, default=6.0, help="per step (clients × set-up)")
+    ap.add_argument("--seconds", type=float, default=8.0, help="per clients × set-up, over all rounds")
+    ap.add_argument("--rounds", type=int, default=4, help="slices each clients × set-up step is cut into")
     ap.add_argument("--clients", default="1,2,4,8")
     ap.add_argument("--setups", default=",".join(str(i) for i in range(len(SETUPS))),
                     help="indices into the set-ups, comma-separated")
@@ -147,21 +149,44 @@ def main() -> int:
         st = startup(scene, workers, env)
         start_rows.append([name, f"{st['ready_s']:.2f}", f"{st['first_ms']:.0f}", f"{st['second_ms']:.0f}",
                            ", ".join(f"{r:.0f}" for r in st["rss"])])
-        server = ShadedServer(env=env, workers=workers)
-        try:
-            warm = [server.connection() for _ in range(2 * workers)]
+    # All set-ups' servers stay up (an idle one costs nothing) and take turns in
+    # short slices, so that a disturbance of the machine falls on each alike.
+    servers = {}
+    try:
+        for name in chosen:
+            workers, env = SETUPS[name]
+            servers[name] = ShadedServer(env=env, workers=workers)
+            warm = [servers[name].connection() for _ in range(2 * workers)]
             for c in warm:
                 post_render(c, bodies[0])
                 c.close()
-            for n in clients:
-                r = drive(server, bodies, n, args.seconds)
-                rows.append([name, str(n), f"{r['rps']:.1f}", f"{r['p50']:.1f}", f"{r['p99']:.1f}", str(r["n"]),
-                             "; ".join(sorted(set(r["errors"]))) or "–"])
-                print(f"  {name}, {n} clients: {r['rps']:.1f} req/s", file=sys.stderr, flush=True)
-        finally:
-            server.stop()
-        floors[name] = (floor_aggregate(scene, workers, env, args.seconds),
-                        floor_aggregate(variant(scene, "no-shadow"), workers, env, args.seconds))
+        pooled = {(n, c): {"count": 0, "time": 0.0, "lat": [], "errors": []} for n in chosen for c in clients}
+        for rnd in range(args.rounds):
+            for n_clients in clients:
+                order = chosen[rnd % len(chosen):] + chosen[:rnd % len(chosen)]
+                for name in order:
+                    r = drive(servers[name], bodies, n_clients, args.seconds / args.rounds)
+                    p = pooled[(name, n_clients)]
+                    p["count"] += r["n"]
+                    p["time"] += r["elapsed"]
+                    p["lat"] += r["lat"]
+                    p["errors"] += r["errors"]
+            print(f"  round {rnd + 1}/{args.rounds} done", file=sys.stderr, flush=True)
+    finally:
+        for srv in servers.values():
+            srv.stop()
+    for name in chosen:
+        for n_clients in clients:
+            p = pooled[(name, n_clients)]
+            rows.append([name, str(n_clients), f"{p['count'] / p['time']:.1f}", f"{median(p['lat']):.1f}",
+                         f"{p99(p['lat']):.1f}", str(p["count"]), "; ".join(sorted(set(p["errors"]))) or "–"])
+    for rnd in range(2):
+        for name in (chosen if rnd == 0 else chosen[::-1]):
+            workers, env = SETUPS[name]
+            a = floor_aggregate(scene, workers, env, args.seconds / 4)
+            b = floor_aggregate(variant(scene, "no-shadow"), workers, env, args.seconds / 4)
+            prev = floors.get(name, (0.0, 0.0))
+            floors[name] = (prev[0] + a / 2, prev[1] + b / 2)
     best_floor = max(f[0] for f in floors.values())
     best_floor_ns = max(f[1] for f in floors.values())
     print(markdown_table(["set-up", "clients", "requests/s", "p50 (ms)", "p99 (ms)", "requests", "errors"], rows))
