@@ -5,6 +5,10 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 HOST   ?= 0.0.0.0
 PORT   ?= 8000
+# Two worker processes, each rasterising on its own thread, measured (bench/load)
+# at least as fast as one process with llvmpipe's threads on 2 cores.
+WORKERS        ?= 2
+LP_NUM_THREADS ?= 0
 
 .PHONY: run test egl venv clean bench bench-peers bench-floor bench-load bench-leave-out
 
@@ -20,7 +24,7 @@ egl:
 	@bash scripts/ensure-egl.sh
 
 run: $(STAMP) egl
-	$(BIN)/shaded serve --host $(HOST) --port $(PORT)
+	LP_NUM_THREADS=$(LP_NUM_THREADS) $(BIN)/shaded serve --host $(HOST) --port $(PORT) --workers $(WORKERS)
 
 test: $(STAMP) egl
 	$(BIN)/python -m pytest -q
