@@ -50,6 +50,7 @@ bench-peers: $(STAMP) egl $(PEERS)/pyrender/.installed $(PEERS)/pyvista/.install
 	$(BIN)/python bench/peers/run.py $(BENCH_SCENE) $(BENCH_ARGS)
 
 bench-floor: $(STAMP) egl
+	$(BIN)/pip install --quiet -e '.[bench]'
 	$(BIN)/python bench/floor/run.py $(BENCH_SCENE) $(BENCH_ARGS)
 
 bench-load: $(STAMP) egl
