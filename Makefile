@@ -5,8 +5,12 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 HOST   ?= 0.0.0.0
 PORT   ?= 8000
+# Two worker processes, each rasterising on its own thread, measured (bench/load)
+# at least as fast as one process with llvmpipe's threads on 2 cores.
+WORKERS        ?= 2
+LP_NUM_THREADS ?= 0
 
-.PHONY: run test egl chromium gallery venv clean
+.PHONY: run test egl chromium gallery venv clean bench bench-peers bench-floor bench-load bench-leave-out
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,13 +27,45 @@ chromium:
 	@bash scripts/ensure-chromium.sh
 
 run: $(STAMP) egl
-	$(BIN)/shaded serve --host $(HOST) --port $(PORT)
+	LP_NUM_THREADS=$(LP_NUM_THREADS) $(BIN)/shaded serve --host $(HOST) --port $(PORT) --workers $(WORKERS)
 
 test: $(STAMP) egl chromium
 	$(BIN)/python -m pytest -q
 
 gallery: $(STAMP) egl
 	$(BIN)/python scripts/gallery.py
+
+# Peer renderers for bench/peers, each in its own environment (pyrender needs numpy < 2).
+PEERS := bench/.venvs
+$(PEERS)/pyrender/.installed: bench/peers-requirements-pyrender.txt
+	$(PYTHON) -m venv $(PEERS)/pyrender
+	$(PEERS)/pyrender/bin/pip install --quiet --upgrade pip
+	$(PEERS)/pyrender/bin/pip install --quiet --no-deps pyrender==0.1.45
+	$(PEERS)/pyrender/bin/pip install --quiet -r bench/peers-requirements-pyrender.txt
+	touch $@
+
+$(PEERS)/pyvista/.installed: bench/peers-requirements-pyvista.txt
+	$(PYTHON) -m venv $(PEERS)/pyvista
+	$(PEERS)/pyvista/bin/pip install --quiet --upgrade pip
+	$(PEERS)/pyvista/bin/pip install --quiet -r bench/peers-requirements-pyvista.txt
+	touch $@
+
+BENCH_SCENE ?= ../shared/bench-scene.json
+
+bench-peers: $(STAMP) egl $(PEERS)/pyrender/.installed $(PEERS)/pyvista/.installed
+	$(BIN)/python bench/peers/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+
+bench-floor: $(STAMP) egl
+	$(BIN)/pip install --quiet -e '.[bench]'
+	$(BIN)/python bench/floor/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+
+bench-load: $(STAMP) egl
+	$(BIN)/python bench/load/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+
+bench-leave-out: $(STAMP) egl
+	$(BIN)/python bench/leave-out/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+
+bench: bench-floor bench-peers bench-load bench-leave-out
 
 clean:
 	rm -rf $(VENV) build *.egg-info
