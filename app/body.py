@@ -1,8 +1,9 @@
 """Reading and parsing request bodies: size limit while streaming, JSON, scene validation."""
 from __future__ import annotations
 
+import asyncio
 import json
-from typing import Any
+from typing import Any, Optional
 
 from fastapi import HTTPException, Request
 from fastapi.exceptions import RequestValidationError
@@ -11,16 +12,34 @@ from pydantic import ValidationError
 from renderer.scene import Scene
 
 
-async def read_body(request: Request, max_bytes: int) -> bytes:
-    """The body, refusing with 413 as soon as it passes `max_bytes` (uvicorn sets no limit)."""
+async def read_body(request: Request, max_bytes: int, timeout_s: Optional[float] = None) -> bytes:
+    """The body, refusing with 413 as soon as it passes `max_bytes` (uvicorn sets no limit).
+
+    A client that has not sent the whole body within `timeout_s` gets a 408, so
+    that slow senders cannot hold a connection and its buffers for ever.
+    """
     declared = request.headers.get("content-length")
     if declared is not None and declared.isdigit() and int(declared) > max_bytes:
         raise HTTPException(413, f"request body of {declared} bytes is over the limit of {max_bytes} bytes")
+    loop = asyncio.get_running_loop()
+    deadline = None if timeout_s is None else loop.time() + timeout_s
     chunks, size = [], 0
-    async for chunk in request.stream():
+    stream = request.stream().__aiter__()
+    while True:
+        try:
+            if deadline is None:
+                chunk = await stream.__anext__()
+            else:
+                chunk = await asyncio.wait_for(stream.__anext__(), max(deadline - loop.time(), 0.0))
+        except StopAsyncIteration:
+            break
+        except asyncio.TimeoutError:
+            raise HTTPException(408, f"the request body did not arrive within {timeout_s:g} s",
+                                headers={"Connection": "close"}) from None
         size += len(chunk)
         if size > max_bytes:
-            raise HTTPException(413, f"request body is over the limit of {max_bytes} bytes")
+            raise HTTPException(413, f"request body is over the limit of {max_bytes} bytes",
+                                headers={"Connection": "close"})
         chunks.append(chunk)
     return b"".join(chunks)
 

@@ -36,13 +36,24 @@ def _render(args) -> int:
 
 
 def _serve(args) -> int:
+    import os
+    import tempfile
+
     import uvicorn
 
+    from .logs import log_config
     from .settings import get_settings
 
     s = get_settings()
-    uvicorn.run("app.main:app", host=args.host or s.host, port=args.port or s.port,
-                workers=args.workers or s.workers, log_level=args.log_level)
+    workers = args.workers or s.workers
+    if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
+        # Before the workers start, so that every one of them writes its metrics where /metrics sums them.
+        os.environ["PROMETHEUS_MULTIPROC_DIR"] = tempfile.mkdtemp(prefix="shaded-metrics-")
+    uvicorn.run("app.main:app", host=args.host or s.host, port=args.port or s.port, workers=workers,
+                log_config=log_config(s.log_format, args.log_level or s.log_level), access_log=False,
+                timeout_keep_alive=s.keep_alive_timeout_s,
+                limit_max_requests=s.max_requests_per_worker or None,
+                limit_max_requests_jitter=s.max_requests_per_worker // 10)
     return 0
 
 
@@ -58,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--host", default=None)
     s.add_argument("--port", type=int, default=None)
     s.add_argument("--workers", type=int, default=None)
-    s.add_argument("--log-level", default="info")
+    s.add_argument("--log-level", default=None, help="overrides SHADED_LOG_LEVEL")
     s.set_defaults(fn=_serve)
     args = p.parse_args(argv)
     return args.fn(args)

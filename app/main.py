@@ -9,8 +9,11 @@ from fastapi.openapi.utils import get_openapi
 from renderer.limits import set_limits
 from renderer.scene import Scene
 
+from . import metrics as metrics_registry
+from .middleware import RequestContext
 from .render_queue import RenderQueue
-from .routes import health, render
+from .result_cache import ResultCache
+from .routes import health, metrics, render
 from .settings import Settings, get_settings
 
 DESCRIPTION = """\
@@ -30,16 +33,21 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI):
         set_limits(settings.limits())
-        app.state.queue = RenderQueue(settings.queue_size, settings.render_timeout_s)
+        app.state.queue = RenderQueue(settings.queue_size, settings.render_timeout_s, settings.hang_timeout_s,
+                                      settings.max_renders_per_context)
+        app.state.result_cache = ResultCache(settings.result_cache_bytes)
         try:
             yield
         finally:
             app.state.queue.close()
+            metrics_registry.worker_exited()
 
     app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
     app.dependency_overrides[get_settings] = lambda: settings
     app.include_router(render.router)
     app.include_router(health.router)
+    app.include_router(metrics.router)
+    app.add_middleware(RequestContext)
 
     def openapi() -> dict:
         if app.openapi_schema is None:

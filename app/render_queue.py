@@ -1,42 +1,88 @@
-"""The asyncio side of the render thread: await a frame without blocking the loop."""
+"""The asyncio side of the render thread: await a frame without blocking the loop.
+
+The render thread and its watchdog are `renderer.supervisor.RenderSupervisor`;
+this wrapper adds the per-render time limit and the encoder pool, and turns
+the renderer's outcomes into the exceptions the routes map to HTTP.
+"""
 from __future__ import annotations
 
 import asyncio
 import concurrent.futures
-from typing import Optional
+import logging
+from typing import Callable, Optional
 
-from renderer.worker import QueueFull, RenderThread, RenderThreadStopped
+from renderer.pipeline import Renderer
 from renderer.scene import Scene
+from renderer.supervisor import RenderSupervisor
+from renderer.worker import QueueFull, RenderThreadStopped
 
-__all__ = ["RenderQueue", "QueueFull", "RenderTimeout", "RenderThreadStopped"]
+from . import metrics
+
+__all__ = ["RenderQueue", "QueueFull", "RenderTimeout", "RenderThreadStopped", "RenderFailed"]
+
+log = logging.getLogger("shaded.render")
 
 
 class RenderTimeout(RuntimeError):
     """A render passed its time limit."""
 
 
+class RenderFailed(RuntimeError):
+    """The renderer raised while drawing a valid scene (a GL fault, never the input's fault)."""
+
+
 class RenderQueue:
-    def __init__(self, queue_size: int, timeout_s: float):
-        self.thread = RenderThread(queue_size=queue_size)
+    def __init__(self, queue_size: int, timeout_s: float, hang_timeout_s: float = 60.0,
+                 max_renders: int = 0, renderer_factory: Callable[[], Renderer] = Renderer):
         self.timeout_s = timeout_s
+        self.supervisor = RenderSupervisor(queue_size, hang_timeout_s, max_renders, renderer_factory,
+                                           on_event=self._on_event)
+        self.observer = metrics.RendererObserver()
+        dev = self.supervisor.thread.renderer.device
+        self.device_tag = f"{dev.renderer} | {dev.version}"
         self._encoder = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="shaded-encode")
 
-    async def render(self, scene: Scene, timeout_s: Optional[float] = None):
-        fut = self.thread.submit(scene)
+    @staticmethod
+    def _on_event(kind: str, detail: str) -> None:
+        metrics.THREAD_EVENTS.labels(kind).inc()
+        level = logging.INFO if kind in ("recovered", "recycled") else logging.ERROR
+        log.log(level, f"render thread {kind}: {detail}", extra={"event": kind})
+
+    async def call(self, fn, timeout_s: Optional[float] = None):
+        """Run fn(renderer) on the render thread and await its result."""
+        limit = timeout_s or self.timeout_s
+        fut = self.supervisor.call(fn)
+        metrics.QUEUE_DEPTH.set(self.supervisor.depth)
         try:
-            return await asyncio.wait_for(asyncio.wrap_future(fut), timeout_s or self.timeout_s)
+            return await asyncio.wait_for(asyncio.wrap_future(fut), limit)
         except asyncio.TimeoutError:
             fut.cancel()
-            raise RenderTimeout(f"the render passed its time limit of {timeout_s or self.timeout_s:g} s") from None
+            raise RenderTimeout(f"the render passed its time limit of {limit:g} s") from None
+        finally:
+            metrics.QUEUE_DEPTH.set(self.supervisor.depth)
+            self.observer.observe(self.supervisor.thread)
+
+    async def render(self, scene: Scene, timeout_s: Optional[float] = None):
+        try:
+            return await self.call(lambda r: r.render(scene), timeout_s)
+        except (QueueFull, RenderThreadStopped, RenderTimeout):
+            raise
+        except Exception as exc:  # a fault of the renderer, logged in full and answered 503
+            log.exception("render failed")
+            raise RenderFailed(f"the renderer failed: {type(exc).__name__}: {exc}") from None
 
     async def run_encoder(self, fn, *args):
         """Encode off the event loop (Pillow releases the GIL while compressing)."""
         return await asyncio.get_running_loop().run_in_executor(self._encoder, fn, *args)
 
     @property
+    def thread(self):
+        return self.supervisor.thread
+
+    @property
     def depth(self) -> int:
-        return self.thread.depth
+        return self.supervisor.depth
 
     def close(self) -> None:
-        self.thread.stop()
+        self.supervisor.close()
         self._encoder.shutdown(wait=True)

@@ -1,7 +1,12 @@
-"""Service settings from environment variables (prefix SHADED_), with defaults."""
+"""Service settings from environment variables (prefix SHADED_), with defaults.
+
+Every field is documented in the README's limits table; a test keeps the two
+in step.
+"""
 from __future__ import annotations
 
 import functools
+from typing import Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -19,18 +24,30 @@ class Settings(BaseSettings):
     render_timeout_s: float = Field(30.0, gt=0, description="Time limit of one render (504 past it).")
     retry_after_s: int = Field(1, ge=1, description="Retry-After of a 503 when the queue is full.")
     max_body_bytes: int = Field(64 * 1024 * 1024, ge=1, description="Largest request body (413 above).")
+    body_read_timeout_s: float = Field(30.0, gt=0, description="Time a client has to send its whole body (408 past it).")
+    keep_alive_timeout_s: float = Field(5.0, gt=0, description="Idle keep-alive connections are closed after this.")
 
-    max_width: int = Field(4096, ge=1)
-    max_height: int = Field(4096, ge=1)
-    max_pixels: int = Field(16_777_216, ge=1)
-    max_lights: int = Field(16, ge=0, le=16)
-    max_objects: int = Field(256, ge=0)
-    max_segments: int = Field(4096, ge=3)
-    max_triangles_per_mesh: int = Field(2_000_000, ge=1)
-    max_triangles_per_scene: int = Field(4_000_000, ge=1)
-    max_mesh_bytes: int = Field(64 * 1024 * 1024, ge=1)
-    max_texture_bytes: int = Field(32 * 1024 * 1024, ge=1)
-    max_texture_pixels: int = Field(16_777_216, ge=1)
+    hang_timeout_s: float = Field(60.0, gt=0, description="A render busy this long is a hang: the watchdog replaces the render thread.")
+    max_renders_per_context: int = Field(10_000, ge=0, description="Renders before the render thread and its GL context are recycled (0: never).")
+    max_requests_per_worker: int = Field(0, ge=0, description="Requests before uvicorn recycles a worker process (0: never).")
+    max_abandoned_threads: int = Field(2, ge=1, description="Hung render threads a worker tolerates before /healthz fails.")
+
+    result_cache_bytes: int = Field(0, ge=0, description="Bytes of recent encoded images kept per worker (0: no cache).")
+    log_format: Literal["json", "text"] = Field("json", description="Log lines as JSON objects or plain text.")
+    log_level: str = Field("info", description="Log level of the service's loggers.")
+
+    max_width: int = Field(4096, ge=1, description="Largest image width.")
+    max_height: int = Field(4096, ge=1, description="Largest image height.")
+    max_pixels: int = Field(16_777_216, ge=1, description="Largest width × height.")
+    max_lights: int = Field(16, ge=0, le=16, description="Most lights in a scene.")
+    max_objects: int = Field(256, ge=0, description="Most objects in a scene.")
+    max_segments: int = Field(4096, ge=3, description="Most segments or rings of a primitive.")
+    max_triangles_per_mesh: int = Field(2_000_000, ge=1, description="Most triangles in one mesh.")
+    max_triangles_per_scene: int = Field(4_000_000, ge=1, description="Most triangles in a scene.")
+    max_mesh_bytes: int = Field(64 * 1024 * 1024, ge=1, description="Largest decoded mesh file.")
+    max_texture_bytes: int = Field(32 * 1024 * 1024, ge=1, description="Largest decoded texture image file.")
+    max_texture_pixels: int = Field(16_777_216, ge=1, description="Most pixels in a texture image (read from its header).")
+    max_texture_side: int = Field(16384, ge=1, description="Longest side of a texture image (read from its header).")
 
     def limits(self) -> Limits:
         return Limits(**{f: getattr(self, f) for f in Limits.__dataclass_fields__ if hasattr(self, f)})

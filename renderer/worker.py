@@ -3,13 +3,23 @@
 Callers submit scenes and get `concurrent.futures.Future`s back; the queue
 is bounded, and `submit` raises `QueueFull` instead of waiting when it is
 full. Nothing here knows about HTTP.
+
+A thread reports its own health for the watchdog (`renderer.supervisor`):
+`busy_for()` says how long the current job has run (a hang), `broken` names
+why its context can no longer be trusted (lost, out of memory, a GL
+exception). `abandon()` fails every job it holds so that no caller waits on
+a thread that will never answer.
 """
 from __future__ import annotations
 
+import collections
 import concurrent.futures
 import queue
 import threading
+import time
 from typing import Callable, Optional
+
+import moderngl
 
 from .pipeline import Frame, Renderer
 from .scene import Scene
@@ -20,20 +30,34 @@ class QueueFull(RuntimeError):
 
 
 class RenderThreadStopped(RuntimeError):
-    """The render thread is not running (stopped, or its context failed)."""
+    """The render thread is not running (stopped, replaced, or its context failed)."""
+
+
+class ContextLost(RuntimeError):
+    """The GL context stopped working; the thread that owns it must be replaced."""
 
 
 _STOP = object()
+# glGetError codes after which the context is not trusted with another frame.
+_FATAL_GL_ERRORS = ("GL_CONTEXT_LOST", "GL_OUT_OF_MEMORY")
 
 
 class RenderThread:
-    def __init__(self, queue_size: int = 16, renderer_factory: Callable[[], Renderer] = Renderer):
+    def __init__(self, queue_size: int = 16, renderer_factory: Callable[[], Renderer] = Renderer,
+                 name: str = "shaded-render"):
         self._queue: "queue.Queue" = queue.Queue(maxsize=queue_size)
         self._factory = renderer_factory
         self._ready = threading.Event()
         self._startup_error: Optional[BaseException] = None
+        self._lock = threading.Lock()
+        self._closed: Optional[str] = None      # why no more jobs are taken
+        self._current: Optional[concurrent.futures.Future] = None
+        self._busy_since: Optional[float] = None
+        self.broken: Optional[str] = None
+        self.renders = 0
+        self.gl_errors: "collections.Counter[str]" = collections.Counter()
         self.renderer: Optional[Renderer] = None
-        self._thread = threading.Thread(target=self._run, name="shaded-render", daemon=True)
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
         self._ready.wait()
         if self._startup_error is not None:
@@ -54,22 +78,75 @@ class RenderThread:
             fn, fut = job
             if not fut.set_running_or_notify_cancel():
                 continue
+            with self._lock:
+                if self._closed is not None and self.broken is not None:
+                    fut.set_exception(RenderThreadStopped(self._closed))
+                    continue
+                self._current, self._busy_since = fut, time.monotonic()
             try:
-                fut.set_result(fn(self.renderer))
+                result = fn(self.renderer)
+                self._check_gl()
             except BaseException as exc:  # delivered to the caller through its future
-                fut.set_exception(exc)
+                if isinstance(exc, (ContextLost, moderngl.Error)):
+                    self.broken = self.broken or f"{type(exc).__name__}: {exc}"
+                self._finish(fut, exc=exc)
+            else:
+                self._finish(fut, result=result)
+            if self._closed is not None and self.broken is not None:
+                break
+        self._fail_queued(self._closed or "the render thread stopped")
         self.renderer.release()
         self.renderer = None
+
+    def _check_gl(self) -> None:
+        err = self.renderer.ctx.error
+        if err != "GL_NO_ERROR":
+            self.gl_errors[err] += 1
+            if err in _FATAL_GL_ERRORS:
+                raise ContextLost(f"the GL context reported {err}")
+
+    def _finish(self, fut, result=None, exc=None) -> None:
+        with self._lock:
+            self._current, self._busy_since = None, None
+            if fut.done():  # failed by abandon() while it ran
+                return
+            self.renders += 1
+            if exc is None:
+                fut.set_result(result)
+            else:
+                fut.set_exception(exc)
+
+    def _fail_queued(self, reason: str) -> None:
+        while True:
+            try:
+                job = self._queue.get_nowait()
+            except queue.Empty:
+                return
+            if job is not _STOP and job[1].set_running_or_notify_cancel():
+                job[1].set_exception(RenderThreadStopped(reason))
 
     @property
     def depth(self) -> int:
         """Jobs waiting in the queue."""
         return self._queue.qsize()
 
+    @property
+    def capacity(self) -> int:
+        return self._queue.maxsize
+
+    @property
+    def alive(self) -> bool:
+        return self._thread.is_alive()
+
+    def busy_for(self) -> float:
+        """Seconds the current job has run; 0 when idle."""
+        since = self._busy_since
+        return 0.0 if since is None else time.monotonic() - since
+
     def call(self, fn: Callable[[Renderer], object]) -> concurrent.futures.Future:
-        """Run fn(renderer) on the render thread."""
-        if not self._thread.is_alive():
-            raise RenderThreadStopped("the render thread is not running")
+        """Run fn(renderer) on the render thread (also the hook tests use to inject faults)."""
+        if self._closed is not None or not self._thread.is_alive():
+            raise RenderThreadStopped(self._closed or "the render thread is not running")
         fut: concurrent.futures.Future = concurrent.futures.Future()
         try:
             self._queue.put_nowait((fn, fut))
@@ -80,10 +157,36 @@ class RenderThread:
     def submit(self, scene: Scene) -> "concurrent.futures.Future[Frame]":
         return self.call(lambda r: r.render(scene))
 
-    def stop(self, timeout: float = 10.0) -> None:
+    def abandon(self, reason: str) -> None:
+        """Give up on this thread: its running and queued jobs fail with RenderThreadStopped.
+
+        A hung thread cannot be killed; it is left to finish (or not) on its
+        own, and its late result is dropped. It releases its context if it
+        ever returns.
+        """
+        with self._lock:
+            self._closed = reason
+            self.broken = self.broken or reason
+            running = self._current
+        if running is not None and not running.done():
+            running.set_exception(RenderThreadStopped(reason))
+        self._fail_queued(reason)
+        try:
+            self._queue.put_nowait(_STOP)
+        except queue.Full:
+            pass  # the loop also exits on `broken` once it is closed
+
+    def stop(self, timeout: float = 10.0) -> bool:
+        """Finish the queued jobs, then release the context; True once the thread has ended."""
         if self._thread.is_alive():
-            self._queue.put(_STOP)
+            with self._lock:
+                self._closed = self._closed or "the render thread is shutting down"
+            try:
+                self._queue.put(_STOP, timeout=timeout)
+            except queue.Full:
+                return False
             self._thread.join(timeout)
+        return not self._thread.is_alive()
 
 
 _default: Optional[RenderThread] = None

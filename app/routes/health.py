@@ -1,33 +1,47 @@
 """Liveness and readiness."""
 from __future__ import annotations
 
-import asyncio
-
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse
 
 from renderer.scene import Scene
 
-from ..deps import QueueDep
+from ..deps import QueueDep, SettingsDep
+from ..render_queue import QueueFull, RenderFailed, RenderThreadStopped, RenderTimeout
 
 router = APIRouter(tags=["operations"])
 
 _PROBE = Scene.model_validate({"width": 1, "height": 1, "objects": [{"shape": "box"}]})
+_NOT_READY = {503: {"description": "The renderer is restarting or its GL context does not render."}}
 
 
-@router.get("/healthz", summary="Liveness: the process answers")
-async def healthz() -> dict:
+@router.get("/healthz", summary="Liveness: the process answers and has not piled up hung render threads",
+            responses={503: {"description": "Too many hung render threads: restart this process."}})
+async def healthz(queue: QueueDep, settings: SettingsDep):
+    abandoned = queue.supervisor.abandoned
+    if abandoned >= settings.max_abandoned_threads:
+        return JSONResponse({"status": "unhealthy", "reason": f"{abandoned} render threads hung and were "
+                             "abandoned; restart this process"}, status_code=503)
     return {"status": "ok"}
 
 
-@router.get("/readyz", summary="Readiness: a 1×1 render succeeds",
-            responses={503: {"description": "The GL context does not render."}})
+@router.get("/readyz", summary="Readiness: the render thread is up and a 1×1 render succeeds",
+            responses=_NOT_READY)
 async def readyz(queue: QueueDep):
+    sup = queue.supervisor
+    if not sup.healthy:
+        return JSONResponse({"status": "not ready", "reason": sup.last_fault or "the renderer is starting"},
+                            status_code=503, headers={"Retry-After": "1"})
     try:
         frame = await queue.render(_PROBE, timeout_s=10.0)
-    except (RuntimeError, asyncio.TimeoutError) as exc:
-        return JSONResponse({"status": "not ready", "reason": str(exc)}, status_code=503)
-    dev = queue.thread.renderer.device if queue.thread.renderer is not None else None
+    except QueueFull:
+        # Busy is not broken: the thread works, and a full queue already answers 503 on its own.
+        return {"status": "ready", "queue": "full"}
+    except (RenderThreadStopped, RenderFailed, RenderTimeout) as exc:
+        return JSONResponse({"status": "not ready", "reason": str(exc)}, status_code=503,
+                            headers={"Retry-After": "1"})
+    thread = queue.thread
+    dev = thread.renderer.device if thread is not None and thread.renderer is not None else None
     return {"status": "ready", "pixel": frame.pixels[0, 0].tolist(),
             "device": None if dev is None else {"renderer": dev.renderer, "version": dev.version,
                                                  "max_samples": dev.max_samples}}

@@ -8,9 +8,11 @@ from fastapi import APIRouter, HTTPException, Request, Response
 from renderer.encode import MIME, encode_image
 from renderer.scene import Scene
 
+from .. import metrics
 from ..body import parse_json, read_body, validate_scene
 from ..deps import QueueDep, SettingsDep
-from ..render_queue import QueueFull, RenderThreadStopped, RenderTimeout
+from ..render_queue import QueueFull, RenderFailed, RenderThreadStopped, RenderTimeout
+from ..result_cache import CachedImage, etag_matches, scene_etag
 
 router = APIRouter(tags=["render"])
 
@@ -23,13 +25,18 @@ _SCENE_BODY = {
     }
 }
 
+_RETRY_AFTER = {"Retry-After": {"description": "Seconds to wait before trying again.",
+                                 "schema": {"type": "integer", "minimum": 1}}}
 _IMAGE_RESPONSES = {
-    200: {"description": "The rendered image, with `Server-Timing` and `X-Render-Features` headers.",
+    200: {"description": "The rendered image, with `Server-Timing`, `X-Render-Features` and `ETag` headers.",
           "content": {"image/png": {}, "image/jpeg": {}, "image/webp": {}}},
+    304: {"description": "`If-None-Match` names this scene's ETag: the image the client has is current."},
+    408: {"description": "The client did not send the whole body within the read timeout."},
     413: {"description": "The request body is over the limit."},
     415: {"description": "The body is not JSON."},
     422: {"description": "The scene is invalid; `detail` names each field (`loc`) and the reason."},
-    503: {"description": "The render queue is full (see `Retry-After`) or the renderer is not ready."},
+    503: {"description": "The render queue is full, or the renderer is restarting; see `Retry-After`.",
+          "headers": _RETRY_AFTER},
     504: {"description": "The render passed its time limit."},
 }
 
@@ -39,7 +46,7 @@ def server_timing(stages: dict[str, float]) -> str:
 
 
 async def scene_from_request(request: Request, settings) -> tuple[Scene, float]:
-    raw = await read_body(request, settings.max_body_bytes)
+    raw = await read_body(request, settings.max_body_bytes, settings.body_read_timeout_s)
     t0 = time.perf_counter()
     scene = validate_scene(parse_json(request, raw))
     return scene, (time.perf_counter() - t0) * 1e3
@@ -51,13 +58,20 @@ async def render_scene(queue, settings, scene: Scene):
     try:
         frame = await queue.render(scene)
     except QueueFull as exc:
+        metrics.QUEUE_REJECTED.inc()
         raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
-    except RenderThreadStopped as exc:
+    except (RenderThreadStopped, RenderFailed) as exc:
+        if isinstance(exc, RenderFailed):
+            metrics.RENDER_FAILURES.inc()
         raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
     except RenderTimeout as exc:
+        metrics.RENDER_TIMEOUTS.inc()
         raise HTTPException(504, str(exc)) from None
     wall = (time.perf_counter() - t0) * 1e3
-    return frame, max(wall - sum(frame.timings.values()), 0.0)
+    queue_ms = max(wall - sum(frame.timings.values()), 0.0)
+    for stage, ms in (("queue", queue_ms), *frame.timings.items()):
+        metrics.STAGE_SECONDS.labels(stage).observe(ms / 1e3)
+    return frame, queue_ms
 
 
 @router.post("/render", openapi_extra=_SCENE_BODY, responses=_IMAGE_RESPONSES, response_class=Response,
@@ -70,10 +84,27 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
     `X-Render-Features` lists the feature set used to specialise the shaders.
     """
     scene, validate_ms = await scene_from_request(request, settings)
+    metrics.STAGE_SECONDS.labels("validate").observe(validate_ms / 1e3)
+    etag = scene_etag(scene, f"{request.app.version} | {queue.device_tag}")
+    if etag_matches(request.headers.get("if-none-match"), etag):
+        metrics.RESULT_CACHE.labels("not_modified").inc()
+        return Response(status_code=304, headers={"ETag": etag})
+    cache = request.app.state.result_cache
+    hit = cache.get(etag) if cache.max_bytes else None
+    if hit is not None:
+        metrics.RESULT_CACHE.labels("hit").inc()
+        headers = {"Server-Timing": server_timing({"validate": validate_ms}), "X-Render-Features": hit.features,
+                   "ETag": etag, "X-Cache": "hit"}
+        return Response(content=hit.body, media_type=hit.media_type, headers=headers)
     frame, queue_ms = await render_scene(queue, settings, scene)
     t0 = time.perf_counter()
     body = await queue.run_encoder(encode_image, frame.pixels, scene.output)
     encode_ms = (time.perf_counter() - t0) * 1e3
+    metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
     stages = {"validate": validate_ms, "queue": queue_ms, **frame.timings, "encode": encode_ms}
-    headers = {"Server-Timing": server_timing(stages), "X-Render-Features": ", ".join(frame.features)}
+    headers = {"Server-Timing": server_timing(stages), "X-Render-Features": ", ".join(frame.features),
+               "ETag": etag}
+    if cache.max_bytes:
+        metrics.RESULT_CACHE.labels("miss").inc()
+        cache.put(etag, CachedImage(body, MIME[scene.output.format], headers["X-Render-Features"]))
     return Response(content=body, media_type=MIME[scene.output.format], headers=headers)

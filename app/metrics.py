@@ -1,0 +1,90 @@
+"""Prometheus metrics (prometheus-client).
+
+With several worker processes (`shaded serve --workers N`) the metrics are
+shared through prometheus-client's multiprocess mode: `shaded serve` points
+`PROMETHEUS_MULTIPROC_DIR` at a fresh directory before the workers start, and
+/metrics then sums every worker's values.
+
+The renderer's own counters (cache hits, compiles, GL errors) live on the
+render thread's objects; `observe_renderer` adds what changed since it last
+looked, so counters survive a render thread being replaced.
+"""
+from __future__ import annotations
+
+import os
+import weakref
+
+from prometheus_client import CONTENT_TYPE_LATEST, CollectorRegistry, Counter, Gauge, Histogram, generate_latest
+from prometheus_client import multiprocess
+
+from renderer.gpu.programs import LRU
+
+_LATENCY = (0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0)
+
+REQUESTS = Counter("shaded_http_requests_total", "HTTP requests answered.", ["route", "method", "status"])
+REQUEST_SECONDS = Histogram("shaded_http_request_duration_seconds", "Time to answer a request.", ["route"],
+                            buckets=_LATENCY)
+STAGE_SECONDS = Histogram("shaded_render_stage_seconds", "Time of each render stage (validate, queue, "
+                          "geometry, shadow, draw, readback, encode).", ["stage"], buckets=_LATENCY)
+QUEUE_DEPTH = Gauge("shaded_render_queue_depth", "Renders waiting in the queue.", multiprocess_mode="livesum")
+QUEUE_REJECTED = Counter("shaded_render_queue_rejected_total", "Renders refused with 503 because the queue was full.")
+RENDER_TIMEOUTS = Counter("shaded_render_timeouts_total", "Renders answered 504 for passing their time limit.")
+RENDER_FAILURES = Counter("shaded_render_failures_total", "Renders that failed inside the renderer (503).")
+CACHE_EVENTS = Counter("shaded_cache_events_total", "Renderer cache lookups and evictions.", ["cache", "event"])
+CACHE_SIZE = Gauge("shaded_cache_entries", "Entries held by a renderer cache.", ["cache"], multiprocess_mode="livesum")
+SHADER_COMPILES = Counter("shaded_shader_compiles_total", "Shader programs compiled.")
+GL_ERRORS = Counter("shaded_gl_errors_total", "glGetError reports after a frame.", ["error"])
+THREAD_EVENTS = Counter("shaded_render_thread_events_total",
+                        "Render-thread faults and recoveries (hang, context_lost, died, recovered, recycled).",
+                        ["event"])
+RESULT_CACHE = Counter("shaded_result_cache_total", "Result-cache lookups (hit, miss) and 304s (not_modified).",
+                       ["event"])
+
+
+class RendererObserver:
+    """Turns the render thread's cumulative counts into counter increments."""
+
+    def __init__(self):
+        self._seen: "weakref.WeakKeyDictionary[object, dict]" = weakref.WeakKeyDictionary()
+
+    def _delta(self, owner, key: str, value: int) -> int:
+        seen = self._seen.setdefault(owner, {})
+        d = value - seen.get(key, 0)
+        seen[key] = value
+        return max(d, 0)
+
+    def observe(self, thread) -> None:
+        r = thread.renderer if thread is not None else None
+        if r is None:
+            return
+        for name, lru in vars(r).items():
+            if isinstance(lru, LRU):
+                cache = name.strip("_")
+                for event in ("hits", "misses", "evictions"):
+                    n = self._delta(lru, event, getattr(lru, event))
+                    if n:
+                        CACHE_EVENTS.labels(cache, event).inc(n)
+                CACHE_SIZE.labels(cache).set(len(lru))
+        n = self._delta(r, "compiles", r.compiles)
+        if n:
+            SHADER_COMPILES.inc(n)
+        for err, count in list(thread.gl_errors.items()):
+            n = self._delta(thread, err, count)
+            if n:
+                GL_ERRORS.labels(err).inc(n)
+
+
+def exposition() -> tuple[bytes, str]:
+    """The metrics text of this process, or of every worker in multiprocess mode."""
+    if os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
+        registry = CollectorRegistry()
+        multiprocess.MultiProcessCollector(registry)
+        return generate_latest(registry), CONTENT_TYPE_LATEST
+    from prometheus_client import REGISTRY
+    return generate_latest(REGISTRY), CONTENT_TYPE_LATEST
+
+
+def worker_exited() -> None:
+    """Drop this process's live gauges (multiprocess mode) when it shuts down."""
+    if os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
+        multiprocess.mark_process_dead(os.getpid())

@@ -1,0 +1,163 @@
+"""A watchdog over the render thread: replace it when it hangs, dies or loses its context.
+
+One `RenderSupervisor` per process holds the current `RenderThread`. Its
+watchdog thread checks it every `check_interval_s`:
+
+* busy on one job for longer than `hang_timeout_s`, dead, or `broken`
+  (context lost, GL out of memory, a GL exception): the thread is abandoned
+  (every job it held fails with `RenderThreadStopped`, so no caller is left
+  waiting) and a new thread with a new context takes its place. `healthy`
+  is False from the fault until the new context has rendered a probe frame.
+* `max_renders` frames rendered: the thread is recycled. The new thread
+  starts first; the old one finishes what it had queued, then releases its
+  context, so nothing is dropped.
+
+A hung thread cannot be killed in Python; abandoned threads are counted
+(`abandoned`) so that the process can be recycled once too many pile up.
+"""
+from __future__ import annotations
+
+import collections
+import concurrent.futures
+import threading
+import time
+from typing import Callable, Optional
+
+from .pipeline import Renderer
+from .scene import Scene
+from .worker import QueueFull, RenderThread, RenderThreadStopped
+
+__all__ = ["RenderSupervisor", "QueueFull", "RenderThreadStopped"]
+
+_PROBE = {"width": 1, "height": 1, "objects": [{"shape": "box"}]}
+
+
+class RenderSupervisor:
+    def __init__(self, queue_size: int, hang_timeout_s: float, max_renders: int = 0,
+                 renderer_factory: Callable[[], Renderer] = Renderer, check_interval_s: float = 0.05,
+                 restart_backoff_s: float = 0.5, on_event: Optional[Callable[[str, str], None]] = None):
+        self.queue_size = queue_size
+        self.hang_timeout_s = hang_timeout_s
+        self.max_renders = max_renders
+        self.renderer_factory = renderer_factory
+        self.check_interval_s = check_interval_s
+        self.restart_backoff_s = restart_backoff_s
+        self._on_event = on_event or (lambda kind, detail: None)
+        self._lock = threading.Lock()
+        self._stopping = threading.Event()
+        self.replacements: "collections.Counter[str]" = collections.Counter()
+        self.abandoned = 0
+        self.last_fault: Optional[str] = None
+        self._thread: Optional[RenderThread] = self._start()
+        self._probe_scene = Scene.model_validate(_PROBE)
+        self._watchdog = threading.Thread(target=self._watch, name="shaded-watchdog", daemon=True)
+        self._watchdog.start()
+
+    # ------------------------------------------------------------------ callers
+    @property
+    def thread(self) -> Optional[RenderThread]:
+        """The current render thread; None while it is being replaced."""
+        return self._thread
+
+    @property
+    def healthy(self) -> bool:
+        t = self._thread
+        return t is not None and t.alive and t.broken is None
+
+    @property
+    def depth(self) -> int:
+        t = self._thread
+        return 0 if t is None else t.depth
+
+    def call(self, fn) -> concurrent.futures.Future:
+        with self._lock:  # serialised with the swap, so no job lands on a retired thread
+            t = self._thread
+            if t is None:
+                raise RenderThreadStopped(f"the renderer is restarting ({self.last_fault})")
+            return t.call(fn)
+
+    def submit(self, scene: Scene) -> concurrent.futures.Future:
+        return self.call(lambda r: r.render(scene))
+
+    def close(self) -> None:
+        self._stopping.set()
+        self._watchdog.join(5.0)
+        with self._lock:
+            t, self._thread = self._thread, None
+        if t is not None and not t.stop(timeout=self.hang_timeout_s):
+            t.abandon("the service is shutting down")
+
+    # ------------------------------------------------------------------ watchdog
+    def _start(self) -> RenderThread:
+        return RenderThread(queue_size=self.queue_size, renderer_factory=self.renderer_factory)
+
+    def _fault(self, t: RenderThread) -> Optional[str]:
+        if t.broken is not None:
+            return f"context lost: {t.broken}"
+        if not t.alive:
+            return "the render thread died"
+        busy = t.busy_for()
+        if busy > self.hang_timeout_s:
+            return f"a render hung for {busy:.1f} s (limit {self.hang_timeout_s:g} s)"
+        return None
+
+    def _watch(self) -> None:
+        while not self._stopping.wait(self.check_interval_s):
+            t = self._thread
+            if t is None:
+                continue
+            reason = self._fault(t)
+            if reason is not None:
+                self._replace(t, reason)
+            elif self.max_renders and t.renders >= self.max_renders:
+                self._recycle(t)
+
+    def _fresh_thread(self) -> Optional[RenderThread]:
+        """A new render thread whose context has rendered the probe frame; None on failure."""
+        try:
+            t = self._start()
+        except Exception as exc:  # context creation failed: stay unhealthy, retry after a pause
+            self.last_fault = f"a new GL context failed: {exc}"
+            self._on_event("restart_failed", self.last_fault)
+            return None
+        try:
+            t.submit(self._probe_scene).result(timeout=self.hang_timeout_s)
+        except Exception as exc:  # the probe failed: this context is no better
+            self.last_fault = f"the new GL context failed its probe render: {exc}"
+            self._on_event("restart_failed", self.last_fault)
+            t.abandon(self.last_fault)
+            return None
+        return t
+
+    def _replace(self, old: RenderThread, reason: str) -> None:
+        self.last_fault = reason
+        with self._lock:
+            self._thread = None
+        old.abandon(f"the render thread was replaced: {reason}")
+        self.abandoned += 1 if old.alive else 0
+        kind = "hang" if "hung" in reason else "context_lost" if "context" in reason else "died"
+        self.replacements[kind] += 1
+        self._on_event(kind, reason)
+        while not self._stopping.is_set():
+            new = self._fresh_thread()
+            if new is not None:
+                with self._lock:
+                    self._thread = new
+                self._on_event("recovered", reason)
+                return
+            time.sleep(self.restart_backoff_s)
+
+    def _recycle(self, old: RenderThread) -> None:
+        new = self._fresh_thread()
+        if new is None:
+            return  # keep the working thread; the next check tries again
+        with self._lock:
+            self._thread = new
+        self.replacements["recycled"] += 1
+        self._on_event("recycled", f"after {old.renders} renders")
+        threading.Thread(target=self._retire, args=(old,), name="shaded-retire", daemon=True).start()
+
+    def _retire(self, old: RenderThread) -> None:
+        if not old.stop(timeout=self.hang_timeout_s):
+            old.abandon("the retired render thread did not finish its queue in time")
+            self.abandoned += 1
