@@ -65,6 +65,12 @@ class RenderSupervisor:
         return t is not None and t.alive and t.broken is None
 
     @property
+    def fault(self) -> Optional[str]:
+        """Why the renderer is not healthy now (or was last), None if it never failed."""
+        t = self._thread
+        return (self._fault(t) if t is not None else None) or self.last_fault
+
+    @property
     def depth(self) -> int:
         t = self._thread
         return 0 if t is None else t.depth

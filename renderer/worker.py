@@ -79,8 +79,8 @@ class RenderThread:
             if not fut.set_running_or_notify_cancel():
                 continue
             with self._lock:
-                if self._closed is not None and self.broken is not None:
-                    fut.set_exception(RenderThreadStopped(self._closed))
+                if self.broken is not None:  # never draw on a context that is not trusted
+                    fut.set_exception(RenderThreadStopped(self._closed or f"the GL context failed: {self.broken}"))
                     continue
                 self._current, self._busy_since = fut, time.monotonic()
             try:
@@ -93,7 +93,7 @@ class RenderThread:
             else:
                 self._finish(fut, result=result)
             if self._closed is not None and self.broken is not None:
-                break
+                break  # abandoned: the queue was failed already
         self._fail_queued(self._closed or "the render thread stopped")
         self.renderer.release()
         self.renderer = None

@@ -30,7 +30,7 @@ async def healthz(queue: QueueDep, settings: SettingsDep):
 async def readyz(queue: QueueDep):
     sup = queue.supervisor
     if not sup.healthy:
-        return JSONResponse({"status": "not ready", "reason": sup.last_fault or "the renderer is starting"},
+        return JSONResponse({"status": "not ready", "reason": sup.fault or "the renderer is starting"},
                             status_code=503, headers={"Retry-After": "1"})
     try:
         frame = await queue.render(_PROBE, timeout_s=10.0)
