@@ -8,6 +8,7 @@ trimesh allocates anything.
 from __future__ import annotations
 
 import io
+import json
 import struct
 from typing import Optional
 
@@ -50,6 +51,28 @@ def _check_stl(raw: bytes, max_triangles: int) -> None:
         raise ValueError(f"STL header claims {n} triangles ({84 + 50 * n} bytes) but the data has {len(raw)} bytes")
 
 
+def _check_glb(raw: bytes) -> None:
+    """Refuse a GLB whose buffers or images name files: only self-contained files are accepted."""
+    if len(raw) < 20 or raw[:4] != b"glTF":
+        raise ValueError("GLB data does not start with a glTF binary header")
+    length, ctype = struct.unpack("<I4s", raw[12:20])
+    if ctype != b"JSON" or 20 + length > len(raw):
+        raise ValueError("GLB data has no complete JSON chunk")
+    try:
+        doc = json.loads(raw[20:20 + length])
+    except (ValueError, RecursionError) as exc:
+        raise ValueError(f"GLB JSON chunk is not valid JSON: {exc}") from None
+    if not isinstance(doc, dict):
+        raise ValueError("GLB JSON chunk is not an object")
+    for key in ("buffers", "images"):
+        items = doc.get(key, [])
+        for i, item in enumerate(items if isinstance(items, list) else []):
+            uri = item.get("uri") if isinstance(item, dict) else None
+            if isinstance(uri, str) and not uri.startswith("data:"):
+                raise ValueError(f"GLB {key}[{i}] refers to an external file {uri[:80]!r}: "
+                                 "only self-contained GLB files are accepted")
+
+
 def load_mesh_file(data: str, fmt: Optional[str]):
     """Decode a mesh file: returns (vertices (n,3), faces (m,3), normals or None, uvs (n,2) or None)."""
     import trimesh
@@ -66,6 +89,8 @@ def load_mesh_file(data: str, fmt: Optional[str]):
             raise ValueError("mesh format could not be recognised: set `format` to obj, ply, stl or glb")
     if fmt == "stl":
         _check_stl(raw, limits.max_triangles_per_mesh)
+    elif fmt == "glb":
+        _check_glb(raw)
     try:
         loaded = trimesh.load(io.BytesIO(raw), file_type=fmt, process=False, maintain_order=True,
                               resolver=None)

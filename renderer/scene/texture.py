@@ -25,6 +25,10 @@ _DATA_URI = re.compile(r"^data:(?P<mime>[\w.+-]+/[\w.+-]+)?(?P<params>(;[\w-]+=[
 _IMAGE_FORMATS = ("PNG", "JPEG", "WEBP")
 
 
+class _Refused(ValueError):
+    """One of our own checks refused the image (Pillow's ValueErrors are decoding failures)."""
+
+
 def decode_base64_payload(data: str, what: str, max_bytes: int) -> tuple[bytes, Optional[str]]:
     """Decode a data URI or plain base64 string; returns (bytes, mime type or None)."""
     mime = None
@@ -67,14 +71,14 @@ def decode_image(data: str) -> np.ndarray:
             img = Image.open(io.BytesIO(raw), formats=list(_IMAGE_FORMATS))
             w, h = img.size
             if w < 1 or h < 1:
-                raise ValueError("texture image has no pixels")
+                raise _Refused("texture image has no pixels")
             if w > limits.max_texture_side or h > limits.max_texture_side or w * h > limits.max_texture_pixels:
-                raise ValueError(
+                raise _Refused(
                     f"texture image is {w}×{h} pixels, over the limit of {limits.max_texture_pixels} pixels "
                     f"({limits.max_texture_side} per side)")
             img = img.convert("RGBA")
             arr = np.asarray(img, dtype=np.uint8)
-    except ValueError:
+    except _Refused:
         raise
     except Image.DecompressionBombError as exc:
         raise ValueError(f"texture image is too large: {exc}") from None
