@@ -43,6 +43,6 @@ class RequestContext:
             code = str(status["code"] or 500)
             REQUESTS.labels(route, scope["method"], code).inc()
             REQUEST_SECONDS.labels(route).observe(elapsed)
-            log.info("request", extra={"method": scope["method"], "path": scope["path"], "route": route,
+            log.info("request", extra={"request_id": rid, "method": scope["method"], "path": scope["path"], "route": route,
                                        "status": int(code), "duration_ms": round(elapsed * 1e3, 3)})
             request_id.reset(token)

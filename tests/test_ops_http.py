@@ -1,0 +1,130 @@
+"""Operations over HTTP: ETags and the result cache, metrics, request ids and JSON logs, timeouts."""
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+import re
+
+import httpx
+import pytest
+from fastapi.testclient import TestClient
+
+from app.logs import JsonFormatter
+from app.main import create_app
+from app.settings import Settings
+from metrics_text import metric
+
+SCENE = {"width": 24, "height": 16, "objects": [{"shape": "torus"}]}
+SPELT_OUT = {"width": 24, "height": 16, "background": [0, 0, 0], "ambient": 0.2, "shading": "phong",
+             "objects": [{"shape": "torus", "radius": 1, "tube": 0.25, "segments": 64}]}
+
+
+def test_etag_is_canonical_and_if_none_match_is_304(client):
+    a = client.post("/render", json=SCENE)
+    b = client.post("/render", json=SPELT_OUT)
+    assert a.status_code == b.status_code == 200
+    etag = a.headers["etag"]
+    assert re.fullmatch(r'"[0-9a-f]{32}"', etag)
+    assert b.headers["etag"] == etag and a.content == b.content
+    other = client.post("/render", json={**SCENE, "width": 25})
+    assert other.headers["etag"] != etag
+    r = client.post("/render", json=SCENE, headers={"If-None-Match": f'W/"nope", {etag}'})
+    assert r.status_code == 304 and r.content == b"" and r.headers["etag"] == etag
+    assert client.post("/render", json=SCENE, headers={"If-None-Match": '"nope"'}).status_code == 200
+
+
+def test_result_cache_serves_repeats_and_stays_bounded():
+    with TestClient(create_app(Settings(result_cache_bytes=4000))) as c:
+        first = c.post("/render", json=SCENE)
+        again = c.post("/render", json=SCENE)
+        assert "x-cache" not in first.headers and again.headers["x-cache"] == "hit"
+        assert again.content == first.content and again.headers["etag"] == first.headers["etag"]
+        assert again.headers["x-render-features"] == first.headers["x-render-features"]
+        cache = c.app.state.result_cache
+        for w in range(30, 60):
+            assert c.post("/render", json={**SCENE, "width": w}).status_code == 200
+            assert cache.bytes <= 4000
+        assert 0 < len(cache) < 30
+
+
+def test_no_result_cache_by_default(client):
+    client.post("/render", json=SCENE)
+    assert "x-cache" not in client.post("/render", json=SCENE).headers
+    assert len(client.app.state.result_cache) == 0
+
+
+def test_metrics_count_requests_stages_and_caches(client):
+    before = client.get("/metrics").text
+    assert client.post("/render", json={**SCENE, "shading": "flat"}).status_code == 200
+    assert client.post("/render", json={"width": 0}).status_code == 422
+    r = client.get("/metrics")
+    assert r.status_code == 200 and r.headers["content-type"].startswith("text/plain")
+    after = r.text
+
+    def grew(name, **labels):
+        return metric(after, name, **labels) - metric(before, name, **labels)
+
+    assert grew("shaded_http_requests_total", route="/render", method="POST", status="200") == 1
+    assert grew("shaded_http_requests_total", route="/render", method="POST", status="422") == 1
+    for stage in ("validate", "queue", "geometry", "draw", "readback", "encode"):
+        assert grew("shaded_render_stage_seconds_count", stage=stage) == 1, stage
+    assert grew("shaded_http_request_duration_seconds_count", route="/render") == 2
+    lookups = sum(grew("shaded_cache_events_total", cache="programs", event=e) for e in ("hits", "misses"))
+    assert lookups == 1
+    assert grew("shaded_cache_events_total", cache="geometry", event="hits") + \
+        grew("shaded_cache_events_total", cache="geometry", event="misses") == 1
+    assert "shaded_render_queue_depth" in after and "shaded_shader_compiles_total" in after
+    assert "shaded_gl_errors_total" in after
+
+
+def test_request_id_is_echoed_or_made(client):
+    r = client.get("/healthz", headers={"X-Request-ID": "abc-123.x"})
+    assert r.headers["x-request-id"] == "abc-123.x"
+    made = client.get("/healthz").headers["x-request-id"]
+    assert re.fullmatch(r"[0-9a-f]{32}", made)
+    hostile = client.get("/healthz", headers={"X-Request-ID": "a b\x7f" + "x" * 300})
+    assert re.fullmatch(r"[0-9a-f]{32}", hostile.headers["x-request-id"])
+
+
+def test_access_log_is_json_with_the_request_id(client, caplog):
+    with caplog.at_level(logging.INFO, logger="shaded.access"):
+        client.post("/render", json={"width": -3}, headers={"X-Request-ID": "log-me"})
+    records = [r for r in caplog.records if r.name == "shaded.access"]
+    line = json.loads(JsonFormatter().format(records[-1]))
+    assert line["request_id"] == "log-me" and line["msg"] == "request"
+    assert line["status"] == 422 and line["route"] == "/render" and line["method"] == "POST"
+    assert isinstance(line["duration_ms"], float) and line["level"] == "info"
+
+
+def test_slow_body_gets_408():
+    app = create_app(Settings(body_read_timeout_s=0.3))
+
+    async def run():
+        async def trickle():
+            yield b'{"width": 8,'
+            await asyncio.sleep(2.0)
+            yield b' "height": 8}'
+
+        async with app.router.lifespan_context(app):
+            transport = httpx.ASGITransport(app=app)
+            async with httpx.AsyncClient(transport=transport, base_url="http://t") as c:
+                return await c.post("/render", content=trickle(), headers={"content-type": "application/json"})
+
+    r = asyncio.run(run())
+    assert r.status_code == 408 and "within 0.3 s" in r.json()["detail"]
+
+
+def test_every_setting_is_in_the_readme_table():
+    readme = (__import__("pathlib").Path(__file__).parents[1] / "README.md").read_text()
+    rows = {m.group(1): m.group(2) for m in re.finditer(r"^\| `(SHADED_[A-Z_]+)` \| `([^`]*)` \|", readme, re.M)}
+    for name, field in Settings.model_fields.items():
+        env = "SHADED_" + name.upper()
+        assert env in rows, f"{env} is missing from the README's limits table"
+        default = field.default
+        assert rows[env] == str(default), f"{env}: README says {rows[env]}, the default is {default}"
+
+
+@pytest.mark.parametrize("path", ["/healthz", "/readyz", "/metrics"])
+def test_operations_endpoints_are_in_the_schema(client, path):
+    assert path in client.get("/openapi.json").json()["paths"]
