@@ -13,6 +13,7 @@ from . import metrics as metrics_registry
 from .middleware import RequestContext
 from .render_queue import RenderQueue
 from .result_cache import ResultCache
+from .schema_limits import apply_limits
 from .routes import health, metrics, render
 from .settings import Settings, get_settings
 
@@ -57,6 +58,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             components = schema.setdefault("components", {}).setdefault("schemas", {})
             components.update(scene_schema.pop("$defs", {}))
             components["Scene"] = scene_schema
+            apply_limits(components, settings)
             app.openapi_schema = schema
         return app.openapi_schema
 

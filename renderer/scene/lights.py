@@ -20,7 +20,7 @@ class LightBase(StrictModel):
                     "not attenuated, not shadowed, not scaled by intensity.")
     specular: Optional[Color] = Field(
         None, description="Specular colour; I_s = specular × intensity. Null means the same as `color`.")
-    cast_shadows: bool = Field(False, description="Whether this light is occluded by shadow casters.")
+    cast_shadows: bool = Field(False, strict=True, description="Whether this light is occluded by shadow casters.")
 
     def diffuse_intensity(self) -> tuple[float, float, float]:
         return tuple(c * self.intensity for c in self.color)

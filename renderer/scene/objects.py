@@ -5,7 +5,7 @@ import hashlib
 from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
-from pydantic import Field, PlainSerializer, PlainValidator, PrivateAttr, WithJsonSchema, model_validator
+from pydantic import ConfigDict, Field, PlainSerializer, PlainValidator, PrivateAttr, WithJsonSchema, model_validator
 
 from ..limits import get_limits
 from .base import StrictModel
@@ -18,7 +18,7 @@ Shading = Literal["flat", "gouraud", "phong"]
 
 
 def _segments(minimum: int, default: int, what: str):
-    return Field(default, ge=minimum, description=f"{what} (at least {minimum}).")
+    return Field(default, strict=True, ge=minimum, description=f"{what} (at least {minimum}).")
 
 
 class ObjectBase(StrictModel):
@@ -27,8 +27,8 @@ class ObjectBase(StrictModel):
     shading: Optional[Shading] = Field(None, description="Shading mode; the scene's `shading` when absent.")
     texture: Optional[Texture] = Field(None, description="A bitmap or procedural texture.")
     bump: Optional[Bump] = Field(None, description="Bump mapping by Blinn's normal perturbation.")
-    cast_shadows: bool = Field(True, description="Whether this object occludes shadow-casting lights.")
-    receive_shadows: bool = Field(True, description="Whether shadows darken this object.")
+    cast_shadows: bool = Field(True, strict=True, description="Whether this object occludes shadow-casting lights.")
+    receive_shadows: bool = Field(True, strict=True, description="Whether shadows darken this object.")
 
     @model_validator(mode="after")
     def _segment_limit(self):
@@ -63,7 +63,7 @@ class Plane(ObjectBase):
     size: tuple[Positive, Positive] = Field(
         (10.0, 10.0), description="Extent along x and z: a rectangle in the xz plane through the origin, normal +y.")
     subdivisions: int = Field(
-        1, ge=1, le=1024, description="Grid cells per side (extension): finer grids help gouraud under point lights.")
+        1, strict=True, ge=1, le=1024, description="Grid cells per side (extension): finer grids help gouraud under point lights.")
 
     def triangle_count(self) -> int:
         return 2 * self.subdivisions ** 2
@@ -120,6 +120,9 @@ def _array_validator(columns: int, dtype, what: str):
             bad = [i for i, x in enumerate(flat) if isinstance(x, bool) or not isinstance(x, (int, np.integer))]
             if bad:
                 raise ValueError(f"{what}[{bad[0] // columns}] must hold integers")
+            big = [i for i, x in enumerate(flat) if not -2**63 <= x < 2**63]
+            if big:  # no mesh has that many vertices; int64 cannot even hold the index
+                raise ValueError(f"{what}[{big[0] // columns}] holds an index out of range")
             return arr.astype(np.int64)
         if arr.dtype == object:
             raise ValueError(f"{what} must hold numbers")
@@ -141,6 +144,13 @@ UVs = _array_validator(2, float, "uvs")
 
 
 class Mesh(ObjectBase):
+    model_config = ConfigDict(json_schema_extra={"anyOf": [
+        {"required": ["data"], "properties": {"data": {"type": "string"}, "vertices": {"type": "null"},
+                                              "faces": {"type": "null"}, "normals": {"type": "null"},
+                                              "uvs": {"type": "null"}}},
+        {"required": ["vertices", "faces"], "properties": {"vertices": {"type": "array"}, "faces": {"type": "array"},
+                                                           "data": {"type": "null"}, "format": {"type": "null"}}},
+    ]})
     shape: Literal["mesh"]
     data: Optional[str] = Field(None, description="An OBJ, PLY, STL or GLB file as a data URI or base64.")
     format: Optional[Literal["obj", "ply", "stl", "glb"]] = Field(

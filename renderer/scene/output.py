@@ -12,14 +12,14 @@ Layer = Literal["combined", "ambient", "diffuse", "specular", "shadow", "normal"
 
 class Output(StrictModel):
     format: Literal["png", "jpeg", "webp"] = Field("png", description="Image format of the response.")
-    quality: int = Field(90, ge=1, le=100, description="JPEG and WebP quality.")
+    quality: int = Field(90, strict=True, ge=1, le=100, description="JPEG and WebP quality.")
     samples: Literal[1, 2, 4, 8] = Field(
         1, description="Multisampling. Where the device has fewer, the most it has is used "
                        "(reported in X-Render-Features).")
     encoding: Literal["linear", "srgb"] = Field(
         "linear", description="linear: values as computed; srgb: colour textures decoded from sRGB "
                               "before lighting and the result encoded with the IEC 61966-2-1 curve.")
-    alpha: bool = Field(False, description="Transparent background (png and webp only).")
+    alpha: bool = Field(False, strict=True, description="Transparent background (png and webp only).")
     layer: Layer = Field(
         "combined",
         description="combined, or one term alone: ambient (emission + ambient), diffuse, specular, "

@@ -18,8 +18,8 @@ from .types import Color
 class Scene(StrictModel):
     """A complete scene. Every field has a default: `{"objects": [{"shape": "sphere"}]}` renders."""
 
-    width: int = Field(512, ge=1, description="Output width in pixels.")
-    height: int = Field(512, ge=1, description="Output height in pixels.")
+    width: int = Field(512, strict=True, ge=1, description="Output width in pixels.")
+    height: int = Field(512, strict=True, ge=1, description="Output height in pixels.")
     background: Color = Field((0.0, 0.0, 0.0), description="Colour of pixels no object covers.")
     camera: Camera = Field(default_factory=Camera)
     ambient: Color = Field((0.2, 0.2, 0.2), description="Global ambient intensity I_a.")

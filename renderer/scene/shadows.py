@@ -17,7 +17,7 @@ class ShadowPlane(StrictModel):
 class Shadows(StrictModel):
     technique: Literal["map", "planar", "none"] = Field(
         "map", description="map: shadow buffers; planar: projected onto `plane`; none: no shadows at all.")
-    map_size: int = Field(2048, ge=64, le=8192, description="Shadow buffer resolution in texels per side.")
+    map_size: int = Field(2048, strict=True, ge=64, le=8192, description="Shadow buffer resolution in texels per side.")
     filter: Literal["hard", "pcf"] = Field("hard", description="hard (0 or 1) or pcf (percentage-closer).")
     pcf_radius: Finite = Field(1.0, gt=0, le=16, description="PCF kernel radius in texels.")
     bias: Optional[NonNegative] = Field(

@@ -15,7 +15,7 @@ import warnings
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import Field, PrivateAttr, model_validator
+from pydantic import ConfigDict, Field, PrivateAttr, model_validator
 
 from ..limits import get_limits
 from .base import StrictModel
@@ -95,11 +95,16 @@ class Procedural(StrictModel):
     scale: Positive = Field(8.0, description="Cells per unit of (s, t) for checker, stripes and noise.")
     colors: tuple[Color, Color] = Field(
         ((1.0, 1.0, 1.0), (0.1, 0.1, 0.1)), description="The two colours of checker, stripes and noise.")
-    seed: int = Field(0, ge=0, le=2**31 - 1, description="Seed of `noise`.")
+    seed: int = Field(0, strict=True, ge=0, le=2**31 - 1, description="Seed of `noise`.")
 
 
 class TextureSource(StrictModel):
     """Where texture values come from and how (s, t) addresses them."""
+
+    model_config = ConfigDict(json_schema_extra={"anyOf": [
+        {"required": ["image"], "properties": {"image": {"type": "string"}, "procedural": {"type": "null"}}},
+        {"required": ["procedural"], "properties": {"procedural": {"type": "object"}, "image": {"type": "null"}}},
+    ]})
 
     image: Optional[str] = Field(None, description="A PNG, JPEG or WebP image as a data URI or base64.")
     procedural: Optional[Procedural] = Field(None, description="A procedural texture instead of an image.")

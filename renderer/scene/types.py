@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any
 
-from pydantic import AfterValidator, BeforeValidator, Field
+from pydantic import AfterValidator, BeforeValidator, Field, WithJsonSchema
 
 MAX_MAGNITUDE = 1e15
 
@@ -26,14 +26,20 @@ def _reject_bool(v: Any) -> Any:
     return v
 
 
+# Field comes first so that the JSON schema states the bounds (after a validator they would be lost);
+# strict: a number must be a JSON number, never a numeric string or a boolean.
+_BOUNDED = {"minimum": -MAX_MAGNITUDE, "maximum": MAX_MAGNITUDE}
 Finite = Annotated[
-    float, BeforeValidator(_reject_bool), Field(allow_inf_nan=False), AfterValidator(_check_magnitude)
+    float, Field(strict=True, allow_inf_nan=False, json_schema_extra=_BOUNDED), BeforeValidator(_reject_bool),
+    AfterValidator(_check_magnitude)
 ]
 NonNegative = Annotated[
-    float, BeforeValidator(_reject_bool), Field(ge=0, allow_inf_nan=False), AfterValidator(_check_magnitude)
+    float, Field(strict=True, ge=0, allow_inf_nan=False, json_schema_extra={"maximum": MAX_MAGNITUDE}),
+    BeforeValidator(_reject_bool), AfterValidator(_check_magnitude)
 ]
 Positive = Annotated[
-    float, BeforeValidator(_reject_bool), Field(gt=0, allow_inf_nan=False), AfterValidator(_check_magnitude)
+    float, Field(strict=True, gt=0, allow_inf_nan=False, json_schema_extra={"maximum": MAX_MAGNITUDE}),
+    BeforeValidator(_reject_bool), AfterValidator(_check_magnitude)
 ]
 
 
@@ -43,7 +49,12 @@ def _scalar_to_triple(v: Any) -> Any:
     return v
 
 
-Color = Annotated[tuple[NonNegative, NonNegative, NonNegative], BeforeValidator(_scalar_to_triple)]
+_NON_NEGATIVE = {"type": "number", "minimum": 0, "maximum": MAX_MAGNITUDE}
+Color = Annotated[
+    tuple[NonNegative, NonNegative, NonNegative], BeforeValidator(_scalar_to_triple),
+    WithJsonSchema({"anyOf": [_NON_NEGATIVE, {"type": "array", "prefixItems": [_NON_NEGATIVE] * 3,
+                                              "minItems": 3, "maxItems": 3}]}),
+]
 """Linear RGB: a triple of finite non-negative numbers, or one number for all three."""
 
 Vec3 = tuple[Finite, Finite, Finite]
