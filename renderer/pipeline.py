@@ -95,6 +95,8 @@ class Renderer:
         uploads = 0
         for obj, feat in zip(scene.objects, features):
             geo = self.geometry_for(obj)
+            if len(geo.surface.faces) == 0:
+                continue  # every triangle degenerate (a vanishing size): it covers no pixel
             up0 = geo.uploads
             key, program = self.program_for(feat)
             vao = geo.vertex_array(program, key, flat=feat.shading == "flat")

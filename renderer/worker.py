@@ -6,8 +6,8 @@ full. Nothing here knows about HTTP.
 
 A thread reports its own health for the watchdog (`renderer.supervisor`):
 `busy_for()` says how long the current job has run (a hang), `broken` names
-why its context can no longer be trusted (lost, out of memory, a GL
-exception). `abandon()` fails every job it holds so that no caller waits on
+why its context can no longer be trusted (glGetError reported it lost or
+out of memory, or a job raised `ContextLost`). `abandon()` fails every job it holds so that no caller waits on
 a thread that will never answer.
 """
 from __future__ import annotations
@@ -18,8 +18,6 @@ import queue
 import threading
 import time
 from typing import Callable, Optional
-
-import moderngl
 
 from .pipeline import Frame, Renderer
 from .scene import Scene
@@ -87,7 +85,7 @@ class RenderThread:
                 result = fn(self.renderer)
                 self._check_gl()
             except BaseException as exc:  # delivered to the caller through its future
-                if isinstance(exc, (ContextLost, moderngl.Error)):
+                if isinstance(exc, ContextLost):
                     self.broken = self.broken or f"{type(exc).__name__}: {exc}"
                 self._finish(fut, exc=exc)
             else:

@@ -9,6 +9,7 @@ stay quick on a small machine.
 from __future__ import annotations
 
 import collections
+import json
 
 import pytest
 import schemathesis
@@ -34,7 +35,7 @@ schema = schemathesis.openapi.from_asgi("/openapi.json", app, config=schemathesi
 positive_data_acceptance.expected-statuses = ["2xx", "3xx", "422"]
 """))
 
-_FUZZ = settings(max_examples=200, deadline=None, derandomize=True, database=None,
+_FUZZ = settings(max_examples=1000, deadline=None, derandomize=True, database=None,
                  suppress_health_check=list(HealthCheck))
 
 
@@ -63,15 +64,16 @@ def test_render_conforms(case):
     response = case.call_and_validate()
     SEEN[(case.meta.generation.mode.value, response.status_code)] += 1
     if case.meta.generation.mode.value == "positive" and response.status_code == 422:
-        import json as _j
-        for e in _j.loads(response.content)["detail"]:
+        for e in json.loads(response.content)["detail"]:
             WHY[(tuple(x for x in e["loc"] if not isinstance(x, int))[:4], e["msg"][:60])] += 1
 
 
 def test_the_fuzzing_reached_the_renderer():
     """Run after test_render_conforms: at least 1,000 examples, and real renders among them."""
     print(f"\n/render fuzzing: {sum(SEEN.values())} examples, (mode, status) → {dict(sorted(SEEN.items()))}")
-    for k, v in WHY.most_common(25): print(v, k)
+    print("most common reasons schema-valid scenes were refused:")
+    for (loc, msg), n in WHY.most_common(10):
+        print(f"  {n:5d}  {'.'.join(map(str, loc))}: {msg}")
     assert sum(SEEN.values()) >= 1000
     assert SEEN[("positive", 200)] >= 50
     assert sum(n for (mode, status), n in SEEN.items() if mode == "negative") >= 100

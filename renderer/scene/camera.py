@@ -18,7 +18,7 @@ class Camera(StrictModel):
         (0.0, 1.0, 0.0),
         description="Up direction. When parallel to the view direction, world +z (or +x when the view "
                     "is along z) is used instead, so the camera never fails.")
-    fov: Finite = Field(45.0, gt=0, lt=180, description="Vertical field of view in degrees (perspective).")
+    fov: Finite = Field(45.0, ge=1e-6, lt=180, description="Vertical field of view in degrees (perspective), at least 10⁻⁶ (a tangent that underflows has no projection).")
     height: Positive = Field(2.0, description="Height of the view volume in scene units (orthographic).")
     near: Optional[Positive] = Field(
         None, description="Near plane distance; automatic (fitted to the scene's bounds) when absent.")
