@@ -68,12 +68,13 @@ def test_render_conforms(case):
             WHY[(tuple(x for x in e["loc"] if not isinstance(x, int))[:4], e["msg"][:60])] += 1
 
 
-def test_the_fuzzing_reached_the_renderer():
+def test_the_fuzzing_reached_the_renderer(capsys):
     """Run after test_render_conforms: at least 1,000 examples, and real renders among them."""
-    print(f"\n/render fuzzing: {sum(SEEN.values())} examples, (mode, status) → {dict(sorted(SEEN.items()))}")
-    print("most common reasons schema-valid scenes were refused:")
-    for (loc, msg), n in WHY.most_common(10):
-        print(f"  {n:5d}  {'.'.join(map(str, loc))}: {msg}")
+    with capsys.disabled():
+        print(f"\n/render fuzzing: {sum(SEEN.values())} examples, (mode, status) → {dict(sorted(SEEN.items()))}")
+        print("most common reasons schema-valid scenes were refused:")
+        for (loc, msg), n in WHY.most_common(5):
+            print(f"  {n:5d}  {'.'.join(map(str, loc))}: {msg}")
     assert sum(SEEN.values()) >= 1000
     assert SEEN[("positive", 200)] >= 50
     assert sum(n for (mode, status), n in SEEN.items() if mode == "negative") >= 100
