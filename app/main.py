@@ -10,8 +10,12 @@ from fastapi.staticfiles import StaticFiles
 from renderer.limits import set_limits
 from renderer.scene import Scene
 
+from . import metrics as metrics_registry
+from .middleware import RequestContext
 from .render_queue import RenderQueue
-from .routes import compare, health, playground, presets, render
+from .result_cache import ResultCache
+from .schema_limits import apply_limits
+from .routes import compare, health, metrics, playground, presets, render
 from .settings import Settings, get_settings
 
 DESCRIPTION = """\
@@ -31,11 +35,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI):
         set_limits(settings.limits())
-        app.state.queue = RenderQueue(settings.queue_size, settings.render_timeout_s)
+        app.state.queue = RenderQueue(settings.queue_size, settings.render_timeout_s, settings.hang_timeout_s,
+                                      settings.max_renders_per_context)
+        app.state.result_cache = ResultCache(settings.result_cache_bytes)
         try:
             yield
         finally:
             app.state.queue.close()
+            metrics_registry.worker_exited()
 
     app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
     app.dependency_overrides[get_settings] = lambda: settings
@@ -46,6 +53,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     # The playground: GET / and its assets under /static (no catch-all, so API routes keep priority).
     app.include_router(playground.router)
     app.mount("/static", StaticFiles(directory=playground.STATIC_DIR), name="static")
+    app.include_router(metrics.router)
+    app.add_middleware(RequestContext)
 
     def openapi() -> dict:
         if app.openapi_schema is None:
@@ -55,6 +64,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             components = schema.setdefault("components", {}).setdefault("schemas", {})
             components.update(scene_schema.pop("$defs", {}))
             components["Scene"] = scene_schema
+            apply_limits(components, settings)
             app.openapi_schema = schema
         return app.openapi_schema
 

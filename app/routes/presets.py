@@ -1,9 +1,10 @@
 """GET /presets and GET /presets/{name}: the example scenes in `app/presets/*.json`.
 
 Each preset file holds `title`, `description`, optional `sweep` (a parameter
-path and values the playground's strip shows side by side) and `scene`. Every
-scene is validated when the list is first read, so a broken preset fails loudly
-at start-up of the route rather than at a user's click.
+path and values the playground's strip shows side by side) and `scene`. The
+scenes are served as written: a deployment whose limits are smaller than a
+preset answers its render with the usual 422 (the test suite validates every
+preset against the specification's default limits).
 """
 from __future__ import annotations
 
@@ -12,9 +13,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from fastapi import APIRouter, HTTPException
-
-from renderer.scene import Scene
+from fastapi import APIRouter, HTTPException, Path as PathParam
 
 PRESETS_DIR = Path(__file__).resolve().parents[1] / "presets"
 
@@ -26,9 +25,7 @@ def load_presets() -> dict[str, dict[str, Any]]:
     """name → {"title", "description", "sweep"?, "scene"}, sorted by file name."""
     out = {}
     for path in sorted(PRESETS_DIR.glob("*.json")):
-        data = json.loads(path.read_text(encoding="utf-8"))
-        Scene.model_validate(data["scene"])
-        out[path.stem] = data
+        out[path.stem] = json.loads(path.read_text(encoding="utf-8"))
     return out
 
 
@@ -43,7 +40,10 @@ async def list_presets() -> list[dict]:
 
 @router.get("/presets/{name}", summary="One example scene",
             responses={404: {"description": "No preset has this name."}})
-async def get_preset(name: str) -> dict:
+async def get_preset(
+        name: str = PathParam(description="A preset's name, as GET /presets lists them.",
+                              json_schema_extra={"enum": sorted(p.stem for p in PRESETS_DIR.glob("*.json"))}),
+) -> dict:
     """The scene JSON of preset `name`, ready to POST to `/render`."""
     preset = load_presets().get(name)
     if preset is None:

@@ -15,7 +15,7 @@ import warnings
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import Field, PrivateAttr, model_validator
+from pydantic import ConfigDict, Field, PrivateAttr, model_validator
 
 from ..limits import get_limits
 from .base import StrictModel
@@ -23,6 +23,10 @@ from .types import Color, Finite, Positive, Vec2
 
 _DATA_URI = re.compile(r"^data:(?P<mime>[\w.+-]+/[\w.+-]+)?(?P<params>(;[\w-]+=[^;,]*)*)(?P<b64>;base64)?,", re.I)
 _IMAGE_FORMATS = ("PNG", "JPEG", "WEBP")
+
+
+class _Refused(ValueError):
+    """One of our own checks refused the image (Pillow's ValueErrors are decoding failures)."""
 
 
 def decode_base64_payload(data: str, what: str, max_bytes: int) -> tuple[bytes, Optional[str]]:
@@ -67,14 +71,14 @@ def decode_image(data: str) -> np.ndarray:
             img = Image.open(io.BytesIO(raw), formats=list(_IMAGE_FORMATS))
             w, h = img.size
             if w < 1 or h < 1:
-                raise ValueError("texture image has no pixels")
+                raise _Refused("texture image has no pixels")
             if w > limits.max_texture_side or h > limits.max_texture_side or w * h > limits.max_texture_pixels:
-                raise ValueError(
+                raise _Refused(
                     f"texture image is {w}×{h} pixels, over the limit of {limits.max_texture_pixels} pixels "
                     f"({limits.max_texture_side} per side)")
             img = img.convert("RGBA")
             arr = np.asarray(img, dtype=np.uint8)
-    except ValueError:
+    except _Refused:
         raise
     except Image.DecompressionBombError as exc:
         raise ValueError(f"texture image is too large: {exc}") from None
@@ -91,11 +95,16 @@ class Procedural(StrictModel):
     scale: Positive = Field(8.0, description="Cells per unit of (s, t) for checker, stripes and noise.")
     colors: tuple[Color, Color] = Field(
         ((1.0, 1.0, 1.0), (0.1, 0.1, 0.1)), description="The two colours of checker, stripes and noise.")
-    seed: int = Field(0, ge=0, le=2**31 - 1, description="Seed of `noise`.")
+    seed: int = Field(0, strict=True, ge=0, le=2**31 - 1, description="Seed of `noise`.")
 
 
 class TextureSource(StrictModel):
     """Where texture values come from and how (s, t) addresses them."""
+
+    model_config = ConfigDict(json_schema_extra={"anyOf": [
+        {"required": ["image"], "properties": {"image": {"type": "string"}, "procedural": {"type": "null"}}},
+        {"required": ["procedural"], "properties": {"procedural": {"type": "object"}, "image": {"type": "null"}}},
+    ]})
 
     image: Optional[str] = Field(None, description="A PNG, JPEG or WebP image as a data URI or base64.")
     procedural: Optional[Procedural] = Field(None, description="A procedural texture instead of an image.")
