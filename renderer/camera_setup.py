@@ -19,9 +19,11 @@ class CameraSetup:
     rotation: np.ndarray     # (3, 3) world → camera axes (rows: right, up, back)
     forward: np.ndarray      # (3,) unit view direction
     projection: np.ndarray   # (4, 4)
-    near: float
+    near: float              # the camera's near and far: the `depth` layer's mapping
     far: float
     orthographic: bool
+    buffer_near: float       # the depth range of the projection (see `depth_buffer_range`)
+    buffer_far: float
 
     @property
     def view_proj(self) -> np.ndarray:
@@ -71,22 +73,13 @@ def _orthographic(height: float, aspect: float, near: float, far: float) -> np.n
     return m
 
 
-def fit_depth_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward, rotation) -> tuple[float, float]:
-    """Automatic near/far from world-space boxes (each (8, 3) corners, camera-relative).
-
-    far is just beyond the farthest corner; near is the smallest depth any
-    visible point of the boxes can have, bounded below by far·1e-5 (where the
-    eye is inside a box).
-    """
-    if not boxes:
-        near, far = 0.1, 100.0
-    else:
+def _fitted_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward) -> tuple[float, float] | None:
+    """The automatic near/far of camera-relative boxes, or None when no box lies in front of the eye."""
+    if boxes:
         corners = np.vstack(boxes)
         depth = corners @ forward
         far = float(depth.max())
-        if far <= 0:
-            near, far = 0.1, 100.0
-        else:
+        if far > 0:
             far *= 1.0 + 1e-3
             if cam.projection == "perspective":
                 # Distance from the eye to each box lower-bounds its points' distance; a visible
@@ -97,7 +90,19 @@ def fit_depth_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward
                 nearest = min(dist) * cos_corner * (1.0 - 1e-3)
             else:
                 nearest = float(depth.min()) * (1.0 - 1e-3) if depth.min() > 0 else 0.0
-            near = max(nearest, far * 1e-5)
+            return max(nearest, far * 1e-5), far
+    return None
+
+
+def fit_depth_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward, rotation) -> tuple[float, float]:
+    """The camera's near/far from world-space boxes (each (8, 3) corners, camera-relative).
+
+    Explicit values as given; automatic: far just beyond the farthest corner,
+    near the smallest depth any visible point of the boxes can have, bounded
+    below by far·1e-5 (where the eye is inside a box).
+    """
+    fitted = _fitted_range(cam, aspect, boxes, forward)
+    near, far = fitted if fitted is not None else (0.1, 100.0)
     if cam.near is not None:
         near = cam.near
         far = max(far, near * 2.0) if cam.far is None else far
@@ -108,6 +113,36 @@ def fit_depth_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward
     return near, far
 
 
+# Depth-buffer steps (of 2⁻²⁴) kept between the farthest point and the far plane: a
+# perspective buffer crowds its far end into the last steps when near/far is small.
+_FAR_STEPS = 16.0 / (1 << 24)
+
+
+def depth_buffer_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward,
+                       near: float, far: float) -> tuple[float, float]:
+    """The depth range the projection uses, within the camera's (near, far).
+
+    The buffer needs to resolve only what the scene's bounds occupy: explicit
+    planes outside the fitted range clip nothing there, so the range is the
+    intersection of (near, far) with the automatic fit — near = 10⁻⁶ with
+    far = 10⁶ then costs no precision. For perspective, far is then moved out
+    until the farthest point lies `_FAR_STEPS` in front of it in window depth
+    (1 − z_w = (n/z)(f − z)/(f − n) ≥ ε), so it is never lost to rounding.
+    """
+    fitted = _fitted_range(cam, aspect, boxes, forward)
+    if fitted is None:
+        return near, far
+    n, f = max(near, fitted[0]), min(far, fitted[1])
+    if not n < f:
+        return near, far                 # nothing of the scene lies between the planes
+    d = fitted[1] / (1.0 + 1e-3)         # the farthest corner
+    if cam.projection == "perspective" and n > 2.0 * _FAR_STEPS * d:
+        f = max(f, n * d * (1.0 - _FAR_STEPS) / (n - _FAR_STEPS * d))
+        if cam.far is not None:
+            f = min(f, cam.far)
+    return n, f
+
+
 def setup_camera(cam: Camera, width: int, height: int, world_boxes: list[np.ndarray]) -> CameraSetup:
     """`world_boxes`: per object the 8 world-space corners of its bounds, shape (8, 3)."""
     eye = np.asarray(cam.position, dtype=np.float64)
@@ -115,8 +150,9 @@ def setup_camera(cam: Camera, width: int, height: int, world_boxes: list[np.ndar
     aspect = width / height
     rel = [b - eye for b in world_boxes]
     near, far = fit_depth_range(cam, aspect, rel, forward, rotation)
+    bn, bf = depth_buffer_range(cam, aspect, rel, forward, near, far)
     if cam.projection == "perspective":
-        proj = _perspective(cam.fov, aspect, near, far)
+        proj = _perspective(cam.fov, aspect, bn, bf)
     else:
-        proj = _orthographic(cam.height, aspect, near, far)
-    return CameraSetup(eye, rotation, forward, proj, near, far, cam.projection == "orthographic")
+        proj = _orthographic(cam.height, aspect, bn, bf)
+    return CameraSetup(eye, rotation, forward, proj, near, far, cam.projection == "orthographic", bn, bf)

@@ -37,10 +37,19 @@ def grouped_lights(scene: Scene) -> tuple[list, list, list]:
     return group(DirectionalLight), group(PointLight), group(SpotLight)
 
 
+def one_minus_cos(deg: float) -> float:
+    """1 − cos(deg) as 2·sin²(deg/2): no cancellation, so a cone of 10⁻³° keeps its width
+    (in float32, cos(10⁻³°) is exactly 1)."""
+    s = math.sin(math.radians(deg) / 2.0)
+    return 2.0 * s * s
+
+
 def spot_cone(light: SpotLight) -> list[float]:
-    cos_cut = math.cos(math.radians(light.cutoff))
-    cos_inner = math.cos(math.radians(light.cutoff * (1.0 - light.penumbra)))
-    return [cos_cut, cos_inner, light.penumbra, 0.0]
+    """[1 − cos(cutoff), 1 − cos(cutoff·(1 − penumbra)), penumbra, 0]: the shader compares
+    1 − cos β, computed as |D + L|²/2, with these (see lighting_pars.glsl)."""
+    outer = one_minus_cos(light.cutoff)
+    inner = one_minus_cos(light.cutoff * (1.0 - light.penumbra))
+    return [outer, inner, light.penumbra, 0.0]
 
 
 def pack_lights(scene: Scene, eye: np.ndarray) -> bytes:

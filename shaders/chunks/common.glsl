@@ -25,6 +25,16 @@ float safe_pow(float x, float k) {
     return exp2(k * log2(min(x, 1.0)));
 }
 
+// (1 − x)^k for x in [0, 1] with x^0 = 1: near x = 0, ln(1 − x) comes from its series
+// (GLSL has no log1p), so a cone's exponent keeps its falloff where 1 − x rounds to 1.
+float pow_one_minus(float x, float k) {
+    if (k == 0.0) return 1.0;
+    if (!(x < 1.0)) return 0.0;
+    x = max(x, 0.0);
+    float ln = x < 1e-3 ? -x * (1.0 + x * (0.5 + x * (1.0 / 3.0))) : log(1.0 - x);
+    return exp(max(k * ln, -200.0));
+}
+
 // smoothstep that tolerates e0 == e1 (a hard step there).
 float safe_smoothstep(float e0, float e1, float x) {
     float w = e1 - e0;

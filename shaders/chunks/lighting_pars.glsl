@@ -64,12 +64,16 @@ DirectTerms direct_lighting(vec3 P, vec3 N, vec3 V, vec3 shadow_pos) {
         vec3 to_light = spot_lights[i].position.xyz - P;
         float d = length(to_light);
         vec3 L = safe_normalize(to_light, N);
-        float cos_beta = d > 0.0 ? dot(spot_lights[i].direction.xyz, -L) : 1.0;
+        // The cone is compared in 1 − cos β = |D + L|²/2 (D and −L unit), which keeps its
+        // precision near the axis where cos β itself rounds to 1 (a cutoff of 10⁻³°).
+        vec3 dl = spot_lights[i].direction.xyz + L;
+        float one_minus_cos = d > 0.0 ? 0.5 * dot(dl, dl) : 0.0;
         vec4 cone = spot_lights[i].cone;
         float f_spot = 0.0;
-        if (cos_beta >= cone.x) {
-            f_spot = safe_pow(cos_beta, spot_lights[i].direction.w);
-            if (cone.z > 0.0) f_spot *= safe_smoothstep(cone.x, cone.y, cos_beta);
+        if (one_minus_cos <= cone.x) {
+            f_spot = pow_one_minus(one_minus_cos, spot_lights[i].direction.w);
+            // smoothstep(cos(cutoff), cos(inner), cos β), in the same 1 − cos form.
+            if (cone.z > 0.0) f_spot *= safe_smoothstep(-cone.x, -cone.y, -one_minus_cos);
         }
         float vis = LIGHT_VISIBILITY(SPOT, i, shadow_pos);
         add_light(t, L, N, V, spot_lights[i].diffuse.rgb, spot_lights[i].specular.rgb,

@@ -23,7 +23,7 @@ struct SpotLight {
     vec4 diffuse;
     vec4 specular;
     vec4 attenuation;  // xyz: c, l, q
-    vec4 cone;         // x: cos(cutoff), y: cos(cutoff·(1−penumbra)), z: penumbra
+    vec4 cone;         // x: 1 − cos(cutoff), y: 1 − cos(cutoff·(1−penumbra)), z: penumbra
 };
 #endif
 layout(std140) uniform Lights {
