@@ -85,7 +85,11 @@ def prepare(scene: Scene) -> list[PreparedObject]:
 
 
 def scene_scale(objs: list[PreparedObject], eye: np.ndarray) -> float:
-    """A length for relative tolerances: the extent of all bounds and the eye."""
+    """A length for relative tolerances: the extent of all bounds and the eye.
+
+    The distance from the origin enters only at 10⁻⁶ of its size, enough to stay
+    above float64 rounding there: a scene far from the origin keeps its own size.
+    """
     pts = [eye[None]] + [o.world_corners() for o in objs]
     allp = np.vstack(pts)
-    return float(max(np.abs(allp).max(), (allp.max(0) - allp.min(0)).max(), 1e-300))
+    return float(max((allp.max(0) - allp.min(0)).max(), 1e-6 * np.abs(allp).max(), 1e-300))
