@@ -105,7 +105,7 @@ def _locs(r):
     ('{"objects": [{"shape": "teapot"}]}', ("body", "objects", 0)),
     ('{"objects": [{"shape": "sphere", "colour": 1}]}', ("body", "objects", 0, "sphere", "colour")),
     ('{"wdith": 5}', ("body", "wdith")),
-    ('{"width": 4097}', ("body",)),
+    ('{"width": 4097}', ("body", "width")),
     ('{"width": 0}', ("body", "width")),
     ('{"objects": [{"shape": "sphere", "material": {"shininess": -1}}]}',
      ("body", "objects", 0, "sphere", "material", "shininess")),

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from ..limits import get_limits
 from .base import StrictModel
@@ -35,13 +35,19 @@ class Scene(StrictModel):
     shadows: Shadows = Field(default_factory=Shadows)
     output: Output = Field(default_factory=Output)
 
+    @field_validator("width", "height")
+    @classmethod
+    def _side_limit(cls, v: int, info: ValidationInfo) -> int:
+        # A field validator, so that the 422's `loc` names the side that is too large.
+        lim = get_limits()
+        limit = lim.max_width if info.field_name == "width" else lim.max_height
+        if v > limit:
+            raise ValueError(f"{info.field_name} {v} is over the limit of {limit}")
+        return v
+
     @model_validator(mode="after")
     def _limits(self) -> "Scene":
         lim = get_limits()
-        if self.width > lim.max_width:
-            raise ValueError(f"width {self.width} is over the limit of {lim.max_width}")
-        if self.height > lim.max_height:
-            raise ValueError(f"height {self.height} is over the limit of {lim.max_height}")
         if self.width * self.height > lim.max_pixels:
             raise ValueError(f"width × height = {self.width * self.height} is over the limit of {lim.max_pixels} pixels")
         if len(self.lights) > lim.max_lights:
