@@ -68,9 +68,9 @@ def wait_next_render(page, before: int) -> None:
 def test_playground_in_chromium(server, browser):
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     problems: list[str] = []
-    # The browser logs every error status; the 422 this test provokes and the 404 of a server
-    # without /render/compare are expected, anything else is a problem.
-    expected = {("/render", "422"), ("/render/compare", "404")}
+    # The browser logs every error status; the 422 this test provokes is expected, anything else
+    # is a problem.
+    expected = {("/render", "422")}
 
     def on_console(m):
         status = re.search(r"status of (\d+)", m.text)
@@ -148,21 +148,134 @@ def test_playground_in_chromium(server, browser):
     assert abs(sum(c * c for c in cam["position"]) - 100) < 0.1  # orbit keeps the distance
     assert float(page.input_value("#c-camera-position")) == cam["position"][0]
 
-    # The strip: the same scene once per value.
+    # The strip: the same scene once per value, the lecture's three shading modes.
     page.select_option("#preset", "flat-gouraud-phong")
     page.fill("#sweep-path", "shading")
     page.fill("#sweep-values", "flat, gouraud, phong")
     page.click("#strip-run")
-    expect(page.locator("#strip img")).to_have_count(3, timeout=60000)
+    flat, gouraud, phong = strip_images(page, 3)
+    assert flat != gouraud and gouraud != phong
 
-    # Compare: shows the result, or says clearly that the endpoint is missing.
+    # Compare: the GPU render, the exact reference, the difference heatmap with its key, the
+    # error figures and both times.
     page.click("#compare-run")
-    expect(page.locator("#compare-status")).not_to_contain_text("Comparing", timeout=120000)
-    status = page.inner_text("#compare-status")
-    assert "404" in status or page.locator("#compare img").count() == 3, status
+    expect(page.locator("#compare")).to_have_attribute("data-state", "ok", timeout=120000)
+    for role in ("render", "reference", "difference"):
+        page.wait_for_function(f"() => document.querySelector('#compare figure[data-role={role}] img')?.naturalWidth > 0")
+    sizes = page.evaluate("[...document.querySelectorAll('#compare img')].map((i) => [i.naturalWidth, i.naturalHeight])")
+    assert sizes[0] == sizes[1] == [600, 220] and sizes[2][0] >= 600 and sizes[2][1] > 220  # the heatmap's own key
+    times = re.findall(r"([\d.]+) ms", page.inner_text("#compare .compare-times"))
+    assert len(times) == 2 and all(float(t) > 0 for t in times)
+    rows = page.locator("#compare table.metrics tbody tr")
+    expect(rows).to_have_count(2)
+    for i, name in enumerate(("all", "interior")):
+        cells = rows.nth(i).locator("th, td").all_inner_texts()
+        assert cells[0] == name and float(cells[1]) >= 0 and cells[4].endswith("%"), cells
+    expect(page.locator("#compare .heat-legend .heat-ticks span")).to_have_count(6)
+    assert "use_specular" in page.inner_text("#compare-status")
 
     ARTIFACTS.mkdir(exist_ok=True)
+    page.locator("#compare-panel").screenshot(path=str(ARTIFACTS / "compare.png"))
     page.screenshot(path=str(ARTIFACTS / "playground.png"), full_page=True)
+    assert problems == [], problems
+    page.close()
+
+
+def strip_images(page, count: int) -> list[list[int]]:
+    """The strip's images, once all `count` have loaded, as RGBA bytes."""
+    expect(page.locator("#strip img")).to_have_count(count, timeout=60000)
+    page.wait_for_function("() => [...document.querySelectorAll('#strip img')].every((i) => i.complete && i.naturalWidth > 0)")
+    return page.evaluate("""() => [...document.querySelectorAll('#strip img')].map((img) => {
+        const c = document.createElement('canvas');
+        c.width = img.naturalWidth; c.height = img.naturalHeight;
+        const g = c.getContext('2d'); g.drawImage(img, 0, 0);
+        return Array.from(g.getImageData(0, 0, c.width, c.height).data);
+    })""")
+
+
+def open_section(page, key: str) -> None:
+    d = page.locator(f'details[data-key="{key}"]')
+    if d.get_attribute("open") is None:
+        d.locator(":scope > summary").click()
+
+
+def test_texture_bump_and_shadow_controls(server, browser, tmp_path):
+    page = browser.new_page(viewport={"width": 1400, "height": 1100})
+    problems: list[str] = []
+    page.on("console", lambda m: problems.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: problems.append(str(e)))
+    page.goto(server + "/")
+    page.wait_for_selector('#view[data-state="ok"]', timeout=60000)
+    n = renders(page)
+    page.select_option("#preset", "still-life")
+    wait_next_render(page, n)
+
+    def sent():
+        return json.loads(page.input_value("#json"))
+
+    # The floor's procedural texture and its bump map show the preset's values.
+    for key in ("objects.0", "objects.0.texture", "objects.0.bump.height"):
+        open_section(page, key)
+    assert page.input_value("#c-objects-0-texture-source") == "procedural"
+    assert page.input_value("#c-objects-0-texture-procedural-kind") == "checker"
+    assert page.input_value("#c-objects-0-texture-procedural-scale") == "7"
+    assert page.input_value("#c-objects-0-texture-procedural-colors-0") == "0.85, 0.82, 0.75"
+    assert page.input_value("#c-objects-0-bump-height-procedural-kind") == "checker"
+    assert page.input_value("#c-objects-0-bump-strength") == "0.04"
+
+    # Procedural parameters, addressing and the bump strength flow into the scene.
+    before = image_pixels(page)
+    n = renders(page)
+    page.select_option("#c-objects-0-texture-procedural-kind", "stripes")
+    page.fill("#c-objects-0-texture-procedural-scale", "3")
+    page.fill("#c-objects-0-texture-repeat-1", "2")
+    page.fill("#c-objects-0-bump-strength", "0.02")
+    wait_next_render(page, n)
+    floor = sent()["objects"][0]
+    assert floor["texture"]["procedural"]["kind"] == "stripes" and floor["texture"]["procedural"]["scale"] == 3
+    assert floor["texture"]["repeat"] == [1, 2] and floor["bump"]["strength"] == 0.02
+    assert image_pixels(page) != before
+
+    # An uploaded image replaces the procedural texture.
+    from PIL import Image
+    png = tmp_path / "tiles.png"
+    Image.fromarray(((__import__("numpy").indices((16, 16)).sum(axis=0) % 2) * 255).astype("uint8")).save(png)
+    page.select_option("#c-objects-0-texture-source", "image")
+    n = renders(page)
+    page.set_input_files("#c-objects-0-texture-image", str(png))
+    wait_next_render(page, n)
+    floor = sent()["objects"][0]
+    assert floor["texture"]["image"].startswith("data:image/png;base64,") and "procedural" not in floor["texture"]
+    n = renders(page)
+    page.select_option("#c-objects-0-texture-filter", "nearest")
+    page.select_option("#c-objects-0-texture-wrap", "mirror")
+    wait_next_render(page, n)
+    assert sent()["objects"][0]["texture"]["filter"] == "nearest" and sent()["objects"][0]["texture"]["wrap"] == "mirror"
+
+    # Shadows: technique, map size, filter, radius and the plane of planar shadows.
+    open_section(page, "shadows")
+    assert page.input_value("#c-shadows-technique") == "map"
+    assert page.input_value("#c-shadows-filter") == "pcf"
+    assert page.input_value("#c-shadows-pcf_radius") == "1.5"
+    n = renders(page)
+    page.select_option("#c-shadows-map_size", "512")
+    page.fill("#c-shadows-pcf_radius", "3")
+    page.fill("#c-shadows-plane-point-1", "-1")
+    page.select_option("#c-shadows-technique", "planar")
+    wait_next_render(page, n)
+    sh = sent()["shadows"]
+    assert sh["map_size"] == 512 and sh["pcf_radius"] == 3 and sh["technique"] == "planar"
+    assert sh["plane"]["point"] == [0, -1, 0]
+    page.screenshot(path=str(ARTIFACTS / "playground-textures.png"), full_page=True)
+
+    # The strip sweeps a shadow parameter too.
+    page.fill("#sweep-path", "shadows.technique")
+    page.fill("#sweep-values", "none, planar, map")
+    page.click("#strip-run")
+    none, planar, smap = strip_images(page, 3)
+    assert none != planar and planar != smap and none != smap
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.locator("#strip").screenshot(path=str(ARTIFACTS / "strip-shadows.png"))
     assert problems == [], problems
     page.close()
 

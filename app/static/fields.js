@@ -101,7 +101,7 @@ export const TEXTURE_MODE = [
 ];
 
 export const BUMP = [
-  f("strength", "num", "Strength", { def: 1, min: -0.5, max: 0.5, step: 0.005 }),
+  f("strength", "num", "Strength", { def: 1, min: -0.1, max: 0.1, step: 0.001 }),
 ];
 
 export const SHADOWS = [

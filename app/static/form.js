@@ -51,6 +51,7 @@ export { el };
 
 export class Form {
   constructor(root, { getScene, onChange, onStructure }) {
+    this.pendingImage = new Set();
     this.root = root; this.getScene = getScene; this.onChange = onChange; this.onStructure = onStructure;
     this.updaters = [];
   }
@@ -225,7 +226,7 @@ export class Form {
     const on = el("input", { type: "checkbox", id: id + "-on", checked: !!holder });
     on.addEventListener("change", () => {
       const fresh = { procedural: { kind: isBump ? "noise" : "checker", ...(isBump ? { scale: 24 } : {}) } };
-      if (isBump) { if (on.checked) obj.bump = { height: fresh, strength: 0.05 }; else delete obj.bump; }
+      if (isBump) { if (on.checked) obj.bump = { height: fresh, strength: 0.01 }; else delete obj.bump; }
       else if (on.checked) obj.texture = fresh; else delete obj.texture;
       this.onStructure();
     });
@@ -233,20 +234,27 @@ export class Form {
       el("span", { class: "check" }, on, el("label", { for: on.id }, `Use a ${title.toLowerCase()}`)),
       el("p", { class: "err", "data-err-for": isBump ? path.replace(/\.height$/, "") : path, hidden: true }))];
     if (holder && src) {
-      const kind = src.image != null ? "image" : "procedural";
+      // Choosing "image" shows the upload first; the scene keeps its procedural texture until a
+      // file is read, so no invalid scene (neither image nor procedural) is ever sent.
+      const kind = src.image != null || this.pendingImage.has(path) ? "image" : "procedural";
       const kindSel = el("select", { id: id + "-source" }, el("option", { value: "procedural", selected: kind === "procedural" }, "procedural"),
         el("option", { value: "image", selected: kind === "image" }, "image"));
       kindSel.addEventListener("change", () => {
-        if (kindSel.value === "procedural") { delete src.image; src.procedural = { kind: "checker" }; } else { delete src.procedural; src.image = null; }
-        this.onStructure();
+        if (kindSel.value === "procedural") {
+          this.pendingImage.delete(path);
+          if (src.procedural == null) { delete src.image; src.procedural = { kind: "checker" }; this.onStructure(); } else this.build();
+        } else { this.pendingImage.add(path); this.build(); }
       });
       rows.push(el("div", { class: "row" }, el("label", { for: kindSel.id }, "Source"), kindSel));
       if (kind === "procedural") rows.push(...F.PROCEDURAL.map((d) => this.field(`${path}.procedural`, d)));
       else {
         const up = el("input", { type: "file", id: id + "-image", accept: "image/png,image/jpeg,image/webp", "data-path": `${path}.image` });
-        up.addEventListener("change", () => readDataUri(up.files[0], (uri) => { src.image = uri; this.onChange(`${path}.image`); }));
+        up.addEventListener("change", () => readDataUri(up.files[0], (uri) => {
+          delete src.procedural; src.image = uri; this.pendingImage.delete(path); this.onStructure();
+        }));
         rows.push(el("div", { class: "row", "data-path": `${path}.image` }, el("label", { for: up.id }, "Image (PNG, JPEG, WebP)"), up,
           el("p", { class: "err", "data-err-for": `${path}.image`, hidden: true })));
+        if (src.image == null) rows.push(el("p", { class: "note" }, "Choose a file: the procedural texture stays until one is read."));
       }
       rows.push(...F.ADDRESSING.map((d) => this.field(path, d)), ...extra.map((d) => this.field(path, d)));
       if (isBump) rows.push(...F.BUMP.map((d) => this.field(path.replace(/\.height$/, ""), d)));

@@ -227,6 +227,7 @@ $("preset").addEventListener("change", async () => {
   const r = await fetch(`/presets/${encodeURIComponent(name)}`);
   if (!r.ok) { showFailure(null, `Preset ${name}: HTTP ${r.status}`); return; }
   scene = await r.json();
+  form.pendingImage.clear();
   if (info && info.sweep) { $("sweep-path").value = info.sweep.path; $("sweep-values").value = info.sweep.values.join(", "); }
   form.build(); showJson(); scheduleRender(0);
 });
@@ -268,31 +269,66 @@ $("strip-run").addEventListener("click", async () => {
 });
 
 // ---------- compare against the reference renderer ----------
+// The heatmap's colour ramp (renderer/reference/heatmap.py): the largest channel error in 1/255
+// steps on a log scale, stop v at log2(1 + v) / log2(17) of the bar.
+const HEAT_STOPS = [[0, "rgb(0,0,0)"], [1, "rgb(40,60,200)"], [2, "rgb(30,190,80)"], [4, "rgb(240,220,40)"],
+  [8, "rgb(230,40,30)"], [16, "rgb(255,255,255)"]];
+const heatPos = (v) => (100 * Math.log2(1 + v)) / Math.log2(17);
+function heatLegend() {
+  const grad = HEAT_STOPS.map(([v, c]) => `${c} ${heatPos(v).toFixed(1)}%`).join(", ");
+  return el("div", { class: "heat-legend", role: "img",
+    "aria-label": "Colour key: black equal, blue 1/255, green 2 to 3, yellow 4 to 7, red 8 to 15, white 16/255 or more" },
+  el("div", { class: "heat-bar", style: `background: linear-gradient(to right, ${grad})` }),
+  el("div", { class: "heat-ticks" }, ...HEAT_STOPS.map(([v]) => el("span", { style: `left:${heatPos(v).toFixed(1)}%` },
+    v === 16 ? "16+" : String(v)))),
+  el("p", { class: "note" }, "largest channel error per pixel, in 1/255 steps (log scale)"));
+}
+let compareCtl = null;
 $("compare-run").addEventListener("click", async () => {
+  if (compareCtl) compareCtl.abort();
+  const ctl = (compareCtl = new AbortController());
   const out = $("compare");
   out.replaceChildren();
+  out.dataset.state = "loading";
+  $("compare-run").setAttribute("aria-busy", "true");
   $("compare-status").textContent = "Comparing (the float64 reference renderer is slow on large images)…";
-  let r;
+  const done = (state, text) => {
+    if (compareCtl !== ctl) return;
+    out.dataset.state = state; $("compare-run").removeAttribute("aria-busy"); $("compare-status").textContent = text;
+  };
+  let r, c;
   try {
-    r = await fetch("/render/compare", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(scene) });
-  } catch (e) { $("compare-status").textContent = `Request failed: ${e.message}`; return; }
-  if (r.status === 404) { $("compare-status").textContent = "This server has no POST /render/compare (404): the reference renderer is not part of this version of the service."; return; }
-  if (r.status === 422) { const j = await r.json(); showFailure(j.detail); $("compare-status").textContent = "The scene is invalid (422): see the controls."; return; }
-  if (!r.ok) { $("compare-status").textContent = `HTTP ${r.status}: ${await r.text()}`; return; }
-  const c = await r.json();
-  const fig = (src, cap) => el("figure", {}, el("img", { src, alt: cap }), el("figcaption", {}, cap));
-  out.append(el("div", { class: "strip" },
-    fig(c.render.image, `GPU render, ${c.render.ms.toFixed(1)} ms`),
-    fig(c.reference.image, `float64 reference, ${c.reference.ms.toFixed(1)} ms`),
-    fig(c.difference.image, `difference (max ${(c.difference.max_error * 255).toFixed(1)}/255)`)));
+    r = await fetch("/render/compare", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(scene), signal: ctl.signal });
+    if (r.status === 404) { done("error", "This server has no POST /render/compare (404): the reference renderer is not part of this version of the service."); return; }
+    if (r.status === 422) { const j = await r.json(); showFailure(j.detail); done("error", "The scene is invalid (422): see the controls."); return; }
+    if (!r.ok) { done("error", `HTTP ${r.status}: ${await r.text()}`); return; }
+    c = await r.json();
+  } catch (e) { if (e.name !== "AbortError") done("error", `Request failed: ${e.message}`); return; }
+  if (compareCtl !== ctl) return;
+  const ms = (x) => (x < 10 ? x.toFixed(2) : x < 100 ? x.toFixed(1) : x.toFixed(0));
+  const fig = (role, src, title, sub, extra) => el("figure", { "data-role": role },
+    el("img", { src, alt: `${title}: ${sub}` }), el("figcaption", {}, el("strong", {}, title), el("br"), sub), ...(extra || []));
+  const ratio = c.render.ms > 0 ? c.reference.ms / c.render.ms : null;
+  out.append(el("p", { class: "compare-times" },
+    el("span", { class: "time gpu" }, `GPU render ${ms(c.render.ms)} ms`), " · ",
+    el("span", { class: "time ref" }, `float64 reference ${ms(c.reference.ms)} ms`),
+    ratio ? ` (${ratio >= 1 ? ratio.toFixed(0) + "× slower" : (1 / ratio).toFixed(1) + "× faster"})` : ""));
+  out.append(el("div", { class: "strip compare-strip" },
+    fig("render", c.render.image, "GPU render", `${ms(c.render.ms)} ms`),
+    fig("reference", c.reference.image, "Exact reference (float64)", `${ms(c.reference.ms)} ms`),
+    fig("difference", c.difference.image, "Difference", `max ${(c.difference.max_error * 255).toFixed(1)}/255`, [heatLegend()])));
   const num = (x, d = 4) => (x == null ? "–" : Number(x).toFixed(d));
-  const rowOf = (name, m) => el("tr", {}, el("th", { scope: "row" }, name), el("td", {}, num(m.rmse)), el("td", {}, num(m.psnr, 1)),
-    el("td", {}, num(m.max)), el("td", {}, `${num(100 * m.over_1, 2)} %`), el("td", {}, `${num(100 * m.over_8, 2)} %`));
+  const pct = (x) => (x == null ? "–" : `${(100 * x).toFixed(2)} %`);
+  const rowOf = (name, m) => el("tr", {}, el("th", { scope: "row" }, name), el("td", {}, num(m.rmse)),
+    el("td", {}, m.psnr >= 100 ? "100 (equal)" : num(m.psnr, 1)), el("td", {}, `${num(m.max, 3)} (${(m.max * 255).toFixed(0)}/255)`),
+    el("td", {}, pct(m.over_1)), el("td", {}, pct(m.over_8)));
   out.append(el("table", { class: "metrics" },
-    el("caption", {}, `Masked share ${num(100 * c.metrics.masked_share, 2)} %, shadow state wrong ${c.metrics.shadow_state_wrong == null ? "–" : num(100 * c.metrics.shadow_state_wrong, 2) + " %"}`),
-    el("tr", {}, ...["", "RMSE", "PSNR (dB)", "max", "> 1/255", "> 8/255"].map((h) => el("th", { scope: "col" }, h))),
-    rowOf("all pixels", c.metrics.all), rowOf("interior", c.metrics.interior)));
-  $("compare-status").textContent = `Compared; features: ${c.features.join(", ")}`;
+    el("caption", {}, "Error of the GPU render against the reference (0–1 scale). Interior leaves out the ",
+      `${pct(c.metrics.masked_share)} of pixels on silhouettes and part boundaries`,
+      c.metrics.shadow_state_wrong == null ? "." : `; the shadow state differs on ${pct(c.metrics.shadow_state_wrong)} of pixels.`),
+    el("thead", {}, el("tr", {}, ...["pixels", "RMSE", "PSNR (dB)", "max", "> 1/255", "> 8/255"].map((h) => el("th", { scope: "col" }, h)))),
+    el("tbody", {}, rowOf("all", c.metrics.all), rowOf("interior", c.metrics.interior))));
+  done("ok", `Compared. Features: ${c.features.join(", ")}`);
 });
 
 // ---------- start ----------
