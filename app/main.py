@@ -38,7 +38,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             app.state.queue.close()
 
     app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
-    app.dependency_overrides[get_settings] = lambda: settings
+    app.state.settings = settings
     app.include_router(render.router)
     app.include_router(compare.router)
     app.include_router(health.router)

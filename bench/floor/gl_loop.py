@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import sys
 
 import numpy as np
 
@@ -93,6 +94,7 @@ void main() {}
 def _primitives():
     spec = importlib.util.spec_from_file_location("shaded_primitives", ROOT / "renderer/geometry/primitives.py")
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod          # dataclasses look their module up there
     spec.loader.exec_module(mod)
     return mod
 

@@ -2,7 +2,7 @@
 
 The bench scene as a retained VTK scene: the same tessellation with its
 normals, a positional scene light with the spot cone, VTK's shadow-map pass
-when the scene casts shadows, multisampling off. Each frame turns the
+when the scene casts shadows (baked at the scene's `map_size`), multisampling off. Each frame turns the
 sphere's actor, renders (`render()`: `screenshot` alone would read back
 the previous frame), reads back and encodes with Pillow
 at zlib level 1.
@@ -59,8 +59,12 @@ class PyVistaPeer:
         spot = pv.Light(position=tuple(lp), focal_point=tuple(lp + ld), color="white", light_type="scene light",
                         positional=True, cone_angle=light.get("cutoff", 45), exponent=light.get("exponent", 1) or 1)
         self.pl.add_light(spot)
+        map_size = None
         if casts_shadows(scene):
             self.pl.enable_shadows()
+            # VTK bakes 1024² maps unless told; the bench scene names its own size.
+            map_size = scene.get("shadows", {}).get("map_size", 2048)
+            self.pl.renderer._render_passes._shadow_map_pass.GetShadowMapBakerPass().SetResolution(map_size)
         cam = scene["camera"]
         self.pl.camera.position = tuple(cam["position"])
         self.pl.camera.focal_point = tuple(cam["target"])
@@ -69,7 +73,7 @@ class PyVistaPeer:
         self.pl.camera.clipping_range = (cam.get("near", 0.1), cam.get("far", 100))
         self.pl.render()
         return {"renderer": self.pl.ren_win.GetClassName(), "shadow_pass": casts_shadows(scene),
-                "multisampling": self.pl.ren_win.GetMultiSamples()}
+                "multisampling": self.pl.ren_win.GetMultiSamples(), "shadow_map": map_size}
 
     def render(self, scene):
         for actor, obj in zip(self.actors, scene["objects"]):
