@@ -133,14 +133,15 @@ class ShadowStage:
         caster_boxes = [b for _, b in casters]
         receiver_boxes = [b for it, b in zip(items, boxes) if it.obj.receive_shadows]
         max_tex = self.renderer.device.max_texture_size
+        map_size = scene.shadow_map_size()
         setups = []
         for l in lights:
             if isinstance(l, DirectionalLight):
-                setups.append(shadows.fit_directional(l, eye, caster_boxes, receiver_boxes, sh.map_size))
+                setups.append(shadows.fit_directional(l, eye, caster_boxes, receiver_boxes, map_size))
             elif isinstance(l, PointLight):
-                setups.append(shadows.fit_point(l, eye, caster_boxes, receiver_boxes, sh.map_size, max_tex))
+                setups.append(shadows.fit_point(l, eye, caster_boxes, receiver_boxes, map_size, max_tex))
             else:
-                setups.append(shadows.fit_spot(l, eye, caster_boxes, receiver_boxes, sh.map_size))
+                setups.append(shadows.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size))
         key, program = self.caster_program(planar=False)
         vaos = [(it.model, self.renderer.geometry_for(it.obj).vertex_array(program, key, flat=False))
                 for it, _ in casters]

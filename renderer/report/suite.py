@@ -136,7 +136,10 @@ def build_suite(quick: bool, max_samples: int) -> list[ReportScene]:
     for filt in ("hard", "pcf"):
         shadow_knobs.append(Knob(f"map_size ({filt})", [
             (f"map_size={n} {filt}", float(n), _chain(_set("shadows.map_size", n), _set("shadows.filter", filt)))
-            for n in sizes], theory=-1.0))
+            for n in sizes] + [
+            # Absent: the automatic size (twice the output's side, here 512), beside the fixed ones.
+            (f"map_size=auto {filt}", None, _chain(_set("shadows.map_size", None), _set("shadows.filter", filt)))],
+            theory=-1.0))
     shadow_knobs.append(Knob("technique", [("technique=planar", None, _set("shadows.technique", "planar"))],
                              reference="each"))
     out.append(ReportScene("shadows_on_plane", shadow_base, shadow_knobs, needs=("shadows",)))

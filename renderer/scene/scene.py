@@ -11,7 +11,7 @@ from .camera import Camera
 from .lights import Light, default_lights
 from .objects import SceneObject
 from .output import Output
-from .shadows import Shadows
+from .shadows import Shadows, auto_map_size
 from .types import Color
 
 
@@ -52,12 +52,22 @@ class Scene(StrictModel):
         if tris > lim.max_triangles_per_scene:
             raise ValueError(f"the scene has {tris} triangles, over the limit of {lim.max_triangles_per_scene}")
         sh = self.shadows
-        if sh.technique == "map" and any(o.cast_shadows for o in self.objects):
-            texels = sum((6 if l.type == "point" else 1) * sh.map_size ** 2 for l in self.lights if l.cast_shadows)
+        if sh.technique == "map" and any(o.cast_shadows for o in self.objects) and sh.map_size is not None:
+            texels = self._shadow_buffers() * sh.map_size ** 2
             if texels > lim.max_shadow_texels:
                 raise ValueError(f"the shadow buffers of the casting lights need {texels} texels at map_size "
                                  f"{sh.map_size}, over the limit of {lim.max_shadow_texels}")
         return self
+
+    def _shadow_buffers(self) -> int:
+        """Square shadow buffers the casting lights need (a point light: six faces)."""
+        return sum(6 if l.type == "point" else 1 for l in self.lights if l.cast_shadows)
+
+    def shadow_map_size(self) -> int:
+        """`shadows.map_size` when given, else the automatic size (`shadows.auto_map_size`)."""
+        if self.shadows.map_size is not None:
+            return self.shadows.map_size
+        return auto_map_size(self.width, self.height, self._shadow_buffers(), get_limits().max_shadow_texels)
 
     def shading_of(self, obj) -> str:
         return obj.shading or self.shading

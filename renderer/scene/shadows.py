@@ -17,10 +17,33 @@ class ShadowPlane(StrictModel):
 class Shadows(StrictModel):
     technique: Literal["map", "planar", "none"] = Field(
         "map", description="map: shadow buffers; planar: projected onto `plane`; none: no shadows at all.")
-    map_size: int = Field(2048, ge=64, le=8192, description="Shadow buffer resolution in texels per side.")
+    map_size: Optional[int] = Field(
+        None, ge=64, le=8192,
+        description="Shadow buffer resolution in texels per side, used exactly when given. Absent (an extension "
+                    "of the spec, whose default is 2048): automatic, twice the output's larger side rounded up "
+                    "to a power of two, 512..4096, halved while the casting lights' buffers would pass the "
+                    "shadow-texel limit.")
     filter: Literal["hard", "pcf"] = Field("hard", description="hard (0 or 1) or pcf (percentage-closer).")
     pcf_radius: Finite = Field(1.0, gt=0, le=16, description="PCF kernel radius in texels.")
     bias: Optional[NonNegative] = Field(
         None, description="Depth bias in scene units: the shadow test is made at the point moved this far "
                           "towards the light. Automatic (slope-scaled plus normal offset) when absent.")
     plane: ShadowPlane = Field(default_factory=ShadowPlane, description="Receiver plane of `planar`.")
+
+
+AUTO_MAP_MIN, AUTO_MAP_MAX = 512, 4096
+
+
+def auto_map_size(width: int, height: int, buffers: int, max_texels: int) -> int:
+    """The automatic `map_size`: about two texels per output pixel where a light's buffer spans the view.
+
+    2·max(width, height) rounded up to a power of two within
+    [AUTO_MAP_MIN, AUTO_MAP_MAX], halved (not below 64) while `buffers`
+    square buffers of that size (a point light counts six) pass `max_texels`.
+    """
+    size = AUTO_MAP_MIN
+    while size < AUTO_MAP_MAX and size < 2 * max(width, height):
+        size *= 2
+    while size > 64 and buffers * size * size > max_texels:
+        size //= 2
+    return size
