@@ -36,6 +36,11 @@ def test_absent_map_size_follows_the_output(width, height, want):
     assert Scene.model_validate(scene(width, height)).shadow_map_size() == want
 
 
+@pytest.mark.parametrize("width, want", [(256, 1024), (512, 2048), (100, 512), (2000, 4096)])
+def test_pcf_gets_twice_the_density(width, want):
+    assert Scene.model_validate(scene(width, 64, filter="pcf")).shadow_map_size() == want
+
+
 def test_rendered_buffers_have_the_automatic_and_the_given_size():
     r = Renderer()
     try:

@@ -55,6 +55,8 @@ FEATURES = {
     "base (1 spot light, diffuse)": (lambda s: None, lambda f: True),
     "+ shadow map (hard)": (lambda s: _shadows(s, "hard"), lambda f: any("shadow" in x for x in f)),
     "+ shadow map (PCF)": (lambda s: _shadows(s, "pcf"), lambda f: any("pcf" in x for x in f)),
+    "+ shadow map (hard, automatic size)": (lambda s: (_shadows(s, "hard"), s["shadows"].pop("map_size", None)),
+                                            lambda f: any("shadow" in x for x in f)),
     "+ texture (checker on both)": (lambda s: [o.__setitem__("texture", {"procedural": {"kind": "checker"}})
                                               for o in s["objects"]], lambda f: any("texture" in x for x in f)),
     "+ bump (noise on the sphere)": (lambda s: first(s, "sphere").__setitem__(

@@ -137,7 +137,7 @@ def build_suite(quick: bool, max_samples: int) -> list[ReportScene]:
         shadow_knobs.append(Knob(f"map_size ({filt})", [
             (f"map_size={n} {filt}", float(n), _chain(_set("shadows.map_size", n), _set("shadows.filter", filt)))
             for n in sizes] + [
-            # Absent: the automatic size (twice the output's side, here 512), beside the fixed ones.
+            # Absent: the automatic size (2× the output's side, 4× with PCF), beside the fixed ones.
             (f"map_size=auto {filt}", None, _chain(_set("shadows.map_size", None), _set("shadows.filter", filt)))],
             theory=-1.0))
     shadow_knobs.append(Knob("technique", [("technique=planar", None, _set("shadows.technique", "planar"))],

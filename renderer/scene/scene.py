@@ -67,7 +67,8 @@ class Scene(StrictModel):
         """`shadows.map_size` when given, else the automatic size (`shadows.auto_map_size`)."""
         if self.shadows.map_size is not None:
             return self.shadows.map_size
-        return auto_map_size(self.width, self.height, self._shadow_buffers(), get_limits().max_shadow_texels)
+        return auto_map_size(self.width, self.height, self._shadow_buffers(), get_limits().max_shadow_texels,
+                             pcf=self.shadows.filter == "pcf")
 
     def shading_of(self, obj) -> str:
         return obj.shading or self.shading

@@ -20,9 +20,9 @@ class Shadows(StrictModel):
     map_size: Optional[int] = Field(
         None, ge=64, le=8192,
         description="Shadow buffer resolution in texels per side, used exactly when given. Absent (an extension "
-                    "of the spec, whose default is 2048): automatic, twice the output's larger side rounded up "
-                    "to a power of two, 512..4096, halved while the casting lights' buffers would pass the "
-                    "shadow-texel limit.")
+                    "of the spec, whose default is 2048): automatic, the output's larger side times 2 (hard) or "
+                    "4 (pcf) rounded up to a power of two, 512..4096, halved while the casting lights' "
+                    "buffers would pass the shadow-texel limit.")
     filter: Literal["hard", "pcf"] = Field("hard", description="hard (0 or 1) or pcf (percentage-closer).")
     pcf_radius: Finite = Field(1.0, gt=0, le=16, description="PCF kernel radius in texels.")
     bias: Optional[NonNegative] = Field(
@@ -34,15 +34,19 @@ class Shadows(StrictModel):
 AUTO_MAP_MIN, AUTO_MAP_MAX = 512, 4096
 
 
-def auto_map_size(width: int, height: int, buffers: int, max_texels: int) -> int:
-    """The automatic `map_size`: about two texels per output pixel where a light's buffer spans the view.
+def auto_map_size(width: int, height: int, buffers: int, max_texels: int, pcf: bool = False) -> int:
+    """The automatic `map_size`: two texels per output pixel (four with PCF) where a buffer spans the view.
 
-    2·max(width, height) rounded up to a power of two within
+    PCF gets twice the density because its kernel is sized in texels: a
+    coarser buffer widens the penumbra, which `shaded report` shows as error
+    (2× was enough for hard shadows there, not for PCF).
+    k·max(width, height), k = 4 with PCF else 2, rounded up to a power of two within
     [AUTO_MAP_MIN, AUTO_MAP_MAX], halved (not below 64) while `buffers`
     square buffers of that size (a point light counts six) pass `max_texels`.
     """
     size = AUTO_MAP_MIN
-    while size < AUTO_MAP_MAX and size < 2 * max(width, height):
+    need = (4 if pcf else 2) * max(width, height)
+    while size < AUTO_MAP_MAX and size < need:
         size *= 2
     while size > 64 and buffers * size * size > max_texels:
         size //= 2
