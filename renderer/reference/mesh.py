@@ -87,6 +87,7 @@ class TriangleMesh:
         self.has_uv = uvs is not None
         self.corner_uv = (np.zeros((len(self.f), 3, 2)) if uvs is None
                           else np.asarray(uvs, dtype=np.float64)[self.f])
+        self._corner_tangents = None
         keep = np.nonzero(~degenerate)[0]
         self._root = _build(self.centroid, p.min(1), p.max(1), keep) if len(keep) else None
 
@@ -107,6 +108,27 @@ class TriangleMesh:
         ps = (e1 * du2[:, 1:2] - e2 * du1[:, 1:2]) * inv
         pt = (e2 * du1[:, 0:1] - e1 * du2[:, 0:1]) * inv
         return ps, pt
+
+    def corner_tangents(self, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Object-space P_u, P_v at the corners of triangles `tri`, each (k, 3, 3).
+
+        The vertex's tangents: the area-weighted average of the adjacent triangles'
+        (those with degenerate texture coordinates count as zero), as smooth shading
+        on meshes uses them (README, bump mapping).
+        """
+        if self._corner_tangents is None:
+            pu, pv = self.triangle_uv_derivatives(np.arange(len(self.f)))
+            area = 0.5 * np.linalg.norm(np.cross(self.e1, self.e2), axis=1)
+            acc_u, acc_v = np.zeros_like(self.v), np.zeros_like(self.v)
+            weight = np.zeros(len(self.v))
+            for k in range(3):
+                np.add.at(acc_u, self.f[:, k], pu * area[:, None])
+                np.add.at(acc_v, self.f[:, k], pv * area[:, None])
+                np.add.at(weight, self.f[:, k], area)
+            w = np.where(weight > 0, weight, 1.0)[:, None]
+            self._corner_tangents = ((acc_u / w)[self.f], (acc_v / w)[self.f])
+        cu, cv = self._corner_tangents
+        return cu[tri], cv[tri]
 
     def barycentric(self, p: np.ndarray, tri: np.ndarray) -> np.ndarray:
         """(k, 3) barycentric weights of points p on triangles tri."""

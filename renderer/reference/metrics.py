@@ -11,7 +11,9 @@ channel of the image (alpha included when present):
 They are given on all pixels and on the *interior*: all pixels minus the
 masked ones, which are pixels on a silhouette or object boundary of the
 reference (and their 4-neighbours), pixels on a shadow edge of the
-reference, and pixels that one image covers and the other does not
+reference, pixels whose centre lies within 0.05 pixel of a jump of a
+discontinuous texture (nearest-filtered image, checker, stripes,
+fake_sphere), and pixels that one image covers and the other does not
 (covered = alpha > 0 with `output.alpha`, else a value other than the
 background's). ``masked_share`` is the share of pixels masked.
 ``shadow_state_wrong``: among pixels the reference covers, the share
@@ -86,7 +88,7 @@ def interior_mask(ref, pixels: np.ndarray) -> np.ndarray:
     """Pixels compared as interior: see the module docstring. ref: a ReferenceImage."""
     covered_ref = ref.ids >= 0
     bg = ref.pixels[~covered_ref][0] if (~covered_ref).any() else None
-    masked = dilate(ref.edges, 1) | dilate(ref.shadow_edges, 1)
+    masked = dilate(ref.edges, 1) | dilate(ref.shadow_edges, 1) | ref.texture_edges
     if bg is not None:
         masked |= covered_ref != coverage(pixels, bg)
     return ~masked

@@ -20,6 +20,9 @@ from .shadows import casting_lights
 from .stages import fragment_stage
 
 CHUNK = 1 << 16
+# Pixels whose centre lies this close (in pixels) to a jump of a nearest-filtered image or a
+# discontinuous procedural texture count as texture edges.
+TEXTURE_JUMP_PX = 0.05
 
 
 class ReferenceTimeout(RuntimeError):
@@ -35,6 +38,8 @@ class ReferenceImage:
     depth: (h, w) eye depth, inf for background; visibility: (h, w, lights) mean
     visibility of each light (1 for lights that cast no shadow);
     edges: bool (h, w), pixels on a silhouette or an object/part boundary;
+    texture_edges: bool (h, w), pixels whose centre is within TEXTURE_JUMP_PX of a jump of
+    the colour texture they show (nearest-filtered images, checker, stripes, fake_sphere);
     shadow_edges: bool (h, w), pixels where a casting light's visibility changes.
     """
     color: np.ndarray
@@ -43,6 +48,7 @@ class ReferenceImage:
     depth: np.ndarray
     visibility: np.ndarray
     edges: np.ndarray
+    texture_edges: np.ndarray
     shadow_edges: np.ndarray
     casting_lights: list
     ms: float
@@ -85,8 +91,9 @@ class _Caster:
         return best, ids, part
 
 
-def _footprint(cam, P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy, size):
-    """ρ: the pixel's footprint in texels, from ray differentials on the tangent plane."""
+def _st_differentials(P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy):
+    """(∂st/∂x, ∂st/∂y), each (n, 2): the change of (s, t) to the neighbouring pixels' rays on the
+    tangent plane; zero where P_s, P_t are degenerate."""
     def on_plane(o, d):
         with np.errstate(divide="ignore", invalid="ignore"):
             t = np.einsum("ij,ij->i", P - o, Ng) / np.einsum("ij,ij->i", d, Ng)
@@ -99,13 +106,36 @@ def _footprint(cam, P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy, size):
     safe = np.where(ok, det, 1.0)
     inv[:, 0, 0], inv[:, 1, 1] = AtA[:, 1, 1] / safe, AtA[:, 0, 0] / safe
     inv[:, 0, 1] = inv[:, 1, 0] = -AtA[:, 0, 1] / safe
-    rho = np.zeros(len(P))
+    out = []
     for o, d in ((o_dx, d_dx), (o_dy, d_dy)):
-        dp = on_plane(o, d)
-        st = np.einsum("nij,nj->ni", inv, np.einsum("nki,nk->ni", A, dp))
-        r = np.hypot(st[:, 0] * size[0], st[:, 1] * size[1])
-        rho = np.maximum(rho, np.nan_to_num(r, nan=0.0, posinf=1e300))
-    return np.where(ok, rho, 0.0)
+        st = np.einsum("nij,nj->ni", inv, np.einsum("nki,nk->ni", A, on_plane(o, d)))
+        st = np.nan_to_num(st, nan=0.0, posinf=1e300, neginf=-1e300)
+        out.append(np.where(ok[:, None], st, 0.0))
+    return out[0], out[1]
+
+
+def _footprint(P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy, size):
+    """ρ: the pixel's footprint in texels, from ray differentials on the tangent plane."""
+    rho = np.zeros(len(P))
+    for st in _st_differentials(P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy):
+        rho = np.maximum(rho, np.minimum(np.hypot(st[:, 0] * size[0], st[:, 1] * size[1]), 1e300))
+    return rho
+
+
+def _near_texture_jump(sampler, uv, dx, dy) -> np.ndarray:
+    """Whether a jump of a piecewise-constant texture passes within TEXTURE_JUMP_PX of the pixel centre.
+
+    uv: (n, 2); dx, dy: ∂st/∂x, ∂st/∂y (n, 2). Such pixels are as ambiguous as a
+    silhouette's: which side the GL path's interpolated coordinates land on is
+    decided by their rounding.
+    """
+    st = sampler.lookup(uv)
+    here = sampler.cells(st)
+    out = np.zeros(len(st), dtype=bool)
+    for j in (dx, dy):
+        for sign in (-1.0, 1.0):
+            out |= sampler.cells(st + sign * TEXTURE_JUMP_PX * j) != here
+    return out
 
 
 def render_reference(scene: Scene, supersample: int = 1, deadline: float | None = None) -> ReferenceImage:
@@ -129,6 +159,9 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
     bg = np.asarray(scene.background, dtype=np.float64)
     bg = srgb_encode(bg) if srgb else np.clip(bg, 0.0, 1.0)
     n_lights = len(scene.lights)
+    shows_texture = scene.output.layer in ("combined", "ambient", "diffuse")
+    jumps = [shows_texture and o.texture is not None and o.texture.discontinuous
+             and not (o.obj.texture.mode == "replace" and scene.output.layer == "diffuse") for o in objs]
     mip = any(o.texture is not None and o.texture.src.filter == "mipmap" and o.texture.levels is not None for o in objs) \
         or any(o.bump is not None and o.bump.src.filter == "mipmap" and o.bump.levels is not None for o in objs)
 
@@ -142,9 +175,10 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
     # caps, flat-shaded triangles; smooth-shaded mesh triangles meet continuously.
     faceted = np.array([not o.is_mesh or o.mode == "flat" for o in objs] + [False])
     depth0 = np.full(h * w, np.inf)
+    tex_edges = np.zeros(h * w, dtype=bool)
     for si, off in enumerate(offsets):
         o_all, d_all = cam.rays(off)
-        if mip:
+        if mip or (si == 0 and any(jumps)):
             o_dx, d_dx = cam.rays((off[0] + 1.0, off[1]))
             o_dy, d_dy = cam.rays((off[0], off[1] + 1.0))
         for start in range(0, h * w, CHUNK):
@@ -177,7 +211,17 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
                     pt = obj.vectors_to_world(surf.dpdv / rep[1])
                     rows, cols = sampler.levels[0].shape[:2]
                     g = sel + start
-                    fp = _footprint(cam, P[sel], Ng, ps, pt, o_dx[g], d_dx[g], o_dy[g], d_dy[g], (cols, rows))
+                    fp = _footprint(P[sel], Ng, ps, pt, o_dx[g], d_dx[g], o_dy[g], d_dy[g], (cols, rows))
+                if si == 0 and jumps[obj.index]:
+                    p_obj = P[sel] @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
+                    surf = obj.shape.surface(p_obj, part[sel])
+                    Ng = unit(obj.normals_to_world(surf.normal))
+                    rep = obj.texture.repeat
+                    ps = obj.vectors_to_world(surf.dpdu / rep[0])
+                    pt = obj.vectors_to_world(surf.dpdv / rep[1])
+                    g = sel + start
+                    dx, dy = _st_differentials(P[sel], Ng, ps, pt, o_dx[g], d_dx[g], o_dy[g], d_dy[g])
+                    tex_edges[g] = _near_texture_jump(obj.texture, surf.uv, dx, dy)
                 frag = fragment_stage(scene, cam, obj, P[sel], part[sel], casters, scale, depth_range, fp)
                 c = np.nan_to_num(frag.color, nan=0.0, posinf=1.0, neginf=0.0)
                 c = np.clip(c, 0.0, 1.0)
@@ -201,5 +245,6 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
     else:
         shadow_edges = np.zeros((h, w), dtype=bool)
     pixels = np.floor(color * 255.0 + 0.5).astype(np.uint8)
-    return ReferenceImage(color, pixels, ids_img, depth0.reshape(h, w), vis_img, edges, shadow_edges,
+    return ReferenceImage(color, pixels, ids_img, depth0.reshape(h, w), vis_img, edges,
+                          tex_edges.reshape(h, w), shadow_edges,
                           lights, (time.perf_counter() - t_start) * 1e3)

@@ -4,8 +4,9 @@ vis_i = 1 where the segment from P to light i (for a directional light, the
 ray towards −direction) meets no object with `cast_shadows`, else 0.
 
 `planar` keeps that meaning, restricted to what the technique can draw:
-only points on the receiver plane (within a relative 1e-6 of the scene's
-size) of objects that receive shadows are darkened, and only by lights
+only points of the receivers — objects that receive shadows and whose whole
+surface lies in the plane (a `plane` shape or a mesh, within a relative
+1e-6 of the scene's size; README, Shadows) — are darkened, and only by lights
 strictly on the plane's lit (normal) side; points off the plane and lights
 at or below it see no planar shadow. Casters behind the plane (on the side
 away from the light) do not darken it, since the segment to the light
@@ -33,6 +34,20 @@ def casting_lights(scene: Scene) -> list[int]:
     return [i for i, l in enumerate(scene.lights) if l.cast_shadows]
 
 
+def planar_receiver(prep, scene: Scene, scale: float) -> bool:
+    """Whether the prepared object's whole surface lies in the `planar` receiver plane."""
+    if prep.obj.shape == "plane":
+        sx, sz = prep.obj.size
+        local = np.array([[x, 0.0, z] for x in (-sx / 2, sx / 2) for z in (-sz / 2, sz / 2)])
+    elif prep.is_mesh:
+        local = prep.shape.v
+    else:
+        return False
+    world = local @ prep.M[:3, :3].T + prep.M[:3, 3]
+    q = np.asarray(scene.shadows.plane.point, dtype=np.float64)
+    return bool(np.all(np.abs((world - q) @ _unit(scene.shadows.plane.normal)) <= 1e-6 * scale))
+
+
 def occluded(casters, o: np.ndarray, d: np.ndarray, t_max: np.ndarray) -> np.ndarray:
     """Whether rays o + t·d, 0 < t < t_max, meet any caster. casters: prepared objects."""
     hit = np.zeros(len(o), dtype=bool)
@@ -49,7 +64,8 @@ def visibility(scene: Scene, casters, scale: float, P: np.ndarray, Ng: np.ndarra
                receives: bool) -> np.ndarray:
     """vis (n, number of lights): 0 or 1 for casting lights, 1 for the others.
 
-    P: world points (n, 3); Ng: unit geometric normals (n, 3); scale: the scene's size.
+    P: world points (n, 3); Ng: unit geometric normals (n, 3); scale: the scene's size;
+    receives: the object receives (for `planar`: and is a receiver, see planar_receiver).
     """
     n = len(P)
     vis = np.ones((n, len(scene.lights)))
@@ -57,11 +73,9 @@ def visibility(scene: Scene, casters, scale: float, P: np.ndarray, Ng: np.ndarra
     if not lights or not receives or n == 0 or not casters:
         return vis
     planar = scene.shadows.technique == "planar"
-    on_plane = np.ones(n, dtype=bool)
     if planar:
         q = np.asarray(scene.shadows.plane.point, dtype=np.float64)
         pn = _unit(scene.shadows.plane.normal)
-        on_plane = np.abs((P - q) @ pn) <= 1e-6 * scale
     for i in lights:
         light = scene.lights[i]
         if planar:
@@ -69,10 +83,8 @@ def visibility(scene: Scene, casters, scale: float, P: np.ndarray, Ng: np.ndarra
                 else ((np.asarray(light.position) - q) @ pn > 0)
             if not above:
                 continue
-        sel = np.nonzero(on_plane)[0]
-        if len(sel) == 0:
-            continue
-        p, ng = P[sel], Ng[sel]
+        sel = np.arange(n)
+        p, ng = P, Ng
         if isinstance(light, DirectionalLight):
             d = np.broadcast_to(-_unit(light.direction), p.shape).copy()
         else:

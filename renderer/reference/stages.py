@@ -10,9 +10,11 @@ and the clamp. Inputs are the hits of one object; every array is (n, …).
 
 Decisions the specification leaves open (README): bump mapping perturbs
 the normal where the mode evaluates the equation — per pixel for `phong`
-and analytic shapes, per pixel on the face normal for `flat` (lighting
-still at the centroid), at each corner for `gouraud`; a `replace` texture
-shows T in the `combined` and `ambient` layers and no lit terms.
+and analytic shapes (the limit of infinite tessellation), once per
+triangle at its centroid's (s, t) with the triangle's tangents for `flat`,
+at each corner at its own (s, t) with the vertex's tangents for `gouraud`;
+a `replace` texture shows T in the `combined` and `ambient` layers and no
+lit terms.
 """
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ from ..scene import Scene
 from .camera import RayCamera, unit
 from .lighting import LightTerms, ambient_term, direct_terms
 from .objects import PreparedObject
-from .shadows import casting_lights, visibility
+from .shadows import casting_lights, planar_receiver, visibility
 from .textures import bump_normal
 
 
@@ -57,16 +59,17 @@ def vertex_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, tri: np.nda
     """Gouraud corners of triangles `tri` (n,): per-light terms at each corner, each (n, 3, 3).
 
     The corner normal is the vertex normal (bumped at the corner's own
-    texture coordinates with the triangle's P_s, P_t), negated for a triangle
-    seen from its back, as the GL path picks its back-side vertex terms.
+    texture coordinates with the vertex's P_s, P_t, the area-weighted average
+    of its triangles'), negated for a triangle seen from its back, as the GL
+    path picks its back-side vertex terms.
     """
     mesh = prep.shape
     n = len(tri)
     P = (mesh.v[mesh.f[tri]].reshape(-1, 3)) @ prep.M[:3, :3].T + prep.M[:3, 3]
     N = unit(prep.normals_to_world(mesh.corner_normals[tri].reshape(-1, 3)))
     if prep.bump is not None:
-        ps, pt = mesh.triangle_uv_derivatives(tri)
-        N = _bumped(prep, N, mesh.corner_uv[tri].reshape(-1, 2), np.repeat(ps, 3, 0), np.repeat(pt, 3, 0))
+        ps, pt = mesh.corner_tangents(tri)
+        N = _bumped(prep, N, mesh.corner_uv[tri].reshape(-1, 2), ps.reshape(-1, 3), pt.reshape(-1, 3))
     N = _flip(N, np.repeat(front, 3))
     V = cam.view_vectors(P)
     terms = direct_terms(scene, P, N, V, prep.obj.material.shininess, with_specular)
@@ -95,7 +98,11 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         m = _bumped(prep, Ng, surf.uv, surf.dpdu, surf.dpdv, footprint)
         P_shade = P
     elif prep.mode == "flat":
-        m = _bumped(prep, Ng, surf.uv, surf.dpdu, surf.dpdv, footprint)
+        # One m' per triangle: at its centroid's uv, with its own tangents, heights at full resolution.
+        if prep.bump is not None:
+            m = _bumped(prep, Ng, prep.shape.corner_uv[part].mean(axis=1), surf.dpdu, surf.dpdv)
+        else:
+            m = Ng
         P_shade = prep.shape.centroid[part] @ prep.M[:3, :3].T + prep.M[:3, 3]
     else:
         corner = prep.normals_to_world(prep.shape.corner_normals[part].reshape(-1, 3)).reshape(-1, 3, 3)
@@ -103,13 +110,18 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         m = np.einsum("ij,ijk->ik", bary, corner)
         vanished = np.linalg.norm(m, axis=1) < 1e-12
         m = np.where(vanished[:, None], Ng, unit(m))
-        if not gouraud:
-            m = _bumped(prep, m, surf.uv, surf.dpdu, surf.dpdv, footprint)
+        if not gouraud and prep.bump is not None:
+            # The vertices' tangents interpolated as the normal is.
+            cu, cv = prep.shape.corner_tangents(part)
+            m = _bumped(prep, m, surf.uv, np.einsum("ij,ijk->ik", bary, cu), np.einsum("ij,ijk->ik", bary, cv),
+                        footprint)
         P_shade = P
     N = _flip(m, front)
 
     lights = casting_lights(scene)
-    vis = visibility(scene, casters, scale, P, Ng, prep.obj.receive_shadows)
+    receives = prep.obj.receive_shadows and (scene.shadows.technique != "planar"
+                                             or planar_receiver(prep, scene, scale))
+    vis = visibility(scene, casters, scale, P, Ng, receives)
 
     lit_layer = layer in ("combined", "ambient", "diffuse", "specular")
     k_d = np.asarray(mat.k_d(), dtype=np.float64)

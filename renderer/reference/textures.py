@@ -1,9 +1,11 @@
 """Texture values at exact (s, t): images with the spec's addressing, procedural kinds, bump.
 
 Images: texel (c, r), c from the left and r from the bottom, covers
-[c/C, (c+1)/C) × [r/R, (r+1)/R). ``nearest`` reads the texel containing the
-wrapped point; ``linear`` blends the four texels whose centres surround it
-(OpenGL's rule, wrap applied to texel indices); ``mipmap`` is trilinear over
+[c/C, (c+1)/C) × [r/R, (r+1)/R). ``mirror`` first folds each coordinate to
+s' = 1 − |(s mod 2) − 1| and then addresses s' as ``clamp`` does (the
+README's formula, the GL path's too). ``nearest`` reads the texel containing
+the wrapped point; ``linear`` blends the four texels whose centres surround
+it (OpenGL's rule, wrap applied to texel indices); ``mipmap`` is trilinear over
 a pyramid of 2×2 box-filtered levels (each side halved, rounded down, down
 to 1×1), the level chosen from the exact screen footprint of the pixel
 (ρ = the larger of |∂(s·C, t·R)/∂x| and |∂(s·C, t·R)/∂y| from ray
@@ -24,22 +26,22 @@ from ..scene import TextureSource
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 
 
+def fold_mirror(s: np.ndarray) -> np.ndarray:
+    """`mirror`'s fold s' = 1 − |(s mod 2) − 1|; s' is then addressed as `clamp` addresses s."""
+    return 1.0 - np.abs(np.mod(s, 2.0) - 1.0)
+
+
 def _wrap_coord(s: np.ndarray, wrap: str) -> np.ndarray:
+    """repeat or clamp (mirror is folded before, see `TextureSampler.value`)."""
     if wrap == "repeat":
         return s - np.floor(s)
-    if wrap == "clamp":
-        return np.clip(s, 0.0, 1.0)
-    m = np.mod(s, 2.0)
-    return np.where(m < 1.0, m, 2.0 - m)
+    return np.clip(s, 0.0, 1.0)
 
 
 def _wrap_index(i: np.ndarray, n: int, wrap: str) -> np.ndarray:
     if wrap == "repeat":
         return np.mod(i, n)
-    if wrap == "clamp":
-        return np.clip(i, 0, n - 1)
-    m = np.mod(i, 2 * n)
-    return np.where(m < n, m, 2 * n - 1 - m)
+    return np.clip(i, 0, n - 1)
 
 
 def _nearest(tex: np.ndarray, s, t, wrap):
@@ -96,6 +98,9 @@ class TextureSampler:
             if decode_srgb:
                 tex = np.where(tex <= 0.04045, tex / 12.92, ((tex + 0.055) / 1.055) ** 2.4)
             self.levels = mip_pyramid(tex) if src.filter == "mipmap" else [tex]
+        # Piecewise constant: point sampling resolves its jumps only to the coordinates' precision.
+        self.discontinuous = (src.filter == "nearest") if src.image is not None \
+            else self.proc.kind in ("checker", "stripes", "fake_sphere")
 
     def lookup(self, uv: np.ndarray) -> np.ndarray:
         """(s, t) = offset + repeat ⊙ uv, shape (n, 2)."""
@@ -117,6 +122,8 @@ class TextureSampler:
         if self.levels is None:
             return procedural(self.proc, s, t)
         wrap = self.src.wrap
+        if wrap == "mirror":
+            s, t, wrap = fold_mirror(s), fold_mirror(t), "clamp"
         if self.src.filter == "nearest":
             return _nearest(self.levels[0], s, t, wrap)
         if self.src.filter == "linear" or footprint is None:
@@ -138,6 +145,29 @@ class TextureSampler:
                 res[sel] = a * (1 - fr[sel]) + b * fr[sel]
             out[mini] = res
         return out
+
+    def cells(self, st: np.ndarray) -> np.ndarray | None:
+        """Which constant piece of a discontinuous texture each point st (n, 2) lies in, (n,) int64.
+
+        None for continuous ones (linear and mipmap images, noise).
+        """
+        if not self.discontinuous:
+            return None
+        s, t = st[:, 0], st[:, 1]
+        if self.levels is not None:
+            wrap = self.src.wrap
+            if wrap == "mirror":
+                s, t, wrap = fold_mirror(s), fold_mirror(t), "clamp"
+            rows, cols = self.levels[0].shape[:2]
+            c = np.minimum((_wrap_coord(s, wrap) * cols).astype(np.int64), cols - 1)
+            r = np.minimum((_wrap_coord(t, wrap) * rows).astype(np.int64), rows - 1)
+            return r * cols + c
+        kind = self.proc.kind
+        if kind == "checker":
+            return ((np.floor(s * self.proc.scale) + np.floor(t * self.proc.scale)) % 2).astype(np.int64)
+        if kind == "stripes":
+            return (np.floor(s * self.proc.scale) % 2).astype(np.int64)
+        return (np.hypot(s - 0.5, t - 0.5) < 0.3).astype(np.int64)
 
     def height(self, st: np.ndarray, strength: float, footprint=None) -> np.ndarray:
         """h = strength · luminance at st, shape (n,)."""
