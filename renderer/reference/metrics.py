@@ -107,6 +107,18 @@ class Comparison:
                 "masked_share": self.masked_share, "shadow_state_wrong": self.shadow_state_wrong}
 
 
+def shadow_state_wrong(ref, shadow_layer: np.ndarray) -> float | None:
+    """Among pixels the reference covers, the share whose lit/shadowed state (mean visibility of
+    the casting lights < ½) differs from the render's `shadow` layer (uint8 (h, w, ≥1));
+    None when no light casts shadows."""
+    if not ref.casting_lights:
+        return None
+    covered = ref.ids >= 0
+    ref_dark = ref.visibility[..., ref.casting_lights].mean(-1) < 0.5
+    gl_dark = shadow_layer[..., 0].astype(np.float64) / 255.0 < 0.5
+    return float(np.mean((ref_dark != gl_dark)[covered])) if covered.any() else 0.0
+
+
 def compare(pixels: np.ndarray, ref, shadow_layer: np.ndarray | None = None) -> Comparison:
     """Compare a render (uint8 (h, w, c)) with a ReferenceImage.
 
@@ -115,10 +127,5 @@ def compare(pixels: np.ndarray, ref, shadow_layer: np.ndarray | None = None) -> 
     interior = interior_mask(ref, pixels)
     m_all = image_metrics(pixels, ref.pixels)
     m_int = image_metrics(pixels, ref.pixels, interior)
-    wrong = None
-    if shadow_layer is not None and ref.casting_lights:
-        covered = ref.ids >= 0
-        ref_dark = ref.visibility[..., ref.casting_lights].mean(-1) < 0.5
-        gl_dark = shadow_layer[..., 0].astype(np.float64) / 255.0 < 0.5
-        wrong = float(np.mean((ref_dark != gl_dark)[covered])) if covered.any() else 0.0
+    wrong = None if shadow_layer is None else shadow_state_wrong(ref, shadow_layer)
     return Comparison(m_all, m_int, float(1.0 - interior.mean()), wrong, m_all.max)

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..reference import render_reference
-from ..reference.metrics import image_metrics, interior_mask
+from ..reference.metrics import image_metrics, interior_mask, shadow_state_wrong
 from ..scene import Scene
 from .suite import PROBES, ReportScene, build_suite
 
@@ -42,6 +42,13 @@ class Row:
     over_8: float
     region: str
     masked_share: float
+    shadow_state_wrong: float | None = None
+    metric: str = "rmse"
+
+    @property
+    def error(self) -> float:
+        """The error the knob is judged on (its `metric`)."""
+        return self.shadow_state_wrong if self.metric == "shadow_state" else self.rmse
 
 
 @dataclasses.dataclass
@@ -51,11 +58,13 @@ class Slope:
     slope: float
     points: int
     theory: float | None
+    metric: str = "rmse"
 
 
 class Progress:
-    def __init__(self, total: int, stream=sys.stderr, width: int = 30):
-        self.total, self.done, self.stream, self.width = max(total, 1), 0, stream, width
+    def __init__(self, total: int, stream=None, width: int = 30):
+        # Streams are looked up when used, not when this module is imported (they may be replaced).
+        self.total, self.done, self.stream, self.width = max(total, 1), 0, stream or sys.stderr, width
         self.t0 = time.perf_counter()
 
     def step(self, label: str) -> None:
@@ -84,15 +93,26 @@ def time_gpu(scene: Scene, repeats: int):
     return float(np.median(times)), frame.pixels
 
 
+def shadow_layer(scene: Scene) -> np.ndarray:
+    """The render's `shadow` layer (untimed), for the lit/shadowed state."""
+    from .. import render
+    out = scene.output.model_copy(update={"layer": "shadow", "samples": 1, "alpha": False})
+    return render(scene.model_copy(update={"output": out}))
+
+
 def measure(pixels: np.ndarray, ref, region: str):
     """(Metrics against the reference's float colours, masked share of the covered pixels).
 
     "interior": the covered pixels of the reference minus the masked ones (background
-    pixels, trivially equal, would only dilute the error); "all": every pixel.
+    pixels, trivially equal, would only dilute the error); "covered": every covered
+    pixel (for knobs whose error lies on texture jumps, which "interior" masks);
+    "all": every pixel.
     """
     if region == "all":
         return image_metrics(pixels, ref.color), 0.0
     covered = ref.ids >= 0
+    if region == "covered":
+        return image_metrics(pixels, ref.color, covered), 0.0
     mask = interior_mask(ref, pixels) & covered
     return image_metrics(pixels, ref.color, mask), float(1.0 - mask.sum() / max(covered.sum(), 1))
 
@@ -106,9 +126,17 @@ def probe(need: str) -> bool:
     return m.rmse <= 8 / 255
 
 
-def fit_slope(rows: list[Row]) -> tuple[float, int] | None:
-    pts = [(r.value, math.sqrt(max(r.rmse ** 2 - Q_RMS ** 2, 0.0))) for r in rows
-           if r.value is not None and r.rmse >= 2 * Q_RMS]
+def fit_slope(rows: list[Row], low: float = 0.0, high: float = math.inf) -> tuple[float, int] | None:
+    """Least-squares slope of log error against log setting (None under two usable points).
+
+    RMSE: the excess over 8-bit rounding, on settings at least twice above it;
+    shadow state: the share itself, on settings where it is not zero.
+    """
+    rows = [r for r in rows if r.value is not None and low <= r.value <= high]
+    pts = [(r.value, r.shadow_state_wrong) for r in rows
+           if r.metric == "shadow_state" and r.value is not None and r.shadow_state_wrong]
+    pts += [(r.value, math.sqrt(max(r.rmse ** 2 - Q_RMS ** 2, 0.0))) for r in rows
+            if r.metric == "rmse" and r.value is not None and r.rmse >= 2 * Q_RMS]
     if len(pts) < 2:
         return None
     x = np.log([p[0] for p in pts])
@@ -117,7 +145,7 @@ def fit_slope(rows: list[Row]) -> tuple[float, int] | None:
 
 
 def run_study(quick: bool = False, size: int | None = None, repeats: int | None = None,
-              only: list[str] | None = None, stream=sys.stdout, progress_stream=sys.stderr):
+              only: list[str] | None = None, stream=None, progress_stream=None):
     """Run the suite; returns (rows, slopes, skipped: {scene: reason})."""
     from ..worker import default_thread
     size = size or (96 if quick else 256)
@@ -151,15 +179,19 @@ def run_study(quick: bool = False, size: int | None = None, repeats: int | None 
                         shared = ref
                 ms, pixels = time_gpu(scene, repeats)
                 m, masked = measure(pixels, ref, knob.region)
+                wrong = shadow_state_wrong(ref, shadow_layer(scene)) if ref.casting_lights else None
                 rows.append(Row(s.name, knob.name, label, value, ms, m.rmse, m.psnr, m.max, m.over_1, m.over_8,
-                                knob.region, masked))
+                                knob.region, masked, wrong, knob.metric))
                 bar.step(f"{s.name} {label}")
     slopes = []
     for s in runnable:
         for knob in s.knobs:
-            fit = fit_slope([r for r in rows if r.scene == s.name and r.knob == knob.name])
-            if fit is not None:
-                slopes.append(Slope(s.name, knob.name, fit[0], fit[1], knob.theory))
+            kr = [r for r in rows if r.scene == s.name and r.knob == knob.name]
+            for low, high, theory in knob.fits or ((0.0, math.inf, knob.theory),):
+                fit = fit_slope(kr, low, high)
+                if fit is not None:
+                    name = knob.name if not knob.fits else f"{knob.name} {low:g}–{high:g}"
+                    slopes.append(Slope(s.name, name, fit[0], fit[1], theory, knob.metric))
     return rows, slopes, skipped
 
 
@@ -168,17 +200,21 @@ def format_tables(rows: list[Row], slopes: list[Slope], skipped: dict[str, str])
     scenes = list(dict.fromkeys(r.scene for r in rows))
     for name in scenes:
         out.append(f"\n{name}")
-        out.append(f"| setting | median ms | RMSE | PSNR dB | max | > 1/255 | pixels |")
-        out.append("| --- | ---: | ---: | ---: | ---: | ---: | --- |")
-        for r in rows:
-            if r.scene == name:
-                out.append(f"| {r.setting} | {r.median_ms:.2f} | {r.rmse:.5f} | {r.psnr:.1f} | {r.max:.4f} | "
-                           f"{r.over_1:.4f} | {r.region} |")
+        rs = [r for r in rows if r.scene == name]
+        shadows = any(r.shadow_state_wrong is not None for r in rs)
+        extra = " state wrong |" if shadows else ""
+        out.append(f"| setting | median ms | RMSE | PSNR dB | max | > 1/255 | pixels |{extra}")
+        out.append("| --- | ---: | ---: | ---: | ---: | ---: | --- |" + (" ---: |" if shadows else ""))
+        for r in rs:
+            cell = f" {r.shadow_state_wrong:.5f} |" if shadows else ""
+            out.append(f"| {r.setting} | {r.median_ms:.2f} | {r.rmse:.5f} | {r.psnr:.1f} | {r.max:.4f} | "
+                       f"{r.over_1:.4f} | {r.region} |{cell}")
     if slopes:
         out.append("\nfitted convergence slopes (log error against log setting)")
         for s in slopes:
             theory = "" if s.theory is None else f" (theory {s.theory:+.1f})"
-            out.append(f"  {s.scene} / {s.knob}: {s.slope:+.2f} over {s.points} settings{theory}")
+            what = " (lit/shadowed state wrong)" if s.metric == "shadow_state" else ""
+            out.append(f"  {s.scene} / {s.knob}{what}: {s.slope:+.2f} over {s.points} settings{theory}")
     for name, why in skipped.items():
         out.append(f"\n{name}: skipped, {why}")
     return "\n".join(out)
@@ -214,23 +250,27 @@ def plot(rows: list[Row], path: Path) -> None:
     fig, axes = plt.subplots(nrows, cols, figsize=(5 * cols, 4 * nrows), squeeze=False)
     for ax, name in zip(axes.ravel(), scenes):
         rs = [r for r in rows if r.scene == name]
+        state = all(r.metric == "shadow_state" for r in rs)
+        # A share of zero (no pixel wrong) is drawn at the floor of the axis.
+        floor = min([r.error for r in rs if r.error] or [1e-6]) / 3
         for knob in dict.fromkeys(r.knob for r in rs):
             kr = [r for r in rs if r.knob == knob]
-            ax.plot([r.median_ms for r in kr], [r.rmse for r in kr], "o-", label=knob, alpha=0.8)
+            ax.plot([r.median_ms for r in kr], [max(r.error, floor) for r in kr], "o-", label=knob, alpha=0.8)
             for r in kr:
-                ax.annotate(r.setting.split("=")[-1], (r.median_ms, r.rmse), fontsize=6,
-                            xytext=(3, 3), textcoords="offset points")
-        pts = [(r.median_ms, r.rmse) for r in rs]
+                ax.annotate(r.setting.split("=")[-1] + ("" if r.error else " (0)"), (r.median_ms, max(r.error, floor)),
+                            fontsize=6, xytext=(3, 3), textcoords="offset points")
+        pts = [(r.median_ms, max(r.error, floor)) for r in rs]
         front = pareto(pts)
         ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=1, label="Pareto front")
         ax.scatter([pts[i][0] for i in front], [pts[i][1] for i in front], s=60, facecolors="none",
                    edgecolors="k")
-        ax.axhline(Q_RMS, color="grey", lw=0.8, ls=":", label="8-bit rounding")
+        if not state:
+            ax.axhline(Q_RMS, color="grey", lw=0.8, ls=":", label="8-bit rounding")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title(name)
         ax.set_xlabel("median GPU time (ms)")
-        ax.set_ylabel("RMSE against the reference")
+        ax.set_ylabel("share of pixels lit/shadowed wrongly" if state else "RMSE against the reference")
         ax.legend(fontsize=7)
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes.ravel()[len(scenes):]:
@@ -240,7 +280,7 @@ def plot(rows: list[Row], path: Path) -> None:
     plt.close(fig)
 
 
-def report(quick: bool, out_dir: Path, size=None, repeats=None, only=None, stream=sys.stdout) -> dict:
+def report(quick: bool, out_dir: Path, size=None, repeats=None, only=None, stream=None) -> dict:
     """Run, print the tables and slopes, write report.csv and report.png under out_dir."""
     t0 = time.perf_counter()
     rows, slopes, skipped = run_study(quick, size, repeats, only)

@@ -9,8 +9,12 @@ texture) or each setting has its own ("each": e.g. a shading mode on a
 mesh, where each mode is its own definition); `region` is which metrics
 the knob is judged on ("interior" masks silhouettes, "all" does not, for
 multisampling, whose whole effect is on edges); `supersample` is the
-reference's k×k rays per pixel; `theory` the expected slope of log error
-against log of the knob's value, when there is one.
+reference's k×k rays per pixel; `metric` the error the slope is fitted to
+and the plot shows ("rmse", or "shadow_state": the share of covered pixels
+whose lit/shadowed state is wrong, what a shadow buffer's resolution
+changes); `theory` the expected slope of log error against log of the
+knob's value, when there is one; `fits`, where error follows different laws
+over parts of the range, (low, high, theory) per part instead.
 """
 from __future__ import annotations
 
@@ -31,6 +35,8 @@ class Knob:
     region: str = "interior"            # interior | all
     supersample: int = 1
     theory: float | None = None
+    metric: str = "rmse"                # rmse | shadow_state
+    fits: tuple = ()                    # ((low, high, theory), …): fit these ranges of values separately
 
 
 @dataclasses.dataclass
@@ -70,20 +76,22 @@ def _png(arr: np.ndarray) -> str:
 
 
 def checker_image(n: int, cells: int = 8) -> np.ndarray:
-    """The procedural checker (cells per side, white / dark grey) baked at n×n texels."""
+    """The procedural checker (cells per side, white / dark grey) baked at n×n texels (row 0 at the
+    top of the image, t = 1)."""
     c = (np.arange(n) + 0.5) / n * cells
-    even = (np.floor(c)[None, :] + np.floor(c)[:, None]) % 2 == 0
+    even = (np.floor(c)[None, :] + np.floor(c[::-1])[:, None]) % 2 == 0
     v = np.where(even, 255, 26).astype(np.uint8)
     return np.repeat(v[..., None], 3, axis=2)
 
 
-def noise_image(n: int, scale: float, seed: int) -> np.ndarray:
-    """The shared value noise baked at n×n texels (row 0 at the top of the image)."""
+def noise_image(n: int, scale: float, seed: int, grey=(1.0, 0.1)) -> np.ndarray:
+    """The procedural noise texture (grey colours[0], colours[1]: the default white and 0.1) baked at
+    n×n texels (row 0 at the top of the image)."""
     from ..reference.textures import value_noise
     c = (np.arange(n) + 0.5) / n
     s, t = np.meshgrid(c, c[::-1])
     v = value_noise(s.ravel() * scale, t.ravel() * scale, seed).reshape(n, n)
-    g = np.round(v * 255).astype(np.uint8)
+    g = np.round((grey[1] + v * (grey[0] - grey[1])) * 255).astype(np.uint8)
     return np.repeat(g[..., None], 3, axis=2)
 
 
@@ -130,32 +138,35 @@ def build_suite(quick: bool, max_samples: int) -> list[ReportScene]:
                                "cast_shadows": True}],
                    "objects": [{"shape": "plane", "size": [6, 6]},
                                {"shape": "sphere", **fine, "transform": {"translate": [0, 1, 0]}, "radius": 0.7,
-                                "material": shiny}]}
+                                "material": shiny, "receive_shadows": False}]}
+    # The sphere does not receive: its own terminator, where a shadow buffer meets a tessellated
+    # surface edge-on, errs with the tessellation (1/segments), not with the buffer's texels.
     sizes = [256, 1024] if quick else [256, 512, 1024, 2048, 4096, 8192]
     shadow_knobs = []
     for filt in ("hard", "pcf"):
         shadow_knobs.append(Knob(f"map_size ({filt})", [
             (f"map_size={n} {filt}", float(n), _chain(_set("shadows.map_size", n), _set("shadows.filter", filt)))
-            for n in sizes], theory=-1.0))
+            for n in sizes], region="all", metric="shadow_state", theory=-1.0))
     shadow_knobs.append(Knob("technique", [("technique=planar", None, _set("shadows.technique", "planar"))],
-                             reference="each"))
+                             reference="each", region="all", metric="shadow_state"))
     out.append(ReportScene("shadows_on_plane", shadow_base, shadow_knobs, needs=("shadows",)))
     res = [16, 64] if quick else [16, 32, 64, 128, 256, 512, 1024]
+    bump_res = [16, 32] if quick else [8, 16, 32, 64, 128, 256, 512, 1024]
     tex_base = {"camera": {"position": [0, 2.5, 3]},
                 "objects": [{"shape": "plane", "size": [3, 3],
                              "texture": {"procedural": {"kind": "checker", "scale": 8,
                                                         "colors": [[1, 1, 1], [0.1, 0.1, 0.1]]}}}]}
     out.append(ReportScene("textured_plane", tex_base, [Knob("texture resolution", [
         (f"{n}x{n} image", float(n), _set("objects.0.texture", {"image": _png(checker_image(n)), "filter": "linear"}))
-        for n in res], theory=-1.0)], needs=("texture",)))
+        for n in res], region="covered", theory=-0.5)], needs=("texture",)))
     bump_base = {"lights": [lights["point"]],
                  "objects": [{"shape": "sphere", **fine, "material": shiny,
                               "bump": {"height": {"procedural": {"kind": "noise", "scale": 6, "seed": 3}},
-                                       "strength": 0.05}}]}
+                                       "strength": 0.2}}]}
     out.append(ReportScene("bump_mapped_sphere", bump_base, [Knob("bump resolution", [
         (f"{n}x{n} image", float(n), _set("objects.0.bump.height", {"image": _png(noise_image(n, 6, 3)),
                                                                     "filter": "linear"}))
-        for n in res])], needs=("texture", "bump")))
+        for n in bump_res], fits=((16, 32, -2.0), (256, 1024, 1.0)))], needs=("texture", "bump")))
     return out
 
 
