@@ -92,3 +92,54 @@ def test_reference_time_limit_is_a_503():
 def test_invalid_scene_is_a_422(client):
     r = client.post("/render/compare", json={"width": -1})
     assert r.status_code == 422 and r.json()["detail"][0]["loc"][:2] == ["body", "width"]
+
+
+SHADOWED = {"width": 80, "height": 80, "camera": {"position": [0, 4, 4]},
+            "lights": [{"type": "spot", "position": [1.5, 4, 1], "direction": [-1.5, -4, -1], "cutoff": 40,
+                        "cast_shadows": True}],
+            "shadows": {"map_size": 2048},
+            "objects": [{"shape": "plane", "size": [5, 5]},
+                        {"shape": "sphere", "segments": 256, "rings": 128, "radius": 0.6,
+                         "transform": {"translate": [0, 0.8, 0]}}]}
+
+
+def test_shadowed_scene_agrees_and_reports_its_lit_shadowed_state(client):
+    j = client.post("/render/compare", json=SHADOWED).json()
+    _check_shape(j)
+    m = j["metrics"]
+    assert m["interior"]["rmse"] <= 2 / 255 and m["interior"]["max"] <= 8 / 255 + 1e-9, m
+    assert 0.0 < m["masked_share"] < 0.3
+    assert isinstance(m["shadow_state_wrong"], float) and m["shadow_state_wrong"] < 0.01, m
+    assert "shadow_technique_map" in j["features"]
+    ref = _image(j["reference"]["image"])
+    plane_dark = (ref[..., 0] < 20).mean()                 # the shadow on the plane keeps only ambient
+    assert 0.02 < plane_dark < 0.5, plane_dark
+    # A coarse buffer gets more of the shadow's outline wrong, on more pixels.
+    coarse = client.post("/render/compare", json={**SHADOWED, "shadows": {"map_size": 64}}).json()["metrics"]
+    assert coarse["shadow_state_wrong"] > 2 * m["shadow_state_wrong"] and coarse["all"]["rmse"] > m["all"]["rmse"]
+
+
+def test_textured_scene_agrees(client):
+    scene = {"width": 80, "height": 80, "camera": {"position": [0, 3, 2.5]},
+             "lights": [{"type": "point", "position": [1, 3, 2]}],
+             "objects": [{"shape": "plane", "size": [3, 3], "material": {"specular": 0.4, "shininess": 20},
+                          "texture": {"procedural": {"kind": "checker", "scale": 6,
+                                                     "colors": [[0.9, 0.2, 0.1], [0.1, 0.3, 0.9]]}}}]}
+    j = client.post("/render/compare", json=scene).json()
+    _check_shape(j)
+    m = j["metrics"]
+    assert m["interior"]["rmse"] <= 2 / 255 and m["interior"]["max"] <= 8 / 255 + 1e-9, m
+    assert m["interior"]["psnr"] > 45 and m["shadow_state_wrong"] is None
+    assert {"texture_checker", "use_texture"} <= set(j["features"]), j["features"]
+    ref = _image(j["reference"]["image"])
+    assert ref[..., 0].max() > 3 * ref[..., 0].min() + 30 and ref[..., 2].max() > 100    # both colours show
+    # The same plane with an image of its checker at 12×12 texels, linearly filtered, blurs every edge:
+    # the reference of that scene is that image, so GPU and reference still agree.
+    img = np.where((np.add.outer(np.arange(12) // 2, np.arange(12) // 2) % 2 == 0)[..., None],
+                   np.array([230, 51, 26], np.uint8), np.array([26, 77, 230], np.uint8)).astype(np.uint8)
+    buf = io.BytesIO()
+    Image.fromarray(img).save(buf, format="PNG")
+    uri = "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
+    scene["objects"][0]["texture"] = {"image": uri, "filter": "linear", "wrap": "mirror"}
+    m2 = client.post("/render/compare", json=scene).json()["metrics"]
+    assert m2["interior"]["rmse"] <= 2 / 255 and m2["interior"]["max"] <= 8 / 255 + 1e-9, m2
