@@ -215,6 +215,10 @@ SUITE = [
     {"name": "bump_sphere", "scene": _bump_scene({"shape": "sphere", **FINE}, "phong", strength=0.8)},
     {"name": "bump_normal_layer", "scene": {**_bump_scene({"shape": "sphere", **FINE}, "phong", strength=0.8),
                                             "output": {"layer": "normal"}}},
+    {"name": "bump_mipmap_under_texture", "scene": _scene(
+        [{"shape": "plane", "size": [8, 8], "material": SHINY, "texture": _proc("noise", 3),
+          "bump": {"height": {"image": HEIGHTS, "filter": "mipmap", "repeat": [6, 6]}, "strength": 0.08}}],
+        TEX_LIGHTS, camera={"position": [0, 1, 4]})},
     {"name": "bump_plane_image", "scene": _scene(
         [{"shape": "plane", "size": [3, 3], "material": SHINY,
           "bump": {"height": {"image": HEIGHTS, "filter": "linear", "repeat": [2, 2]}, "strength": 0.1}}],

@@ -114,10 +114,10 @@ def _st_differentials(P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy):
     return out[0], out[1]
 
 
-def _footprint(P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy, size):
-    """ρ: the pixel's footprint in texels, from ray differentials on the tangent plane."""
-    rho = np.zeros(len(P))
-    for st in _st_differentials(P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy):
+def _footprint(dx, dy, size):
+    """ρ: the pixel's footprint in texels of a size = (columns, rows) image; dx, dy: ∂st/∂x, ∂st/∂y (n, 2)."""
+    rho = np.zeros(len(dx))
+    for st in (dx, dy):
         rho = np.maximum(rho, np.minimum(np.hypot(st[:, 0] * size[0], st[:, 1] * size[1]), 1e300))
     return rho
 
@@ -200,29 +200,32 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
                 if len(sel) == 0:
                     continue
                 check()
-                fp = None
-                sampler = obj.texture if obj.texture is not None else obj.bump
-                if mip and sampler is not None and sampler.levels is not None and sampler.src.filter == "mipmap":
-                    p_obj = P[sel] @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
-                    surf = obj.shape.surface(p_obj, part[sel])
+                p_obj = P[sel] @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
+                g = sel + start
+                surf = None
+
+                def st_differentials(sampler):
+                    nonlocal surf
+                    if surf is None:
+                        surf = obj.shape.surface(p_obj, part[sel])
                     Ng = unit(obj.normals_to_world(surf.normal))
-                    rep = sampler.repeat
-                    ps = obj.vectors_to_world(surf.dpdu / rep[0])
-                    pt = obj.vectors_to_world(surf.dpdv / rep[1])
-                    rows, cols = sampler.levels[0].shape[:2]
-                    g = sel + start
-                    fp = _footprint(P[sel], Ng, ps, pt, o_dx[g], d_dx[g], o_dy[g], d_dy[g], (cols, rows))
+                    ps = obj.vectors_to_world(surf.dpdu / sampler.repeat[0])
+                    pt = obj.vectors_to_world(surf.dpdv / sampler.repeat[1])
+                    return _st_differentials(P[sel], Ng, ps, pt, o_dx[g], d_dx[g], o_dy[g], d_dy[g])
+
+                # Each mipmapped sampler's footprint in its own texels (colour and height maps differ).
+                fps = []
+                for sampler in (obj.texture, obj.bump):
+                    fp = None
+                    if mip and sampler is not None and sampler.levels is not None and sampler.src.filter == "mipmap":
+                        rows, cols = sampler.levels[0].shape[:2]
+                        fp = _footprint(*st_differentials(sampler), (cols, rows))
+                    fps.append(fp)
                 if si == 0 and jumps[obj.index]:
-                    p_obj = P[sel] @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
-                    surf = obj.shape.surface(p_obj, part[sel])
-                    Ng = unit(obj.normals_to_world(surf.normal))
-                    rep = obj.texture.repeat
-                    ps = obj.vectors_to_world(surf.dpdu / rep[0])
-                    pt = obj.vectors_to_world(surf.dpdv / rep[1])
-                    g = sel + start
-                    dx, dy = _st_differentials(P[sel], Ng, ps, pt, o_dx[g], d_dx[g], o_dy[g], d_dy[g])
-                    tex_edges[g] = _near_texture_jump(obj.texture, surf.uv, dx, dy)
-                frag = fragment_stage(scene, cam, obj, P[sel], part[sel], casters, scale, depth_range, fp)
+                    if surf is None:
+                        surf = obj.shape.surface(p_obj, part[sel])
+                    tex_edges[g] = _near_texture_jump(obj.texture, surf.uv, *st_differentials(obj.texture))
+                frag = fragment_stage(scene, cam, obj, P[sel], part[sel], casters, scale, depth_range, *fps)
                 c = np.nan_to_num(frag.color, nan=0.0, posinf=1.0, neginf=0.0)
                 c = np.clip(c, 0.0, 1.0)
                 if srgb:

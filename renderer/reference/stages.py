@@ -78,8 +78,13 @@ def vertex_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, tri: np.nda
 
 
 def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.ndarray, part: np.ndarray,
-                   casters, scale: float, depth_range, footprint: np.ndarray | None) -> Fragments:
-    """Shade the hits P (n, 3) on `prep` (parts `part`)."""
+                   casters, scale: float, depth_range, footprint: np.ndarray | None = None,
+                   bump_footprint: np.ndarray | None = None) -> Fragments:
+    """Shade the hits P (n, 3) on `prep` (parts `part`).
+
+    footprint, bump_footprint: the pixels' footprints (n,) in texels of the colour texture and of
+    the height map, for their mipmap filters (None: level 0).
+    """
     layer = scene.output.layer
     mat = prep.obj.material
     p_obj = P @ prep.Minv[:3, :3].T + prep.Minv[:3, 3]
@@ -95,7 +100,7 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
     bary = prep.shape.barycentric(p_obj, part) if prep.is_mesh else None
     gouraud = prep.mode == "gouraud"
     if prep.mode == "exact":
-        m = _bumped(prep, Ng, surf.uv, surf.dpdu, surf.dpdv, footprint)
+        m = _bumped(prep, Ng, surf.uv, surf.dpdu, surf.dpdv, bump_footprint)
         P_shade = P
     elif prep.mode == "flat":
         # One m' per triangle: at its centroid's uv, with its own tangents, heights at full resolution.
@@ -114,7 +119,7 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
             # The vertices' tangents interpolated as the normal is.
             cu, cv = prep.shape.corner_tangents(part)
             m = _bumped(prep, m, surf.uv, np.einsum("ij,ijk->ik", bary, cu), np.einsum("ij,ijk->ik", bary, cv),
-                        footprint)
+                        bump_footprint)
         P_shade = P
     N = _flip(m, front)
 

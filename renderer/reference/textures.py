@@ -200,8 +200,9 @@ def value_noise(x: np.ndarray, y: np.ndarray, seed: int) -> np.ndarray:
     """Bilinear blend of lattice values with the weight t²(3 − 2t); (n,) in [0, 1)."""
     fi, fj = np.floor(x), np.floor(y)
     fx, fy = x - fi, y - fj
-    i = fi.astype(np.int64).astype(np.int32)
-    j = fj.astype(np.int64).astype(np.int32)
+    # 32-bit signed lattice indices, saturating where |x| reaches 2³¹ (as the shared definition).
+    i = np.clip(fi, -2.0 ** 31, 2.0 ** 31 - 1).astype(np.int64).astype(np.int32)
+    j = np.clip(fj, -2.0 ** 31, 2.0 ** 31 - 1).astype(np.int64).astype(np.int32)
 
     def n(a, b):
         return (noise_hash(a, b, seed) >> np.uint32(8)).astype(np.float64) / 16777216.0
