@@ -231,6 +231,13 @@ SUITE = [
     {"name": "shadow_point_hard", "scene": _shadow_scene([SHADOW_POINT])},
     {"name": "shadow_point_pcf", "scene": _shadow_scene([SHADOW_POINT], filter="pcf")},
     {"name": "shadow_planar", "scene": _shadow_scene([SHADOW_SPOT, SHADOW_POINT], technique="planar")},
+    {"name": "shadow_planar_mesh_receiver", "scene": _scene(
+        [{**GRID, "material": {"color": 0.8}},
+         {"shape": "sphere", **FINE, "radius": 0.6, "transform": {"translate": [0.2, 0.25, 0]}, "material": SHINY},
+         {"shape": "torus", "radius": 0.45, "tube": 0.12, "segments": 256, "rings": 128,
+          "transform": {"translate": [-0.8, 0.7, 0.6], "rotate": [60, 0, 0]}}],
+        [{**SHADOW_DIR, "intensity": 0.6}, {**SHADOW_SPOT, "intensity": 0.5}],
+        camera={"position": [0, 3.5, 4]}, shadows={"technique": "planar"})},
     {"name": "shadow_layer_pcf", "scene": {**_shadow_scene([SHADOW_SPOT, SHADOW_DIR], filter="pcf"),
                                            "output": {"layer": "shadow"}}},
     *({"name": f"shadow_mesh_{m}", "scene": _scene(
