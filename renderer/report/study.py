@@ -243,6 +243,7 @@ def plot(rows: list[Row], path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     scenes = list(dict.fromkeys(r.scene for r in rows))
     cols = min(3, len(scenes))
@@ -268,6 +269,17 @@ def plot(rows: list[Row], path: Path) -> None:
             ax.axhline(Q_RMS, color="grey", lw=0.8, ls=":", label="8-bit rounding")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        # At least a decade on each axis: a knob that barely changes the time (or the error)
+        # shows as a vertical (horizontal) cluster instead of a stretched, unlabelled axis.
+        xs = [p[0] for p in pts]
+        ys = [p[1] for p in pts] + ([] if state else [Q_RMS])
+        for vals, setter in ((xs, ax.set_xlim), (ys, ax.set_ylim)):
+            lo, hi = min(vals), max(vals)
+            if hi < 10 * lo:
+                mid = math.sqrt(lo * hi)
+                setter(mid / 10 ** 0.5 / 1.2, mid * 10 ** 0.5 * 1.2)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.yaxis.set_minor_formatter(NullFormatter())
         ax.set_title(name)
         ax.set_xlabel("median GPU time (ms)")
         ax.set_ylabel("share of pixels lit/shadowed wrongly" if state else "RMSE against the reference")
