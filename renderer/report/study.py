@@ -206,7 +206,7 @@ def format_tables(rows: list[Row], slopes: list[Slope], skipped: dict[str, str])
         out.append(f"| setting | median ms | RMSE | PSNR dB | max | > 1/255 | pixels |{extra}")
         out.append("| --- | ---: | ---: | ---: | ---: | ---: | --- |" + (" ---: |" if shadows else ""))
         for r in rs:
-            cell = f" {r.shadow_state_wrong:.5f} |" if shadows else ""
+            cell = "" if not shadows else (" – |" if r.shadow_state_wrong is None else f" {r.shadow_state_wrong:.5f} |")
             out.append(f"| {r.setting} | {r.median_ms:.2f} | {r.rmse:.5f} | {r.psnr:.1f} | {r.max:.4f} | "
                        f"{r.over_1:.4f} | {r.region} |{cell}")
     if slopes:
