@@ -11,7 +11,9 @@ channel of the image (alpha included when present):
 They are given on all pixels and on the *interior*: all pixels minus the
 masked ones, which are pixels on a silhouette or object boundary of the
 reference (and their 4-neighbours), pixels on a shadow edge of the
-reference, and pixels that one image covers and the other does not
+reference, pixels whose centre lies within 0.05 pixel of a jump of a
+discontinuous texture (nearest-filtered image, checker, stripes,
+fake_sphere), and pixels that one image covers and the other does not
 (covered = alpha > 0 with `output.alpha`, else a value other than the
 background's). ``masked_share`` is the share of pixels masked.
 ``shadow_state_wrong``: among pixels the reference covers, the share
@@ -86,7 +88,7 @@ def interior_mask(ref, pixels: np.ndarray) -> np.ndarray:
     """Pixels compared as interior: see the module docstring. ref: a ReferenceImage."""
     covered_ref = ref.ids >= 0
     bg = ref.pixels[~covered_ref][0] if (~covered_ref).any() else None
-    masked = dilate(ref.edges, 1) | dilate(ref.shadow_edges, 1)
+    masked = dilate(ref.edges, 1) | dilate(ref.shadow_edges, 1) | ref.texture_edges
     if bg is not None:
         masked |= covered_ref != coverage(pixels, bg)
     return ~masked
@@ -105,6 +107,18 @@ class Comparison:
                 "masked_share": self.masked_share, "shadow_state_wrong": self.shadow_state_wrong}
 
 
+def shadow_state_wrong(ref, shadow_layer: np.ndarray) -> float | None:
+    """Among pixels the reference covers, the share whose lit/shadowed state (mean visibility of
+    the casting lights < ½) differs from the render's `shadow` layer (uint8 (h, w, ≥1));
+    None when no light casts shadows."""
+    if not ref.casting_lights:
+        return None
+    covered = ref.ids >= 0
+    ref_dark = ref.visibility[..., ref.casting_lights].mean(-1) < 0.5
+    gl_dark = shadow_layer[..., 0].astype(np.float64) / 255.0 < 0.5
+    return float(np.mean((ref_dark != gl_dark)[covered])) if covered.any() else 0.0
+
+
 def compare(pixels: np.ndarray, ref, shadow_layer: np.ndarray | None = None) -> Comparison:
     """Compare a render (uint8 (h, w, c)) with a ReferenceImage.
 
@@ -113,10 +127,5 @@ def compare(pixels: np.ndarray, ref, shadow_layer: np.ndarray | None = None) -> 
     interior = interior_mask(ref, pixels)
     m_all = image_metrics(pixels, ref.pixels)
     m_int = image_metrics(pixels, ref.pixels, interior)
-    wrong = None
-    if shadow_layer is not None and ref.casting_lights:
-        covered = ref.ids >= 0
-        ref_dark = ref.visibility[..., ref.casting_lights].mean(-1) < 0.5
-        gl_dark = shadow_layer[..., 0].astype(np.float64) / 255.0 < 0.5
-        wrong = float(np.mean((ref_dark != gl_dark)[covered])) if covered.any() else 0.0
+    wrong = None if shadow_layer is None else shadow_state_wrong(ref, shadow_layer)
     return Comparison(m_all, m_int, float(1.0 - interior.mean()), wrong, m_all.max)
