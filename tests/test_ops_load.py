@@ -13,7 +13,6 @@ import http.client
 import io
 import json
 import os
-import socket
 import subprocess
 import sys
 import threading
@@ -24,6 +23,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from serving import free_port
+
 from metrics_text import metric
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,12 +32,6 @@ WORKERS, QUEUE = 2, 2
 CLIENTS = 2 * WORKERS * (QUEUE + 1)
 LOAD_SECONDS = 30.0
 SHAPES = ["sphere", "box", "torus", "cone", "cylinder", "plane"]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _children(pid: int) -> list[int]:
@@ -56,7 +51,7 @@ def _rss_kib(pid: int) -> int:
 
 @pytest.fixture(scope="module")
 def server():
-    port = _free_port()
+    port = free_port()
     env = {**os.environ, "SHADED_PORT": str(port), "SHADED_WORKERS": str(WORKERS), "SHADED_QUEUE_SIZE": str(QUEUE),
            "SHADED_RETRY_AFTER_S": "1", "SHADED_LOG_LEVEL": "warning"}
     env.pop("PROMETHEUS_MULTIPROC_DIR", None)
