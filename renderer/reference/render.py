@@ -91,14 +91,20 @@ class _Caster:
         return best, ids, part
 
 
-def _st_differentials(P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy):
-    """(∂st/∂x, ∂st/∂y), each (n, 2): the change of (s, t) to the neighbouring pixels' rays on the
-    tangent plane; zero where P_s, P_t are degenerate."""
-    def on_plane(o, d):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.einsum("ij,ij->i", P - o, Ng) / np.einsum("ij,ij->i", d, Ng)
-        return o + t[:, None] * d - P
-    A = np.stack([ps, pt], -1)                                 # (n, 3, 2)
+# Bound of a texture-coordinate differential: far past any texture's size (a footprint that large
+# selects the coarsest level anyway), and small enough that repeat (≤ 1e15) times texture size
+# times it stays finite.
+_UNBOUNDED_DIFFERENTIAL = 1e200
+
+
+def _uv_differentials(P, Ng, pu, pv, o_dx, d_dx, o_dy, d_dy):
+    """(∂uv/∂x, ∂uv/∂y), each (n, 2): the change of uv to the neighbouring pixels' rays on the
+    tangent plane at P (n, 3) with unit normal Ng (n, 3); pu, pv (n, 3): world ∂P/∂u, ∂P/∂v.
+
+    Zero where P_u, P_v are degenerate; ±_UNBOUNDED_DIFFERENTIAL where a neighbouring ray runs
+    (almost) parallel to the plane and meets it at no finite distance.
+    """
+    A = np.stack([pu, pv], -1)                                 # (n, 3, 2)
     AtA = np.einsum("nki,nkj->nij", A, A)
     det = AtA[:, 0, 0] * AtA[:, 1, 1] - AtA[:, 0, 1] ** 2
     ok = np.abs(det) > 0
@@ -108,8 +114,16 @@ def _st_differentials(P, Ng, ps, pt, o_dx, d_dx, o_dy, d_dy):
     inv[:, 0, 1] = inv[:, 1, 0] = -AtA[:, 0, 1] / safe
     out = []
     for o, d in ((o_dx, d_dx), (o_dy, d_dy)):
-        st = np.einsum("nij,nj->ni", inv, np.einsum("nki,nk->ni", A, on_plane(o, d)))
-        st = np.nan_to_num(st, nan=0.0, posinf=1e300, neginf=-1e300)
+        num = np.einsum("ij,ij->i", P - o, Ng)
+        den = np.einsum("ij,ij->i", d, Ng)
+        # |t| = |num/den| beyond 1e100 (or den = 0): the neighbour's ray misses the plane for
+        # practical purposes; guarded before dividing so that nothing overflows.
+        far = ~(np.abs(num) < 1e100 * np.abs(den))
+        t = num / np.where(far, 1.0, den)
+        hit = o + np.where(far, 0.0, t)[:, None] * d - P
+        st = np.einsum("nij,nj->ni", inv, np.einsum("nki,nk->ni", A, hit))
+        st = np.clip(st, -_UNBOUNDED_DIFFERENTIAL, _UNBOUNDED_DIFFERENTIAL)
+        st = np.where(far[:, None], _UNBOUNDED_DIFFERENTIAL, st)
         out.append(np.where(ok[:, None], st, 0.0))
     return out[0], out[1]
 
@@ -204,14 +218,22 @@ def render_reference(scene: Scene, supersample: int = 1, deadline: float | None 
                 g = sel + start
                 surf = None
 
+                uv_diff = None
+
                 def st_differentials(sampler):
-                    nonlocal surf
+                    # (s, t) = offset + repeat ⊙ uv is affine in uv, so ∂st/∂x = repeat ⊙ ∂uv/∂x: solved
+                    # along P_u, P_v rather than P_s = P_u/repeat_u, which has no value for a zero
+                    # repeat. There the lookup is a single point and its footprint zero along that
+                    # coordinate, as the GL path's dFdx/dFdy of a constant give.
+                    nonlocal surf, uv_diff
                     if surf is None:
                         surf = obj.shape.surface(p_obj, part[sel])
-                    Ng = unit(obj.normals_to_world(surf.normal))
-                    ps = obj.vectors_to_world(surf.dpdu / sampler.repeat[0])
-                    pt = obj.vectors_to_world(surf.dpdv / sampler.repeat[1])
-                    return _st_differentials(P[sel], Ng, ps, pt, o_dx[g], d_dx[g], o_dy[g], d_dy[g])
+                    if uv_diff is None:
+                        Ng = unit(obj.normals_to_world(surf.normal))
+                        pu = obj.vectors_to_world(surf.dpdu)
+                        pv = obj.vectors_to_world(surf.dpdv)
+                        uv_diff = _uv_differentials(P[sel], Ng, pu, pv, o_dx[g], d_dx[g], o_dy[g], d_dy[g])
+                    return uv_diff[0] * sampler.repeat, uv_diff[1] * sampler.repeat
 
                 # Each mipmapped sampler's footprint in its own texels (colour and height maps differ).
                 fps = []

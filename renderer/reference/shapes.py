@@ -20,6 +20,8 @@ import dataclasses
 
 import numpy as np
 
+from .camera import unit
+
 TAU = 2.0 * np.pi
 
 
@@ -41,10 +43,17 @@ def _pick(cands: list[np.ndarray], t_min: np.ndarray, t_max: np.ndarray) -> tupl
     return c[np.arange(len(c)), k], k
 
 
-def _quadratic(a, b, c):
-    """Both roots of a·t² + 2b·t + c = 0 (nan where none), stable, degrading to the linear case."""
+def _quadratic(a, b, c, disc=None):
+    """Both roots of a·t² + 2b·t + c = 0 (nan where none), stable, degrading to the linear case.
+
+    disc: b² − a·c where the caller has a form of it without cancellation (else computed so).
+    """
+    # nan is the "no root" marker here (a negative discriminant, the missing second root of the
+    # linear case) and _pick discards it, as it discards the ±inf of a = 0: the warnings those
+    # intentional values raise are silenced for this block only.
     with np.errstate(invalid="ignore", divide="ignore"):
-        disc = b * b - a * c
+        if disc is None:
+            disc = b * b - a * c
         sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
         q = -(b + np.copysign(sq, b))
         r1 = q / a
@@ -69,15 +78,24 @@ class Sphere:
         return np.array([[-self.r] * 3, [self.r] * 3])
 
     def intersect(self, o, d, t_min, t_max):
+        # |o|² − r² and b² − ac in forms without cancellation: a radius far below the distance
+        # to the eye (down to 1e-12 against 5) vanishes from |o|² − r², and the ray through the
+        # centre would then touch the sphere in a double root at its centre.
         a = np.einsum("ij,ij->i", d, d)
         b = np.einsum("ij,ij->i", o, d)
-        c = np.einsum("ij,ij->i", o, o) - self.r * self.r
-        r1, r2 = _quadratic(a, b, c)
+        dist = np.linalg.norm(o, axis=1)
+        c = (dist - self.r) * (dist + self.r)
+        off_axis = np.cross(o, d)
+        disc = a * self.r * self.r - np.einsum("ij,ij->i", off_axis, off_axis)
+        r1, r2 = _quadratic(a, b, c, disc)
         t, _ = _pick([r1, r2], t_min, t_max)
         return t, np.zeros(len(t), dtype=np.int64)
 
     def surface(self, p, part):
-        n = p / np.linalg.norm(p, axis=1, keepdims=True)
+        # A point rounded onto the centre (a tiny sphere far from the origin of the rays) has no
+        # normal: the zero vector, which fragment_stage replaces by the normal facing the viewer,
+        # and the texture coordinates of the direction (0, 0, 0), (0.5, 0.5).
+        n = unit(p)
         theta, s = _around(n)
         lat = np.arcsin(np.clip(n[:, 1], -1.0, 1.0))
         t = 0.5 + lat / np.pi

@@ -89,8 +89,11 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
     mat = prep.obj.material
     p_obj = P @ prep.Minv[:3, :3].T + prep.Minv[:3, 3]
     surf = prep.shape.surface(p_obj, part)
-    Ng = unit(prep.normals_to_world(surf.normal))
     V = cam.view_vectors(P)
+    # Where the surface has no normal (a sphere's centre) the one facing the viewer, as the GL
+    # path falls back to the facing normal where an interpolated one vanishes.
+    Ng = unit(prep.normals_to_world(surf.normal))
+    Ng = np.where((Ng == 0).all(-1, keepdims=True), V, Ng)
     front = np.einsum("ij,ij->i", Ng, V) >= 0
     with_specular = mat.has_specular() and layer in ("combined", "specular")
     tex = prep.texture
