@@ -173,6 +173,19 @@ class MapSetup:
         """The lookup matrix of a single-face buffer (identity for a point light's atlas)."""
         return self.faces[0][1] if self.kind != "point" else np.eye(4)
 
+    @property
+    def depth_axis(self) -> np.ndarray:
+        """(3,) unit depth axis of a single-face buffer: the direction of its matrix's clip-w row.
+
+        The row is zero across an orthographic (directional) buffer, whose depth
+        axis is the light direction itself (towards the light, as `light`).
+        A point light's axis depends on the face, so the shader picks it.
+        """
+        if self.kind == "point":
+            return np.zeros(3)
+        row = self.matrix[3, :3]
+        return _unit(row) if np.abs(row).max() > 0 else _unit(self.light[:3])
+
 
 def fit_directional(light: DirectionalLight, eye: np.ndarray, casters: list, receivers: list,
                     size: int) -> MapSetup:

@@ -14,6 +14,7 @@
 
 void main() {
 #include <transform_vertex>
+#include <shadowmap_vertex>
 #include <uv_vertex>
 #include <bump_vertex>
 #include <gouraud_vertex>

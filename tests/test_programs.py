@@ -34,7 +34,8 @@ VALUES = {
 }
 
 # Shadowed lights per type (dir, point, spot) for the shadow combinations.
-SHADOW_COUNTS = [(1, 0, 0), (0, 1, 0), (0, 0, 2), (1, 1, 2)]
+# (2, 1, 3): more matrix lights than MAX_SHADOW_CLIP_VARYINGS, transformed per pixel.
+SHADOW_COUNTS = [(1, 0, 0), (0, 1, 0), (0, 0, 2), (1, 1, 2), (2, 1, 3)]
 
 
 def test_values_cover_every_field():

@@ -82,6 +82,7 @@ class ShadowFrame:
         _array(program, "u_shadow_params", np.array(
             [[s.texel_scale, self.normal_offset, self.explicit_bias, 1.0 / s.tile] for s in self.setups],
             dtype=np.float32), 16)
+        _array(program, "u_shadow_axis", np.array([s.depth_axis for s in self.setups], dtype=np.float32), 12)
         _array(program, "u_shadow_depth_range", np.array([s.depth_range for s in self.setups], dtype=np.float32), 8)
         member = program.get("u_pcf_radius", None)
         if member is not None:

@@ -16,6 +16,12 @@ uniform mat4 u_shadow_matrix[NUM_LIGHT_SHADOWS];
 // z: explicit bias in scene units (< 0: automatic); w: 1 / texels per face side.
 uniform vec4 u_shadow_params[NUM_LIGHT_SHADOWS];
 uniform vec2 u_shadow_depth_range[NUM_LIGHT_SHADOWS];   // point lights: near, far
+// Unit depth axis of a directional or spot buffer (the clip-w row of its matrix; for
+// orthographic buffers, the direction towards the light), computed on the host.
+uniform vec3 u_shadow_axis[NUM_LIGHT_SHADOWS];
+#ifdef SHADOW_CLIP_PER_VERTEX
+in vec4 v_shadow_clip[NUM_MATRIX_LIGHT_SHADOWS];   // M·(P, 1), map index j (shadowmap_vertex)
+#endif
 #ifdef SHADOW_FILTER_PCF
 uniform float u_pcf_radius;                           // in texels
 #endif
@@ -55,37 +61,36 @@ float map_compare(int k, vec4 clip) {
     return texture(u_shadow_map[k], vec3(0.5 * ndc + 0.5));
 }
 
+// Normal offset of (texels) · texel world size · sin θ, on the light's side of the surface.
+// θ is the larger of the angles between the normal and the ray to the light L and between
+// the normal and the buffer's depth axis (they differ off-axis in a perspective buffer).
+vec3 normal_offset(vec3 L, vec3 axis, float texel) {
+    float ndl = dot(shadow_normal, L);
+    float nda = dot(shadow_normal, axis);
+    float sin_theta = sqrt(max(1.0 - min(ndl * ndl, nda * nda), 0.0));
+    return (ndl < 0.0 ? -shadow_normal : shadow_normal) * (texel * sin_theta);
+}
+
+// Light-clip position M·(P, 1) of the pixel's surface point for matrix light k.
+vec4 shadow_light_clip(int k, vec3 P) {
+#ifdef SHADOW_CLIP_PER_VERTEX
+    return v_shadow_clip[k < NUM_DIR_LIGHT_SHADOWS ? k : k - NUM_POINT_LIGHT_SHADOWS];
+#else
+    return u_shadow_matrix[k] * vec4(P, 1.0);
+#endif
+}
+
+// P: the pixel's camera-relative surface point (v_position, which v_shadow_clip follows).
 float shadow_visibility(int k, vec3 P) {
     vec4 light = u_shadow_light[k];
     vec4 prm = u_shadow_params[k];
-    vec3 L = light.w > 0.5 ? safe_normalize(light.xyz - P, shadow_normal) : light.xyz;
+    // Directional lights come first (w = 0: xyz is already the unit vector towards the light).
+    vec3 L = k < NUM_DIR_LIGHT_SHADOWS ? light.xyz : safe_normalize(light.xyz - P, shadow_normal);
     bool point = k >= NUM_DIR_LIGHT_SHADOWS && k < NUM_DIR_LIGHT_SHADOWS + NUM_POINT_LIGHT_SHADOWS;
-    vec3 offset;
-    if (prm.z >= 0.0) {
-        offset = prm.z * L;
-    } else {
-        // Normal offset of (texels) · texel world size · sin θ, on the light's side of the surface.
-        // θ is the larger of the angles between the normal and the ray to the light and between
-        // the normal and the buffer's depth axis (they differ off-axis in a perspective buffer).
-        float ndl = dot(shadow_normal, L);
-        vec3 n = ndl < 0.0 ? -shadow_normal : shadow_normal;
-        vec3 axis;
-        float texel;
-        if (point) {
-            axis = CUBE_FORWARD[cube_face(P - light.xyz)];
-            texel = prm.x * max3(abs(P - light.xyz));
-        } else {
-            mat4 M = u_shadow_matrix[k];
-            axis = safe_normalize(vec3(M[0][3], M[1][3], M[2][3]), L);   // the clip-w row: zero for orthographic
-            texel = prm.x * (M * vec4(P, 1.0)).w;
-        }
-        float nda = dot(shadow_normal, axis);
-        float sin_theta = sqrt(max(1.0 - min(ndl * ndl, nda * nda), 0.0));
-        offset = n * (prm.y * texel * sin_theta);
-    }
-    vec3 Q = P + offset;
     if (point) {
-        vec3 d = Q - light.xyz;
+        vec3 r = P - light.xyz;
+        vec3 d = r + (prm.z >= 0.0 ? prm.z * L
+                      : normal_offset(L, CUBE_FORWARD[cube_face(r)], prm.x * prm.y * max3(abs(r))));
 #ifdef SHADOW_FILTER_PCF
         // Taps spread across the face (and over its edges) in direction space.
         int face = cube_face(d);
@@ -102,7 +107,10 @@ float shadow_visibility(int k, vec3 P) {
         return cube_compare(k, d, d);
 #endif
     }
-    vec4 clip = u_shadow_matrix[k] * vec4(Q, 1.0);
+    // clip(P + offset) = M·(P, 1) + M·(offset, 0): the affine part comes interpolated.
+    vec4 clip = shadow_light_clip(k, P);
+    vec3 offset = prm.z >= 0.0 ? prm.z * L : normal_offset(L, u_shadow_axis[k], prm.x * prm.y * clip.w);
+    clip += u_shadow_matrix[k] * vec4(offset, 0.0);
 #ifdef SHADOW_FILTER_PCF
     int n = clamp(int(ceil(u_pcf_radius)), 1, 4);
     // One texel in clip units: 2 / size, times w for a perspective buffer.
