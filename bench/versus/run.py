@@ -2,15 +2,15 @@
 
     python bench/versus/run.py [SCENE] [--trees DIR,DIR…] [--frames 60] [--variant bench]
 
-Made to measure a change: check the commit before it out somewhere
-(`git worktree add /tmp/before HEAD~1` or `git archive HEAD~1 | tar -x -C /tmp/before`)
-and pass `--trees /tmp/before,.`. Each contender (the floor loop first, then
-each tree's shaded Renderer in process, no validation cache, fast PNG) runs
-in its own process; every contender renders frame i before any renders
-frame i + 1, in an order that rotates each frame. Prints the medians of the
-totals (render + readback + PNG), their ratio to the floor, and each tree's
-median stage timings (`draw` is the main pass). Set `LP_NUM_THREADS=0` to
-measure CPU time on the render thread alone.
+Made to measure a change: unpack the commit before it somewhere
+(`mkdir /tmp/before && git archive HEAD~1 | tar -x -C /tmp/before`) and
+pass `--trees /tmp/before,.`. Each contender (the floor loop first, then
+each tree's shaded Renderer in process, validating every frame's scene,
+fast PNG) runs in its own process; every contender renders frame i before
+any renders frame i + 1, in an order that rotates each frame. Prints the
+medians of the totals (render + readback + PNG), their ratio to the floor,
+and each tree's median stage timings (`draw` is the main pass). Set
+`LP_NUM_THREADS=0` to measure CPU time on the render thread alone.
 """
 from __future__ import annotations
 
