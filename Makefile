@@ -10,7 +10,7 @@ PORT   ?= 8000
 WORKERS        ?= 2
 LP_NUM_THREADS ?= 0
 
-.PHONY: run test egl chromium gallery venv clean bench bench-peers bench-floor bench-load bench-leave-out
+.PHONY: run test egl chromium gallery venv clean bench bench-peers bench-floor bench-load bench-leave-out bench-versus
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -64,6 +64,10 @@ bench-load: $(STAMP) egl
 
 bench-leave-out: $(STAMP) egl
 	$(BIN)/python bench/leave-out/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+
+# The floor against shaded from other source trees: BENCH_ARGS="--trees /tmp/before,."
+bench-versus: $(STAMP) egl
+	$(BIN)/python bench/versus/run.py $(BENCH_SCENE) $(BENCH_ARGS)
 
 bench: bench-floor bench-peers bench-load bench-leave-out
 
