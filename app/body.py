@@ -21,26 +21,20 @@ async def read_body(request: Request, max_bytes: int, timeout_s: Optional[float]
     declared = request.headers.get("content-length")
     if declared is not None and declared.isdigit() and int(declared) > max_bytes:
         raise HTTPException(413, f"request body of {declared} bytes is over the limit of {max_bytes} bytes")
-    loop = asyncio.get_running_loop()
-    deadline = None if timeout_s is None else loop.time() + timeout_s
+    # One deadline for the whole body (asyncio.timeout), not a wait_for per chunk:
+    # wait_for wraps every chunk's read in a task of its own.
     chunks, size = [], 0
-    stream = request.stream().__aiter__()
-    while True:
-        try:
-            if deadline is None:
-                chunk = await stream.__anext__()
-            else:
-                chunk = await asyncio.wait_for(stream.__anext__(), max(deadline - loop.time(), 0.0))
-        except StopAsyncIteration:
-            break
-        except asyncio.TimeoutError:
-            raise HTTPException(408, f"the request body did not arrive within {timeout_s:g} s",
-                                headers={"Connection": "close"}) from None
-        size += len(chunk)
-        if size > max_bytes:
-            raise HTTPException(413, f"request body is over the limit of {max_bytes} bytes",
-                                headers={"Connection": "close"})
-        chunks.append(chunk)
+    try:
+        async with asyncio.timeout(timeout_s):
+            async for chunk in request.stream():
+                size += len(chunk)
+                if size > max_bytes:
+                    raise HTTPException(413, f"request body is over the limit of {max_bytes} bytes",
+                                        headers={"Connection": "close"})
+                chunks.append(chunk)
+    except TimeoutError:
+        raise HTTPException(408, f"the request body did not arrive within {timeout_s:g} s",
+                            headers={"Connection": "close"}) from None
     return b"".join(chunks)
 
 

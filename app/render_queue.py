@@ -9,9 +9,10 @@ from __future__ import annotations
 import asyncio
 import concurrent.futures
 import logging
+import time
 from typing import Callable, Optional
 
-from renderer.pipeline import Renderer
+from renderer.pipeline import Frame, Renderer
 from renderer.scene import Scene
 from renderer.supervisor import RenderSupervisor
 from renderer.worker import QueueFull, RenderThreadStopped
@@ -63,8 +64,25 @@ class RenderQueue:
             self.observer.observe(self.supervisor.thread)
 
     async def render(self, scene: Scene, timeout_s: Optional[float] = None):
+        return await self._render(lambda r: r.render(scene), timeout_s)
+
+    async def render_encoded(self, scene: Scene, encode: Callable[[Frame], bytes],
+                             timeout_s: Optional[float] = None) -> tuple[Frame, bytes, float]:
+        """Render, then encode on the render thread in the same job: (frame, body, encode ms).
+
+        For small frames and fast encoders this is cheaper than a second
+        thread hop to the encoder pool (one wake-up of the event loop, not two).
+        """
+        def job(r: Renderer):
+            frame = r.render(scene)
+            t0 = time.perf_counter()
+            body = encode(frame)
+            return frame, body, (time.perf_counter() - t0) * 1e3
+        return await self._render(job, timeout_s)
+
+    async def _render(self, fn, timeout_s: Optional[float]):
         try:
-            return await self.call(lambda r: r.render(scene), timeout_s)
+            return await self.call(fn, timeout_s)
         except (QueueFull, RenderThreadStopped, RenderTimeout):
             raise
         except Exception as exc:  # a fault of the renderer, logged in full and answered 503

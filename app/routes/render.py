@@ -52,11 +52,31 @@ async def scene_from_request(request: Request, settings) -> tuple[Scene, float]:
     return scene, (time.perf_counter() - t0) * 1e3
 
 
-async def render_scene(queue, settings, scene: Scene):
-    """Render on the render thread, mapping queue states to HTTP errors."""
+# Frames encoded on the render thread right after their readback (fast PNG or
+# JPEG up to this many pixels, 1-4 ms): cheaper than a hop to the encoder
+# thread and back. Slower encoders (zlib level 9, WebP) keep the encoder thread,
+# so that the render thread can draw the next frame meanwhile.
+INLINE_ENCODE_PIXELS = 1024 * 1024
+
+
+def encodes_inline(scene: Scene) -> bool:
+    out = scene.output
+    fast = (out.format == "png" and out.compression == "fast") or out.format == "jpeg"
+    return fast and scene.width * scene.height <= INLINE_ENCODE_PIXELS
+
+
+async def render_scene(queue, settings, scene: Scene, encode=None):
+    """Render on the render thread, mapping queue states to HTTP errors.
+
+    With `encode` (frame → bytes) the encode runs on the render thread after
+    the frame: (frame, queue ms, body, encode ms); without, (frame, queue ms).
+    """
     t0 = time.perf_counter()
     try:
-        frame = await queue.render(scene)
+        if encode is None:
+            frame = await queue.render(scene)
+        else:
+            frame, body, encode_ms = await queue.render_encoded(scene, encode)
     except QueueFull as exc:
         metrics.QUEUE_REJECTED.inc()
         raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
@@ -68,10 +88,10 @@ async def render_scene(queue, settings, scene: Scene):
         metrics.RENDER_TIMEOUTS.inc()
         raise HTTPException(504, str(exc)) from None
     wall = (time.perf_counter() - t0) * 1e3
-    queue_ms = max(wall - sum(frame.timings.values()), 0.0)
+    queue_ms = max(wall - sum(frame.timings.values()) - (0.0 if encode is None else encode_ms), 0.0)
     for stage, ms in (("queue", queue_ms), *frame.timings.items()):
         metrics.STAGE_SECONDS.labels(stage).observe(ms / 1e3)
-    return frame, queue_ms
+    return (frame, queue_ms) if encode is None else (frame, queue_ms, body, encode_ms)
 
 
 @router.post("/render", openapi_extra=_SCENE_BODY, responses=_IMAGE_RESPONSES, response_class=Response,
@@ -96,10 +116,14 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
         headers = {"Server-Timing": server_timing({"validate": validate_ms}), "X-Render-Features": hit.features,
                    "ETag": etag, "X-Cache": "hit"}
         return Response(content=hit.body, media_type=hit.media_type, headers=headers)
-    frame, queue_ms = await render_scene(queue, settings, scene)
-    t0 = time.perf_counter()
-    body = await queue.run_encoder(encode_image, frame.pixels, scene.output)
-    encode_ms = (time.perf_counter() - t0) * 1e3
+    if encodes_inline(scene):
+        frame, queue_ms, body, encode_ms = await render_scene(
+            queue, settings, scene, lambda f: encode_image(f.pixels, scene.output))
+    else:
+        frame, queue_ms = await render_scene(queue, settings, scene)
+        t0 = time.perf_counter()
+        body = await queue.run_encoder(encode_image, frame.pixels, scene.output)
+        encode_ms = (time.perf_counter() - t0) * 1e3
     metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
     stages = {"validate": validate_ms, "queue": queue_ms, **frame.timings, "encode": encode_ms}
     headers = {"Server-Timing": server_timing(stages), "X-Render-Features": ", ".join(frame.features),
