@@ -165,3 +165,22 @@ def test_empty_lights_means_no_lights(render):
 def test_zero_objects_is_background(render):
     img = render({"width": 8, "height": 8, "background": [0.5, 0.25, 1]})
     assert tuple(img[3, 3]) == (128, 64, 255)
+
+
+def test_fast_encodes_run_on_the_render_thread_and_give_the_same_bytes(client, monkeypatch):
+    from app.routes import render as route
+    from renderer.scene import Scene
+
+    assert route.encodes_inline(Scene.model_validate(SPHERE))
+    assert route.encodes_inline(Scene.model_validate({**SPHERE, "output": {"format": "jpeg"}}))
+    assert not route.encodes_inline(Scene.model_validate({**SPHERE, "output": {"compression": "small"}}))
+    assert not route.encodes_inline(Scene.model_validate({**SPHERE, "output": {"format": "webp"}}))
+    assert not route.encodes_inline(Scene.model_validate({**SPHERE, "width": 1025, "height": 1024}))
+    inline = client.post("/render", json=SPHERE)
+    monkeypatch.setattr(route, "INLINE_ENCODE_PIXELS", 0)   # the same scene through the encoder thread
+    pooled = client.post("/render", json=SPHERE)
+    assert inline.status_code == pooled.status_code == 200
+    assert inline.content == pooled.content
+    for r in (inline, pooled):
+        stages = [s.split(";")[0] for s in r.headers["server-timing"].split(", ")]
+        assert stages[:2] == ["validate", "queue"] and stages[-1] == "encode"
