@@ -26,16 +26,19 @@ def free_port() -> int:
 
 
 class ShadedServer:
-    def __init__(self, env: dict | None = None, workers: int = 1, python: str = sys.executable, timeout_s: float = 60):
+    def __init__(self, env: dict | None = None, workers: int = 1, python: str = sys.executable, timeout_s: float = 60,
+                 root: Path = ROOT):
         self.port = free_port()
         full = dict(os.environ)
         full.update(env or {})
+        if Path(root).resolve() != ROOT:     # another source tree: its app, not the installed one
+            full["PYTHONPATH"] = str(Path(root).resolve())
         argv = [python, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(self.port),
                 "--log-level", "warning", "--no-access-log"]
         if workers > 1:
             argv += ["--workers", str(workers)]
         t0 = time.perf_counter()
-        self.proc = subprocess.Popen(argv, cwd=ROOT, env=full, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        self.proc = subprocess.Popen(argv, cwd=root, env=full, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         self.ready_s = self._wait_ready(t0, timeout_s)
 
     def _wait_ready(self, t0: float, timeout_s: float) -> float:

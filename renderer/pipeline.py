@@ -37,10 +37,14 @@ class Frame:
     uploads: int                       # geometry buffers and texture images uploaded for this frame
 
 
+# (8, 3): for each corner of a box, which bound (0 min, 1 max) it takes on each axis.
+_CORNER_BOUNDS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+_AXES = np.arange(3)
+
+
 def _box_corners(b: np.ndarray, model: np.ndarray) -> np.ndarray:
     """World corners (8, 3) of object-space bounds b (2, 3) under model (4, 4)."""
-    idx = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-    corners = np.stack([b[idx[:, 0], 0], b[idx[:, 1], 1], b[idx[:, 2], 2]], -1)
+    corners = b[_CORNER_BOUNDS, _AXES]
     return corners @ model[:3, :3].T + model[:3, 3]
 
 

@@ -1,6 +1,6 @@
 """shaded against the raw floor, pyrender and PyVista on the bench scene.
 
-    python bench/peers/run.py [SCENE] [--frames 30] [--variants bench,no-shadow,1024]
+    python bench/peers/run.py [SCENE] [--frames 30] [--variants bench,no-shadow,1024] [--http-trees DIR,…]
 
 Every contender runs in its own process (pyrender and PyVista in their own
 environments under bench/.venvs/, made by `make bench-peers`); shaded over
@@ -9,7 +9,9 @@ sphere a little further (no cache can answer), every contender renders
 that frame before the next frame starts, and the order of the contenders
 rotates from frame to frame, so a disturbance of the machine falls on all
 of them alike. The table gives medians over the frames and the ratios of
-the medians.
+the medians. `--http-trees /tmp/before` adds a server from another source
+tree (say, the commit before a change, unpacked with `git archive`) as one
+more contender in the same rotation: a before/after over HTTP in one run.
 """
 from __future__ import annotations
 
@@ -40,7 +42,8 @@ def contenders(python: str) -> dict[str, list[str] | str]:
     return out
 
 
-def run_variant(name: str, scene: dict, frames: int, warmup: int, python: str, out_dir: Path) -> tuple[str, dict]:
+def run_variant(name: str, scene: dict, frames: int, warmup: int, python: str, out_dir: Path,
+                http_trees: tuple[str, ...] = ()) -> tuple[str, dict]:
     workers: dict[str, Worker] = {}
     notes: list[str] = []
     info: dict[str, dict] = {}
@@ -55,26 +58,29 @@ def run_variant(name: str, scene: dict, frames: int, warmup: int, python: str, o
         except WorkerError as exc:
             notes.append(f"{cname}: could not run here: {str(exc).splitlines()[0]}")
             w.close()
-    server = ShadedServer()
-    conn = server.connection()
     http_name = "shaded over HTTP"
+    servers = {http_name: ShadedServer()}
+    for tree in http_trees:
+        servers[f"{http_name} ({tree})"] = ShadedServer(root=Path(tree))
+    conns = {c: s.connection() for c, s in servers.items()}
     samples: dict[str, dict[str, list[float]]] = {c: {"render": [], "encode": [], "total": []}
-                                                  for c in [http_name, *workers]}
+                                                  for c in [*servers, *workers]}
     features = ""
     try:
-        order = [http_name, *workers]
+        order = [*servers, *workers]
         for i in range(-warmup, frames):
             s = spun(scene, i + warmup + 1)
             body = encode_scene(s)
             k = i % len(order)
             for cname in order[k:] + order[:k]:
-                if cname == http_name:
-                    wall, data, headers = post_render(conn, body)
+                if cname in servers:
+                    wall, data, headers = post_render(conns[cname], body)
                     st = server_timing(headers["server-timing"])
-                    features = headers["x-render-features"]
+                    if cname == http_name:
+                        features = headers["x-render-features"]
                     rec = {"render": sum(st.get(x, 0.0) for x in ("shadow", "geometry", "draw", "readback")),
                            "encode": st.get("encode", 0.0), "total": wall}
-                    if i == frames - 1:
+                    if i == frames - 1 and cname == http_name:
                         (out_dir / f"{name}-shaded-http.png").write_bytes(data)
                 else:
                     op = {"op": "save", "path": str(out_dir / f"{name}-{cname.split()[0].lower()}.png")} \
@@ -85,8 +91,10 @@ def run_variant(name: str, scene: dict, frames: int, warmup: int, python: str, o
                     for key, v in rec.items():
                         samples[cname][key].append(v)
     finally:
-        conn.close()
-        server.stop()
+        for c in conns.values():
+            c.close()
+        for srv in servers.values():
+            srv.stop()
         for w in workers.values():
             w.close()
 
@@ -114,6 +122,7 @@ def main() -> int:
     ap.add_argument("--frames", type=int, default=30)
     ap.add_argument("--warmup", type=int, default=5)
     ap.add_argument("--variants", default="bench,no-shadow,1024")
+    ap.add_argument("--http-trees", default="", help="other source trees served over HTTP in the same rotation")
     ap.add_argument("--out", default=str(ROOT / "bench" / "out"), help="where the last frame of each contender goes")
     args = ap.parse_args()
     base = load_scene(args.scene)
@@ -122,7 +131,8 @@ def main() -> int:
     print(f"# bench/peers — {machine()}, commit {git_revision()}, medians of {args.frames} frames, "
           f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}\n")
     for name in args.variants.split(","):
-        table, _ = run_variant(name, variant(base, name), args.frames, args.warmup, sys.executable, out_dir)
+        table, _ = run_variant(name, variant(base, name), args.frames, args.warmup, sys.executable, out_dir,
+                               tuple(t for t in args.http_trees.split(",") if t))
         print(table + "\n", flush=True)
     return 0
 
