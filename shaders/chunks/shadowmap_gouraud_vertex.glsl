@@ -1,11 +1,7 @@
 #if defined(SHADING_GOURAUD) && NUM_LIGHTS > 0 && NUM_LIGHT_SHADOWS > 0
     {
-        vec3 n = safe_normalize(v_normal, vec3(0.0, 1.0, 0.0));
-#ifdef PROJECTION_ORTHOGRAPHIC
-        vec3 V = -u_view_forward;
-#else
-        vec3 V = safe_normalize(-v_position, n);
-#endif
+        vec3 n, V;
+        gouraud_frame(n, V);
         for (int k = 0; k < NUM_LIGHT_SHADOWS; ++k) {
             shadow_select = k;
             DirectTerms f = direct_lighting(v_position, n, V, v_position);
