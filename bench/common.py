@@ -34,6 +34,12 @@ def scene_argument(parser: argparse.ArgumentParser) -> None:
                         help=f"bench scene JSON (default {DEFAULT_SCENE.relative_to(ROOT.parent)} beside the repository)")
 
 
+def frame_arguments(parser: argparse.ArgumentParser, frames: int = 30, warmup: int = 3) -> None:
+    """--frames (timed frames per contender) and --warmup (untimed frames first)."""
+    parser.add_argument("--frames", type=int, default=frames)
+    parser.add_argument("--warmup", type=int, default=warmup)
+
+
 def load_scene(path: str) -> dict:
     p = Path(path)
     if not p.is_file():

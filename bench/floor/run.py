@@ -17,15 +17,14 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parent), str(HERE)]
 
-from common import ROOT, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
+from common import ROOT, frame_arguments, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
 from worker_client import Worker  # noqa: E402
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     scene_argument(ap)
-    ap.add_argument("--frames", type=int, default=30)
-    ap.add_argument("--warmup", type=int, default=3)
+    frame_arguments(ap)
     args = ap.parse_args()
     base = load_scene(args.scene)
     print(f"# bench/floor — {machine()}, commit {git_revision()}, medians of {args.frames} frames\n")

@@ -22,7 +22,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parent), str(HERE.parents[1])]
 
-from common import first, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
+from common import first, frame_arguments, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
 
 
 def base_of(scene: dict) -> dict:
@@ -73,8 +73,7 @@ FEATURES = {
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     scene_argument(ap)
-    ap.add_argument("--frames", type=int, default=30)
-    ap.add_argument("--warmup", type=int, default=3)
+    frame_arguments(ap)
     args = ap.parse_args()
     from renderer.encode import encode_image
     from renderer.pipeline import Renderer

@@ -23,7 +23,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from common import ROOT, casts_shadows, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
+from common import ROOT, casts_shadows, frame_arguments, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
 from http_server import ShadedServer, encode_scene, post_render, server_timing  # noqa: E402
 from worker_client import Worker, WorkerError  # noqa: E402
 
@@ -119,8 +119,7 @@ def run_variant(name: str, scene: dict, frames: int, warmup: int, python: str, o
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     scene_argument(ap)
-    ap.add_argument("--frames", type=int, default=30)
-    ap.add_argument("--warmup", type=int, default=5)
+    frame_arguments(ap, frames=30, warmup=5)
     ap.add_argument("--variants", default="bench,no-shadow,1024")
     ap.add_argument("--http-trees", default="", help="other source trees served over HTTP in the same rotation")
     ap.add_argument("--out", default=str(ROOT / "bench" / "out"), help="where the last frame of each contender goes")

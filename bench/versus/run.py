@@ -25,15 +25,14 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from common import ROOT, machine, scene_argument  # noqa: E402
+from common import ROOT, frame_arguments, machine, scene_argument  # noqa: E402
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     scene_argument(ap)
     ap.add_argument("--trees", default=str(ROOT), help="comma-separated source trees of shaded")
-    ap.add_argument("--frames", type=int, default=60)
-    ap.add_argument("--warmup", type=int, default=3)
+    frame_arguments(ap, frames=60, warmup=3)
     ap.add_argument("--variant", default="bench")
     args = ap.parse_args()
     env = dict(os.environ, VERSUS_SCENE=str(Path(args.scene).resolve()))

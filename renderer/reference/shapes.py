@@ -210,14 +210,18 @@ def _merge_surfaces(n: int, parts: np.ndarray, pieces: dict) -> Surface:
     return out
 
 
-class Cylinder:
-    """Side x² + z² = r², |y| ≤ h/2 (part 0), top cap (1), bottom cap (2)."""
+class _AxialShape:
+    """A shape of radius r and height h about the y axis, centred on the origin."""
 
     def __init__(self, radius: float, height: float):
         self.r, self.h = radius, height
 
     def bounds(self) -> np.ndarray:
         return np.array([[-self.r, -self.h / 2, -self.r], [self.r, self.h / 2, self.r]])
+
+
+class Cylinder(_AxialShape):
+    """Side x² + z² = r², |y| ≤ h/2 (part 0), top cap (1), bottom cap (2)."""
 
     def intersect(self, o, d, t_min, t_max):
         a = d[:, 0] ** 2 + d[:, 2] ** 2
@@ -252,14 +256,8 @@ class Cylinder:
         return _merge_surfaces(len(p), part, pieces)
 
 
-class Cone:
+class Cone(_AxialShape):
     """Apex at y = h/2, base of radius r at y = −h/2: side (part 0) and base cap (2)."""
-
-    def __init__(self, radius: float, height: float):
-        self.r, self.h = radius, height
-
-    def bounds(self) -> np.ndarray:
-        return np.array([[-self.r, -self.h / 2, -self.r], [self.r, self.h / 2, self.r]])
 
     def intersect(self, o, d, t_min, t_max):
         k2 = (self.r / self.h) ** 2
