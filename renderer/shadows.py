@@ -118,6 +118,61 @@ def shadow_features(scene: Scene, obj, lit: bool) -> dict:
             "shadow_filter": scene.shadows.filter if technique == "map" else None}
 
 
+def _light_side(light, point: np.ndarray, normal: np.ndarray) -> float:
+    """Signed measure of which side of the plane (point, normal) the light is on (0: in the plane)."""
+    if isinstance(light, DirectionalLight):
+        return float(-_unit(light.direction) @ normal)
+    return float((np.asarray(light.position, dtype=np.float64) - point) @ normal)
+
+
+def plane_can_occlude(plane_obj, light, others: list) -> bool:
+    """Whether the flat `plane` object can hide any point of the boxes `others` from `light`.
+
+    others: world (8, 3) corner arrays of the other objects that receive
+    shadows. A flat surface never shadows itself, and it can hide a point
+    only when the point and the light lie strictly on opposite sides of its
+    plane (the ray between them must cross it). A ground plane under the
+    objects it carries therefore takes no part in the depth pass; leaving it
+    out of the buffer changes no pixel, since it would only ever write
+    depths nothing behind it reads.
+    """
+    m = plane_obj.transform.to_matrix()
+    normal = np.cross(m[:3, 2], m[:3, 0])         # local +y after the linear part (local y = 0 plane)
+    length = float(np.linalg.norm(normal))
+    if not length > 0 or not np.all(np.isfinite(normal)):
+        return True
+    normal /= length
+    point = m[:3, 3]
+    side = _light_side(light, point, normal)
+    if side == 0.0:
+        return False                               # edge-on: every ray meets the plane only at the light
+    if not others:
+        return False
+    pts = np.vstack(others)
+    extent = float(np.abs(pts - point).max())
+    depth = (pts - point) @ normal * math.copysign(1.0, side)
+    # Points within rounding of the plane (an object resting on it) are on the light's side.
+    return bool(depth.min() < -1e-9 * max(extent, 1e-300))
+
+
+def occluding_casters(light, casters: list, receivers: list) -> list[int]:
+    """Indices into `casters` of those that can shadow a receiver from `light`.
+
+    casters, receivers: lists of (object, world (8, 3) corners); an object may
+    be in both. Only flat `plane` casters are ever left out (`plane_can_occlude`);
+    when every caster would be, all are kept, so each shadowed light's buffer
+    still has something to fit to.
+    """
+    keep = []
+    for i, (obj, _) in enumerate(casters):
+        if obj.shape == "plane":
+            others = [b for o, b in receivers if o is not obj]
+            if not plane_can_occlude(obj, light, others):
+                continue
+        keep.append(i)
+    return keep or list(range(len(casters)))
+
+
 # ---------------------------------------------------------------------------- projections
 def perspective(l: float, r: float, b: float, t: float, near: float, far: float) -> np.ndarray:
     """(4, 4) frustum with extents given as tangents (at unit depth)."""
@@ -188,10 +243,12 @@ class MapSetup:
 
 
 def fit_directional(light: DirectionalLight, eye: np.ndarray, casters: list, receivers: list,
-                    size: int) -> MapSetup:
+                    size: int, drawn: Optional[list] = None) -> MapSetup:
     """Orthographic buffer fitted tightly to casters ∩ receivers across and to their depth range.
 
-    casters, receivers: lists of world (8, 3) corner arrays.
+    casters, receivers: lists of world (8, 3) corner arrays; drawn: those of
+    the casters the depth pass will draw (default: all), whose window of the
+    fitted grid is the buffer.
     """
     f = _unit(light.direction)
     rot = _basis(f)
@@ -210,13 +267,21 @@ def fit_directional(light: DirectionalLight, eye: np.ndarray, casters: list, rec
     z0, z1 = min(z0, z1), max(z0, z1)
     dz = (z1 - z0) * 1e-3
     z0, z1 = _span(z0 - dz, z1 + dz)
+    texel = max(x1 - x0, y1 - y0) / size
+    xy = (np.vstack(drawn) - eye) @ rot[:2].T if drawn is not None else lc[:, :2]
+    (x0, x1, y0, y1), side = _caster_window((x0, x1, y0, y1), size, xy)
     vp = orthographic(x0, x1, y0, y1, z0, z1) @ _view(rot, np.zeros(3))
-    return MapSetup("dir", (size, size), [((0, 0, size, size), vp)], np.append(-f, 0.0),
-                    max(x1 - x0, y1 - y0) / size, size, (z0, z1))
+    return MapSetup("dir", (side, side), [((0, 0, side, side), vp)], np.append(-f, 0.0),
+                    texel, side, (z0, z1))
 
 
-def fit_spot(light: SpotLight, eye: np.ndarray, casters: list, receivers: list, size: int) -> MapSetup:
-    """Perspective buffer along the spot's axis, fitted to its cone ∩ the receivers and to their depths."""
+def fit_spot(light: SpotLight, eye: np.ndarray, casters: list, receivers: list, size: int,
+             drawn: Optional[list] = None) -> MapSetup:
+    """Perspective buffer along the spot's axis, fitted to its cone ∩ the receivers and to their depths.
+
+    drawn: the corner arrays of the casters the depth pass will draw (default:
+    all of `casters`); the buffer is the window of the fitted grid they reach.
+    """
     f = _unit(light.direction)
     rot = _basis(f)
     pos = np.asarray(light.position, dtype=np.float64)
@@ -245,9 +310,53 @@ def fit_spot(light: SpotLight, eye: np.ndarray, casters: list, receivers: list, 
     near = max(nearest, far * 1e-4)
     if near >= far:
         near = far * 0.5
+    texel = max(r - l, t - b) / size
+    v = (np.vstack(drawn if drawn is not None else casters) - pos) @ rot.T
+    depth = -v[:, 2]
+    xy = v[:, :2] / depth[:, None] if depth.min() > 0 else None
+    (l, r, b, t), side = _caster_window((l, r, b, t), size, xy)
     vp = perspective(l, r, b, t, near, far) @ _view(rot, pos - eye)
-    return MapSetup("spot", (size, size), [((0, 0, size, size), vp)], np.append(pos - eye, 1.0),
-                    max(r - l, t - b) / size, size, (near, far))
+    return MapSetup("spot", (side, side), [((0, 0, side, side), vp)], np.append(pos - eye, 1.0),
+                    texel, side, (near, far))
+
+
+# Window sides are multiples of this many texels, so that a moving caster reuses its buffer.
+WINDOW_STEP = 64
+
+
+def _caster_window(extent: tuple, size: int, xy: Optional[np.ndarray]) -> tuple[tuple, int]:
+    """The square part of a buffer's texel grid that the drawn casters can reach.
+
+    extent: (l, r, b, t) of the full `size`² buffer in its projection's
+    across coordinates (tangents for a perspective buffer, view units for an
+    orthographic one); xy: (N, 2) the drawn casters' box corners in the same
+    coordinates, or None when a corner lies behind a perspective buffer's eye.
+    Returns the window's extents, on the same grid (texel for texel the same
+    depths as the full buffer), and its side in texels. Outside the window no
+    caster projects, so every lookup there is lit, which is what the full
+    buffer's cleared texels would have answered: the buffer is cleared and
+    stored only where a caster can be. The window keeps a margin of two
+    texels (the bilinear comparison footprint) and is the full buffer when
+    xy is None or the window would not be smaller.
+    """
+    l, r, b, t = extent
+    if xy is None:
+        return extent, size
+    tx, ty = xy[:, 0], xy[:, 1]
+    dx, dy = (r - l) / size, (t - b) / size
+    i0 = max(math.floor((tx.min() - l) / dx) - 2, 0)
+    i1 = min(math.ceil((tx.max() - l) / dx) + 2, size)
+    j0 = max(math.floor((ty.min() - b) / dy) - 2, 0)
+    j1 = min(math.ceil((ty.max() - b) / dy) + 2, size)
+    if i1 <= i0 or j1 <= j0:                 # the casters are outside the cone: nothing is shadowed
+        i0, i1, j0, j1 = 0, 1, 0, 1
+    side = -(-max(i1 - i0, j1 - j0) // WINDOW_STEP) * WINDOW_STEP
+    if side >= size:
+        return extent, size
+    # Centre the square on the casters' texels; it may reach past the full buffer (same grid).
+    i0 -= (side - (i1 - i0)) // 2
+    j0 -= (side - (j1 - j0)) // 2
+    return (l + i0 * dx, l + (i0 + side) * dx, b + j0 * dy, b + (j0 + side) * dy), side
 
 
 def fit_point(light: PointLight, eye: np.ndarray, casters: list, receivers: list, size: int,

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import pytest
 
+from renderer import shadows
 from renderer.limits import get_limits
 from renderer.pipeline import Renderer
 from renderer.scene import Scene
@@ -21,7 +22,12 @@ def scene(width, height, light=SPOT, **shadows):
 
 
 def buffer_sizes(r: Renderer, data: dict) -> set[tuple[int, int]]:
-    """Texture sizes of the depth buffers one render of `data` drew into."""
+    """Texture sizes of the depth buffers one render of `data` drew into, at full size.
+
+    The caller turns off the casters' window (`shadows._caster_window`), which
+    otherwise keeps only the part of this grid that the casters reach
+    (tests/test_shadow_casters.py).
+    """
     cache = r.shadow_stage.depth_targets.cache
     cache.clear()
     frame = r.render(Scene.model_validate(data))
@@ -41,7 +47,8 @@ def test_pcf_gets_twice_the_density(width, want):
     assert Scene.model_validate(scene(width, 64, filter="pcf")).shadow_map_size() == want
 
 
-def test_rendered_buffers_have_the_automatic_and_the_given_size():
+def test_rendered_buffers_have_the_automatic_and_the_given_size(monkeypatch):
+    monkeypatch.setattr(shadows, "_caster_window", lambda extent, size, xy: (extent, size))
     r = Renderer()
     try:
         assert buffer_sizes(r, scene(512, 64)) == {(1024, 1024)}

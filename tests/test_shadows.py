@@ -126,9 +126,14 @@ def pixel_footprint(P):
 
 
 # ---------------------------------------------------------------------------- scenes
-def sphere_scene(light, technique="map", map_size=512, s=1.0, layer="shadow", **shadows):
+def sphere_scene(light, technique="map", map_size=512, s=1.0, layer="shadow", ground_casts=False, **shadows):
+    """A sphere above a plane. ground_casts: also a tiny receiver under the plane, out of
+    view and in no light's path to the plane, so that the plane itself stays in the depth
+    pass (a ground with nothing beneath it is left out: `shadows.plane_can_occlude`) and
+    its own depths are what the bias must keep it from shadowing itself with."""
     r, h = 0.6 * s, 1.5 * s
     occ = [{"kind": "sphere", "centre": (0.0, h, 0.0), "radius": r}]
+    buried = [{"shape": "sphere", "radius": 0.01 * s, "transform": {"translate": [0, -1.0 * s, 0]}}]
     return {
         "width": W, "height": H, "ambient": 0.2,
         "camera": {"position": [0, 7 * s, 4 * s], "target": [0, 0, 0]},
@@ -136,7 +141,7 @@ def sphere_scene(light, technique="map", map_size=512, s=1.0, layer="shadow", **
         "shadows": {"technique": technique, "map_size": map_size, **shadows},
         "objects": [{"shape": "sphere", "radius": r, "segments": 192, "rings": 96,
                      "transform": {"translate": [0, h, 0]}},
-                    {"shape": "plane", "size": [PLANE * s, PLANE * s]}],
+                    {"shape": "plane", "size": [PLANE * s, PLANE * s]}] + (buried if ground_casts else []),
         "output": {"layer": layer},
         "_occluders": occ, "_plane_half": PLANE * s / 2,
     }
@@ -226,7 +231,7 @@ def test_no_acne_at_any_angle_or_scale(render, kind, elevation, scale):
         dist = 12.0 * scale
         pos = [-dist * t for t in travel]
         light = {"type": "spot", "position": pos, "direction": travel, "cutoff": 30, "cast_shadows": True}
-    scene = sphere_scene(light, map_size=2048, s=scale)
+    scene = sphere_scene(light, map_size=2048, s=scale, ground_casts=True)
     P, _ = plane_pixels(scene)
     fp = texel_footprint(P, light, 2048, PLANE * scale)
     wrong, shadowed, lit, img, vis, check = compare_outline(render, scene, light, fp)
@@ -416,10 +421,13 @@ def test_explicit_bias_replaces_the_automatic_one(render):
     vis = exact_visibility(P, light, sphere_scene(light)["_occluders"])
     lit = on & (vis == 1) & ~band(P, light, sphere_scene(light)["_occluders"],
                                   3 * texel_footprint(P, light, 512, PLANE))
-    zero = render(public(sphere_scene(light, bias=0.0)))[..., 0]
+    zero = render(public(sphere_scene(light, bias=0.0, ground_casts=True)))[..., 0]
     assert (zero[lit] < 255).sum() > 0.05 * lit.sum()
-    some = render(public(sphere_scene(light, bias=0.2)))[..., 0]
+    some = render(public(sphere_scene(light, bias=0.2, ground_casts=True)))[..., 0]
     assert (some[lit] < 255).sum() == 0
+    # With nothing beneath it the plane is not in the buffer at all: no acne even at bias 0.
+    alone = render(public(sphere_scene(light, bias=0.0)))[..., 0]
+    assert (alone[lit] < 255).sum() == 0
 
 
 def test_sixteen_shadowed_lights_compile_in_every_mode():

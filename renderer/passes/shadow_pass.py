@@ -130,29 +130,37 @@ class ShadowStage:
         if sh.technique == "planar":
             textures = planar_pass.render_masks(self, scene, items, camera, lights)
             return ShadowFrame("planar", lights, textures, [], vectors, offset, bias, sh.pcf_radius)
-        casters = [(it, b) for it, b in zip(items, boxes) if it.obj.cast_shadows]
+        casters = [(it.obj, b) for it, b in zip(items, boxes) if it.obj.cast_shadows]
+        caster_items = [it for it in items if it.obj.cast_shadows]
+        receivers = [(it.obj, b) for it, b in zip(items, boxes) if it.obj.receive_shadows]
         caster_boxes = [b for _, b in casters]
-        receiver_boxes = [b for it, b in zip(items, boxes) if it.obj.receive_shadows]
+        receiver_boxes = [b for _, b in receivers]
         max_tex = self.renderer.device.max_texture_size
         map_size = scene.shadow_map_size()
-        setups = []
+        setups, drawn = [], []
         for l in lights:
+            # The fit sees every caster, so leaving some out of the draw moves no texel.
+            keep = shadows.occluding_casters(l, casters, receivers)
+            drawn.append(keep)
+            kept_boxes = [casters[i][1] for i in keep]
             if isinstance(l, DirectionalLight):
-                setups.append(shadows.fit_directional(l, eye, caster_boxes, receiver_boxes, map_size))
+                setups.append(shadows.fit_directional(l, eye, caster_boxes, receiver_boxes, map_size, kept_boxes))
             elif isinstance(l, PointLight):
                 setups.append(shadows.fit_point(l, eye, caster_boxes, receiver_boxes, map_size, max_tex))
             else:
-                setups.append(shadows.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size))
+                setups.append(shadows.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size, kept_boxes))
         key, program = self.caster_program(planar=False)
-        vaos = [(it.model, self.renderer.geometry_for(it.obj).vertex_array(program, key, flat=False))
-                for it, _ in casters]
+        needed = sorted({i for keep in drawn for i in keep})
+        vaos = {i: (caster_items[i].model,
+                    self.renderer.geometry_for(caster_items[i].obj).vertex_array(program, key, flat=False))
+                for i in needed}
         ctx = self.ctx
         ctx.polygon_offset = shadows.POLYGON_OFFSET if bias < 0 else (0.0, 0.0)
         textures = []
         used: dict[tuple[int, int], int] = {}
         flt = moderngl.LINEAR if sh.filter == "pcf" else moderngl.NEAREST
         try:
-            for setup in setups:
+            for setup, keep in zip(setups, drawn):
                 slot = used.get(setup.size, 0)
                 used[setup.size] = slot + 1
                 tex, fbo = self.depth_targets.get(setup.size, slot)
@@ -162,7 +170,8 @@ class ShadowStage:
                 for viewport, vp in setup.faces:
                     ctx.viewport = viewport
                     program["u_caster_view_proj"].write(f32(vp))
-                    for model, vao in vaos:
+                    for i in keep:
+                        model, vao = vaos[i]
                         program["u_model"].write(f32(model))
                         vao.render(moderngl.TRIANGLES)
                 textures.append(tex)

@@ -103,4 +103,6 @@ def test_shadow_bias_scales_with_the_scene(scale):
     s["camera"] = {"position": [0, 4 * scale, 5 * scale]}
     s["objects"][0].update(radius=0.6 * scale, transform={"translate": [0, 0.6 * scale, 0]})
     s["objects"][1]["size"] = [6 * scale, 6 * scale]
+    # A speck under the floor keeps the floor in the depth pass, so its own bias is tested too.
+    s["objects"].append({**SPHERE, "radius": 0.01 * scale, "transform": {"translate": [0, -scale, 0]}})
     assert_matches_reference(s, max_steps=1.0)
