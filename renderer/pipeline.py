@@ -141,8 +141,13 @@ class Renderer:
             boxes.append(_box_corners(geo.local_bounds, world))
             model = world.copy()
             model[:3, 3] -= eye
-            items.append(main_pass.DrawItem(obj, feat, program, vao, model, textures=textures))
+            items.append(main_pass.DrawItem(obj, feat, program, vao, model, textures=textures,
+                                            closed=geo.surface.closed))
         camera = setup_camera(scene.camera, scene.width, scene.height, boxes)
+        culled = 0
+        for item, corners in zip(items, boxes):
+            item.cull_back = main_pass.cull_back_faces(item.closed, corners, camera)
+            culled += item.cull_back
         self._upload_lights(pack_lights(scene, eye))
         t1 = time.perf_counter()
         timings["geometry"] = (t1 - t0) * 1e3
@@ -184,6 +189,8 @@ class Renderer:
         self.uploads += uploads
 
         labels = sorted({lab for f in features for lab in f.labels()})
+        if culled:
+            labels.append(f"back_faces_culled={culled}")
         if scene.output.samples > 1:
             labels.append(f"samples={samples}" + (f" (asked {scene.output.samples})" if samples != scene.output.samples else ""))
         return Frame(pixels=pixels, timings=timings, features=labels, compiles=self.compiles - compiles0,

@@ -9,6 +9,10 @@ validation, no caches, no feature derivation, no HTTP.
 
 Only the scene kinds the bench scene uses are read: spheres and planes
 with translate/rotate transforms, spot lights, one material colour each.
+
+`lean=True` also leaves out the work shaded's renderer avoids on this
+scene: the spheres' back faces are culled in the main pass, and the planes
+(a ground with everything above it) are not drawn into the depth buffer.
 """
 from __future__ import annotations
 
@@ -152,10 +156,11 @@ def surface_for(obj: dict, prims):
 class FloorLoop:
     """Renders `scene` (a bench-scene dict) again and again; `render(scene)` → uint8 (h, w, 3), bottom row first."""
 
-    def __init__(self, scene: dict, backend: str = "egl"):
+    def __init__(self, scene: dict, backend: str = "egl", lean: bool = False):
         import moderngl
 
         self.mgl = moderngl
+        self.lean = lean
         self.ctx = moderngl.create_context(standalone=True, backend=backend, require=410)
         self.ctx.enable(moderngl.DEPTH_TEST)
         prims = _primitives()
@@ -176,7 +181,7 @@ class FloorLoop:
                                         index_buffer=ibo, index_element_size=4)
             dvao = self.ctx.vertex_array(self.depth_prog, [(vbo, "3f", "a_position")],
                                          index_buffer=ibo, index_element_size=4)
-            self.objects.append((vao, dvao))
+            self.objects.append((vao, dvao, obj["shape"]))
         color = self.ctx.renderbuffer((self.w, self.h), 4)
         depth = self.ctx.depth_renderbuffer((self.w, self.h))
         self.fbo = self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
@@ -203,7 +208,9 @@ class FloorLoop:
         if self.shadow:
             self.shadow_fbo.use()
             self.shadow_fbo.clear(depth=1.0)
-            for (vao, dvao), m in zip(self.objects, models):
+            for (vao, dvao, shape), m in zip(self.objects, models):
+                if self.lean and shape == "plane":
+                    continue
                 self.depth_prog["u_model"].write(_f32(m))
                 self.depth_prog["u_light_proj"].write(_f32(light_proj))
                 dvao.render(mgl.TRIANGLES)
@@ -224,7 +231,9 @@ class FloorLoop:
         p["u_view_proj"].write(_f32(proj @ view @ np.linalg.inv(cam_shift)))
         if self.shadow:
             p["u_light_proj"].write(_f32(light_proj @ np.linalg.inv(cam_shift)))
-        for (vao, _), m, obj in zip(self.objects, models, scene["objects"]):
+        for (vao, _, shape), m, obj in zip(self.objects, models, scene["objects"]):
+            if self.lean:
+                (ctx.enable if shape == "sphere" else ctx.disable)(mgl.CULL_FACE)
             mat = obj.get("material", {})
             c = np.asarray(mat.get("color", (1, 1, 1)), dtype=np.float64)
             p["u_model"].write(_f32(cam_shift @ m))

@@ -2,7 +2,8 @@
 
 argv[1] picks the encoder: `pillow1` (Pillow, zlib level 1) or `shaded`
 (whatever shaded's `compression: fast` uses), so the floor is compared at
-the same compression.
+the same compression; argv[2] `lean` runs the loop's lean variant (back
+faces culled, no ground in the depth pass).
 """
 from __future__ import annotations
 
@@ -17,12 +18,13 @@ from stdio_worker import serve         # noqa: E402
 
 
 class Floor:
-    def __init__(self, encoder: str):
+    def __init__(self, encoder: str, lean: bool):
         self.encoder = encoder
+        self.lean = lean
         self.loop = None
 
     def setup(self, scene):
-        self.loop = FloorLoop(scene)
+        self.loop = FloorLoop(scene, lean=self.lean)
         info = self.loop.ctx.info
         return {"renderer": info["GL_RENDERER"], "shadow_pass": self.loop.shadow}
 
@@ -43,4 +45,4 @@ class Floor:
 
 
 if __name__ == "__main__":
-    serve(Floor(sys.argv[1] if len(sys.argv) > 1 else "pillow1"))
+    serve(Floor(sys.argv[1] if len(sys.argv) > 1 else "pillow1", sys.argv[2:3] == ["lean"]))

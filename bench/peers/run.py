@@ -28,12 +28,15 @@ from http_server import ShadedServer, encode_scene, post_render, server_timing  
 from worker_client import Worker, WorkerError  # noqa: E402
 
 VENVS = ROOT / "bench" / ".venvs"
+# The floor loop leaving out what shaded's renderer leaves out on the bench scene.
+LEAN_FLOOR = "lean floor (back faces culled, no ground in the depth pass)"
 
 
 def contenders(python: str) -> dict[str, list[str] | str]:
     """name → argv of its worker, or the reason it cannot run here."""
     out: dict[str, list[str] | str] = {
         "floor (raw moderngl + shaded's PNG)": [python, str(HERE / "floor_worker.py"), "shaded"],
+        LEAN_FLOOR: [python, str(HERE / "floor_worker.py"), "shaded", "lean"],
         "shaded in process": [python, str(HERE / "shaded_worker.py")],
     }
     for name, script in (("pyrender", "pyrender_worker.py"), ("PyVista", "pyvista_worker.py")):
@@ -83,7 +86,8 @@ def run_variant(name: str, scene: dict, frames: int, warmup: int, python: str, o
                     if i == frames - 1 and cname == http_name:
                         (out_dir / f"{name}-shaded-http.png").write_bytes(data)
                 else:
-                    op = {"op": "save", "path": str(out_dir / f"{name}-{cname.split()[0].lower()}.png")} \
+                    slug = "-".join(cname.lower().replace("'", "").split()[:2]).strip("(,")
+                    op = {"op": "save", "path": str(out_dir / f"{name}-{slug}.png")} \
                         if i == frames - 1 else {"op": "frame"}
                     r = workers[cname].call({**op, "scene": s})
                     rec = {"render": r["render_ms"], "encode": r["encode_ms"], "total": r["render_ms"] + r["encode_ms"]}
@@ -100,15 +104,17 @@ def run_variant(name: str, scene: dict, frames: int, warmup: int, python: str, o
 
     med = {c: {k: median(v) for k, v in d.items()} for c, d in samples.items() if d["total"]}
     floor = next((c for c in med if c.startswith("floor")), None)
+    lean = LEAN_FLOOR if LEAN_FLOOR in med else None
     rows = []
     for c, m in med.items():
         rows.append([c, f"{m['render']:.1f}", f"{m['encode']:.1f}", f"{m['total']:.1f}",
                      f"{m['total'] / med[floor]['total']:.2f}×" if floor else "–",
+                     f"{m['total'] / med[lean]['total']:.2f}×" if lean else "–",
                      f"{m['total'] / med[http_name]['total']:.2f}×"])
     shadow_note = "with its shadow-casting spot light" if casts_shadows(scene) else "no light casts shadows"
     text = [f"**{name}** ({scene['width']}×{scene['height']}, {shadow_note}; shaded ran: {features})", "",
             markdown_table(["contender", "render + readback (ms)", "PNG encode (ms)", "total (ms)",
-                            "total / floor", "total / shaded HTTP"], rows)]
+                            "total / floor", "total / lean floor", "total / shaded HTTP"], rows)]
     for c, i_ in info.items():
         extra = {k: v for k, v in i_.items() if k != "features"}
         text.append(f"- {c}: {extra}")

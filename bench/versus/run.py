@@ -9,7 +9,9 @@ each tree's shaded Renderer in process, validating every frame's scene,
 fast PNG) runs in its own process; every contender renders frame i before
 any renders frame i + 1, in an order that rotates each frame. Prints the
 medians of the totals (render + readback + PNG), their ratio to the floor,
-and each tree's median stage timings (`draw` is the main pass). Set
+and each tree's median stage timings (`draw` is the main pass); `floor-lean` is
+the floor loop leaving out what shaded leaves out on the bench scene
+(bench/floor/gl_loop.py). Set
 `LP_NUM_THREADS=0` to measure CPU time on the render thread alone.
 """
 from __future__ import annotations
@@ -36,7 +38,7 @@ def main() -> int:
     ap.add_argument("--variant", default="bench")
     args = ap.parse_args()
     env = dict(os.environ, VERSUS_SCENE=str(Path(args.scene).resolve()))
-    names = ["floor"] + [str(Path(t).resolve()) for t in args.trees.split(",")]
+    names = ["floor", "floor-lean"] + [str(Path(t).resolve()) for t in args.trees.split(",")]
     procs = {n: subprocess.Popen([sys.executable, str(HERE / "worker.py"), n, args.variant], cwd=str(ROOT),
                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
              for n in names}

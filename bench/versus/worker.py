@@ -1,6 +1,6 @@
 """One contender of bench/versus: shaded's Renderer from a given source tree, or the floor loop.
 
-    python worker.py SOURCE_TREE VARIANT      (SOURCE_TREE "floor": bench/floor/gl_loop.py)
+    python worker.py SOURCE_TREE VARIANT      (SOURCE_TREE "floor" or "floor-lean": bench/floor/gl_loop.py)
 
 Reads one frame number per line on standard input and answers one JSON line:
 the stage timings of the frame (shaded) and `total` = render + readback +
@@ -16,7 +16,8 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 tree = sys.argv[1]
-if tree != "floor":
+FLOOR = tree in ("floor", "floor-lean")
+if not FLOOR:
     sys.path.insert(0, tree)                       # that tree's renderer, before this one's
 sys.path[1:1] = [str(HERE.parent), str(HERE.parent / "floor")]
 
@@ -27,9 +28,9 @@ def main() -> None:
     scene = variant(load_scene(os.environ.get("VERSUS_SCENE", str(DEFAULT_SCENE))), sys.argv[2])
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)
-    if tree == "floor":
+    if FLOOR:
         from gl_loop import FloorLoop
-        loop = FloorLoop(scene)
+        loop = FloorLoop(scene, lean=tree == "floor-lean")
     else:
         from renderer.pipeline import Renderer
         from renderer.scene import Scene
@@ -38,7 +39,7 @@ def main() -> None:
     for line in sys.stdin:
         s = spun(scene, int(line))
         t0 = time.perf_counter()
-        if tree == "floor":
+        if FLOOR:
             encode_png_fast(loop.render(s)[::-1])
             t = {}
         else:

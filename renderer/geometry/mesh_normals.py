@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .closure import bounds_a_solid
 from .primitives import Surface
 
 
@@ -41,8 +42,9 @@ def mesh_surface(vertices: np.ndarray, faces: np.ndarray, normals, uvs) -> Surfa
     else:
         vn, bad = unit_rows(np.asarray(normals, dtype=np.float64))
     uv = np.zeros((len(vertices), 2)) if uvs is None else np.asarray(uvs, dtype=np.float64)
+    closed = bounds_a_solid(vertices, faces)
     if not bad.any():
-        return Surface(vertices, vn, uv, faces)
+        return Surface(vertices, vn, uv, faces, closed=closed)
     # Split each bad vertex: every face corner that uses it gets a private copy.
     pos, nor, tex = [vertices], [vn], [uv]
     faces = faces.copy()
@@ -54,4 +56,4 @@ def mesh_surface(vertices: np.ndarray, faces: np.ndarray, normals, uvs) -> Surfa
     nor.append(fn_unit[fi])
     tex.append(uv[idx])
     faces[fi, ci] = n0 + np.arange(len(idx))
-    return Surface(np.vstack(pos), np.vstack(nor), np.vstack(tex), faces)
+    return Surface(np.vstack(pos), np.vstack(nor), np.vstack(tex), faces, closed=closed)

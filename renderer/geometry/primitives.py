@@ -30,6 +30,8 @@ class Surface:
     positions (n, 3) f64, normals (n, 3) f64 unit, uvs (n, 2) f64,
     faces (m, 3) i64 counter-clockwise seen from outside; dpdu, dpdv (n, 3)
     f64: the analytic ∂P/∂u, ∂P/∂v, or None (meshes: see `geometry.tangents`).
+    closed: the triangles bound a solid and face out of it, so that from
+    outside the solid no back face is ever seen (the main pass may cull them).
     """
     positions: np.ndarray
     normals: np.ndarray
@@ -37,6 +39,7 @@ class Surface:
     faces: np.ndarray
     dpdu: Optional[np.ndarray] = None
     dpdv: Optional[np.ndarray] = None
+    closed: bool = False
 
 
 def _grid_faces(rows: int, cols: int) -> np.ndarray:
@@ -64,7 +67,9 @@ def sphere(radius: float, segments: int, rings: int) -> Surface:
     lat = (t - 0.5) * np.pi
     theta = (s - 0.5) * TAU
     lat, theta = np.meshgrid(lat, theta, indexing="ij")
-    n = np.stack([np.cos(lat) * np.sin(theta), np.sin(lat), np.cos(lat) * np.cos(theta)], -1).reshape(-1, 3)
+    n = np.stack([np.cos(lat) * np.sin(theta), np.sin(lat), np.cos(lat) * np.cos(theta)], -1)
+    _close_seam(n, axis=1)
+    n = n.reshape(-1, 3)
     # The poles are exactly (0, ±1, 0): cos(±π/2) in floating point is not quite 0.
     n[: segments + 1] = (0.0, -1.0, 0.0)
     n[-(segments + 1):] = (0.0, 1.0, 0.0)
@@ -76,7 +81,7 @@ def sphere(radius: float, segments: int, rings: int) -> Surface:
     dpdu = (TAU * radius) * np.stack([cos_lat * np.cos(theta), zero, -cos_lat * np.sin(theta)], -1)
     dpdv = (np.pi * radius) * np.stack([-np.sin(lat) * np.sin(theta), cos_lat, -np.sin(lat) * np.cos(theta)], -1)
     return _drop_degenerate(Surface(n * radius, n, uv, _grid_faces(rings, segments),
-                                    dpdu.reshape(-1, 3), dpdv.reshape(-1, 3)))
+                                    dpdu.reshape(-1, 3), dpdv.reshape(-1, 3), closed=True))
 
 
 def box(size) -> Surface:
@@ -98,7 +103,7 @@ def box(size) -> Surface:
         base = 4 * k
         tri += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
     return Surface(np.array(pos), np.array(nor), np.array(uv, dtype=np.float64), np.array(tri, dtype=np.int64),
-                   np.array(du), np.array(dv))
+                   np.array(du), np.array(dv), closed=True)
 
 
 def plane(size, subdivisions: int) -> Surface:
@@ -116,10 +121,27 @@ def plane(size, subdivisions: int) -> Surface:
     return Surface(pos, nor, uv, _grid_faces(n, n), dpdu, dpdv)
 
 
+def _close_seam(a: np.ndarray, axis: int) -> None:
+    """Make the last vertex row along `axis` of a grid exactly its first, in place.
+
+    sin(−π) and sin(π) differ in their last bit, which would leave a crack
+    one rounding wide along the seam; the rasteriser only closes shared
+    edges whose vertices are identical, and culled back faces
+    (`Surface.closed`) would show through it.
+    """
+    first = np.take(a, [0], axis=axis)
+    idx = [slice(None)] * a.ndim
+    idx[axis] = slice(-1, None)
+    a[tuple(idx)] = first
+
+
 def _around(segments: int):
     s = np.linspace(0.0, 1.0, segments + 1)
     theta = (s - 0.5) * TAU
-    return s, np.sin(theta), np.cos(theta)
+    sx, cz = np.sin(theta), np.cos(theta)
+    _close_seam(sx, 0)
+    _close_seam(cz, 0)
+    return s, sx, cz
 
 
 def _cap(radius: float, y: float, segments: int, up: bool) -> Surface:
@@ -156,7 +178,8 @@ def cylinder(radius: float, height: float, segments: int) -> Surface:
     dpdu = np.vstack([(TAU * radius) * np.stack([cz, np.zeros_like(sx), -sx], -1)] * 2)
     dpdv = np.tile([0.0, height, 0.0], (len(pos), 1))
     side = Surface(pos, nor, uv, _grid_faces(1, segments), dpdu, dpdv)
-    return _merge(side, _cap(radius, h2, segments, True), _cap(radius, -h2, segments, False))
+    return dataclasses.replace(_merge(side, _cap(radius, h2, segments, True), _cap(radius, -h2, segments, False)),
+                               closed=True)
 
 
 def cone(radius: float, height: float, segments: int) -> Surface:
@@ -180,7 +203,8 @@ def cone(radius: float, height: float, segments: int) -> Surface:
     dpdu = np.vstack([(TAU * radius) * np.stack([cz, np.zeros_like(sx), -sx], -1), np.zeros((segments, 3))])
     dpdv = np.vstack([np.stack([-radius * sx, np.full_like(sx, height), -radius * cz], -1),
                       np.stack([-radius * np.sin(mid), np.full_like(mid, height), -radius * np.cos(mid)], -1)])
-    return _merge(Surface(pos, nor, uv, tri, dpdu, dpdv), _cap(radius, -h2, segments, False))
+    return dataclasses.replace(_merge(Surface(pos, nor, uv, tri, dpdu, dpdv), _cap(radius, -h2, segments, False)),
+                               closed=True)
 
 
 def torus(radius: float, tube: float, segments: int, rings: int) -> Surface:
@@ -191,9 +215,14 @@ def torus(radius: float, tube: float, segments: int, rings: int) -> Surface:
     phi = tt * TAU
     n = np.stack([np.cos(phi) * np.sin(theta), np.sin(phi), np.cos(phi) * np.cos(theta)], -1)
     centre = np.stack([radius * np.sin(theta), np.zeros_like(theta), radius * np.cos(theta)], -1)
-    pos = (centre + tube * n).reshape(-1, 3)
+    pos = centre + tube * n
+    for a in (n, pos):
+        _close_seam(a, 0)
+        _close_seam(a, 1)
+    pos = pos.reshape(-1, 3)
     uv = np.stack([ss, tt], -1).reshape(-1, 2)
     ring = radius + tube * np.cos(phi)
     dpdu = TAU * np.stack([ring * np.cos(theta), np.zeros_like(theta), -ring * np.sin(theta)], -1)
     dpdv = (TAU * tube) * np.stack([-np.sin(phi) * np.sin(theta), np.cos(phi), -np.sin(phi) * np.cos(theta)], -1)
-    return Surface(pos, n.reshape(-1, 3), uv, _grid_faces(rings, segments), dpdu.reshape(-1, 3), dpdv.reshape(-1, 3))
+    return Surface(pos, n.reshape(-1, 3), uv, _grid_faces(rings, segments), dpdu.reshape(-1, 3), dpdv.reshape(-1, 3),
+                   closed=True)

@@ -26,6 +26,8 @@ class DrawItem:
     vao: moderngl.VertexArray
     model: np.ndarray
     textures: Optional[ObjectTextures] = None     # texture and bump state, when the program reads any
+    closed: bool = False                          # its surface bounds a solid (`Surface.closed`)
+    cull_back: bool = False                       # closed and wholly beyond the near plane
 
 
 def normal_matrix(model: np.ndarray) -> np.ndarray:
@@ -70,6 +72,7 @@ def draw(ctx: moderngl.Context, scene, camera, items: list[DrawItem], lights_bin
          program_setup=None) -> None:
     """`program_setup(program)`, when given, writes further per-frame uniforms (shadows)."""
     seen: set[int] = set()
+    culling = False
     for item in items:
         if id(item.program) not in seen:
             frame_uniforms(item.program, camera, lights_binding)
@@ -81,5 +84,21 @@ def draw(ctx: moderngl.Context, scene, camera, items: list[DrawItem], lights_bin
             item.textures.apply(item.program)
         # A mirroring transform reverses the winding: keep outward faces "front".
         ctx.front_face = "cw" if np.linalg.det(item.model[:3, :3]) < 0 else "ccw"
+        if item.cull_back != culling:
+            (ctx.enable if item.cull_back else ctx.disable)(moderngl.CULL_FACE)
+            culling = item.cull_back
         item.vao.render(moderngl.TRIANGLES)
     ctx.front_face = "ccw"
+    if culling:
+        ctx.disable(moderngl.CULL_FACE)
+
+
+def cull_back_faces(closed: bool, corners: np.ndarray, camera) -> bool:
+    """Whether an object's back faces can be culled: it is `closed` (`Surface.closed`) and
+    all world corners (8, 3) of its bounds lie beyond the projection's near plane, so that
+    no clipped front face can open a view of its inside (the far plane never can: a back
+    face lies behind the front face a ray enters through)."""
+    if not closed:
+        return False
+    depth = (corners - camera.eye) @ camera.forward
+    return bool(depth.min() > camera.buffer_near * (1.0 + 1e-3))

@@ -152,15 +152,23 @@ class ShadowStage:
         key, program = self.caster_program(planar=False)
         needed = sorted({i for keep in drawn for i in keep})
         vaos = {i: (caster_items[i].model,
-                    self.renderer.geometry_for(caster_items[i].obj).vertex_array(program, key, flat=False))
+                    self.renderer.geometry_for(caster_items[i].obj).vertex_array(program, key, flat=False),
+                    "cw" if np.linalg.det(caster_items[i].model[:3, :3]) < 0 else "ccw")
                 for i in needed}
         ctx = self.ctx
         ctx.polygon_offset = shadows.POLYGON_OFFSET if bias < 0 else (0.0, 0.0)
+        # Seen from a light outside it, a closed caster's nearest surface is a front face, so
+        # its back faces cannot lower the buffer's depths and are culled. Not under the
+        # automatic bias: the slope-scaled offset pushes a grazing front face back without
+        # bound, and the back face behind it is then what keeps light from leaking through.
+        exact_depths = bias >= 0
         textures = []
         used: dict[tuple[int, int], int] = {}
         flt = moderngl.LINEAR if sh.filter == "pcf" else moderngl.NEAREST
         try:
-            for setup, keep in zip(setups, drawn):
+            for l, setup, keep in zip(lights, setups, drawn):
+                cull = [exact_depths and caster_items[i].closed and shadows.outside_box(l, casters[i][1])
+                        for i in keep]
                 slot = used.get(setup.size, 0)
                 used[setup.size] = slot + 1
                 tex, fbo = self.depth_targets.get(setup.size, slot)
@@ -170,13 +178,17 @@ class ShadowStage:
                 for viewport, vp in setup.faces:
                     ctx.viewport = viewport
                     program["u_caster_view_proj"].write(f32(vp))
-                    for i in keep:
-                        model, vao = vaos[i]
+                    for i, back in zip(keep, cull):
+                        model, vao, front = vaos[i]
+                        (ctx.enable if back else ctx.disable)(moderngl.CULL_FACE)
+                        ctx.front_face = front
                         program["u_model"].write(f32(model))
                         vao.render(moderngl.TRIANGLES)
                 textures.append(tex)
         finally:
             ctx.polygon_offset = (0.0, 0.0)
+            ctx.disable(moderngl.CULL_FACE)
+            ctx.front_face = "ccw"
         return ShadowFrame("map", lights, textures, setups, vectors, offset, bias, sh.pcf_radius)
 
     def release(self) -> None:
