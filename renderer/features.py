@@ -15,7 +15,7 @@ import dataclasses
 from typing import Optional
 
 from .scene import DirectionalLight, PointLight, Scene, SpotLight
-from .shadows import shadow_features
+from .shadows import buffered_objects, shadow_features
 
 _LIT_LAYERS = ("combined", "ambient", "diffuse", "specular", "shadow")
 
@@ -43,6 +43,9 @@ class Features:
     num_spot_light_shadows: int = 0
     shadow_technique: Optional[str] = None  # map | planar
     shadow_filter: Optional[str] = None     # hard | pcf (map only)
+    # How a map lookup leaves the surface: normal (the automatic offset, for an object some
+    # buffer holds), explicit (shadows.bias) or not at all (an object no buffer holds).
+    shadow_offset: Optional[str] = None
 
     def defines(self) -> dict[str, str]:
         """The `#define` lines (name → value, '' for a bare define) of this feature set."""
@@ -86,7 +89,8 @@ def derive_features(scene: Scene) -> list[Features]:
     n_dir, n_point, n_spot = _light_counts(scene) if lit else (0, 0, 0)
     has_lights = n_dir + n_point + n_spot > 0
     out = []
-    for obj in scene.objects:
+    buffered = frozenset().union(*buffered_objects(scene))
+    for index, obj in enumerate(scene.objects):
         tex = obj.texture
         texture = None
         if tex is not None and layer in ("combined", "ambient", "diffuse"):
@@ -118,6 +122,6 @@ def derive_features(scene: Scene) -> list[Features]:
             texture_mode=tex.mode if texture is not None else None,
             uv=texture is not None or bump is not None or layer == "uv",
             bump=bump,
-            **shadow_features(scene, obj, direct or layer == "shadow"),
+            **shadow_features(scene, obj, direct or layer == "shadow", index in buffered),
         ))
     return out

@@ -97,14 +97,19 @@ def planar_receiver(obj, plane) -> bool:
     return bool(np.all(np.abs((world - p0) @ n) <= tol))
 
 
-def shadow_features(scene: Scene, obj, lit: bool) -> dict:
+def shadow_features(scene: Scene, obj, lit: bool, in_buffer: bool) -> dict:
     """The shadow fields of `Features` for one object.
 
     `lit`: the object's program computes direct terms or shows the shadow layer.
-    Counts are zero (no shadow code) for objects that do not receive.
+    `in_buffer`: some light's depth pass draws the object (`buffered_objects`).
+    Counts are zero (no shadow code) for objects that do not receive. The
+    automatic normal offset (`shadow_offset` "normal") is compiled in only for
+    an object that can shadow itself, i.e. one in a buffer: elsewhere the
+    lookup is the exact surface point. An explicit bias applies to every
+    receiver ("explicit").
     """
     none = {"num_dir_light_shadows": 0, "num_point_light_shadows": 0, "num_spot_light_shadows": 0,
-            "shadow_technique": None, "shadow_filter": None}
+            "shadow_technique": None, "shadow_filter": None, "shadow_offset": None}
     if not lit or not obj.receive_shadows:
         return none
     dirs, points, spots = shadowed_lights(scene)
@@ -115,7 +120,16 @@ def shadow_features(scene: Scene, obj, lit: bool) -> dict:
         return none
     return {"num_dir_light_shadows": len(dirs), "num_point_light_shadows": len(points),
             "num_spot_light_shadows": len(spots), "shadow_technique": technique,
-            "shadow_filter": scene.shadows.filter if technique == "map" else None}
+            "shadow_filter": scene.shadows.filter if technique == "map" else None,
+            "shadow_offset": _offset_kind(scene, technique, in_buffer)}
+
+
+def _offset_kind(scene: Scene, technique: str, in_buffer: bool) -> Optional[str]:
+    if technique != "map":
+        return None
+    if scene.shadows.bias is not None:
+        return "explicit"
+    return "normal" if in_buffer else None
 
 
 def _light_side(light, point: np.ndarray, normal: np.ndarray) -> float:
@@ -153,6 +167,32 @@ def plane_can_occlude(plane_obj, light, others: list) -> bool:
     depth = (pts - point) @ normal * math.copysign(1.0, side)
     # Points within rounding of the plane (an object resting on it) are on the light's side.
     return bool(depth.min() < -1e-9 * max(extent, 1e-300))
+
+
+def _world_corners(obj) -> np.ndarray:
+    """(8, 3) world corners of the exact shape's bounds (`geometry.shape_bounds`)."""
+    from .geometry import shape_bounds
+    b = shape_bounds(obj)
+    corners = np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    m = obj.transform.to_matrix()
+    return corners @ m[:3, :3].T + m[:3, 3]
+
+
+def buffered_objects(scene: Scene) -> list[frozenset[int]]:
+    """Per shadowed light (global shadow index k), the indices of the objects its depth pass draws.
+
+    The casting objects less those that can shadow no receiver from that light
+    (`occluding_casters`), judged on the exact shapes' bounds, so that the
+    program features (`shadow_features`) and the depth pass agree.
+    """
+    lights = [l for group in shadowed_lights(scene) for l in group]
+    if not lights or scene.shadows.technique != "map":
+        return [frozenset() for _ in lights]
+    corners = {i: _world_corners(o) for i, o in enumerate(scene.objects) if o.cast_shadows or o.receive_shadows}
+    cast = [i for i, o in enumerate(scene.objects) if o.cast_shadows]
+    casters = [(scene.objects[i], corners[i]) for i in cast]
+    receivers = [(o, corners[i]) for i, o in enumerate(scene.objects) if o.receive_shadows]
+    return [frozenset(cast[j] for j in occluding_casters(l, casters, receivers)) for l in lights]
 
 
 def outside_box(light, corners: np.ndarray) -> bool:

@@ -31,6 +31,7 @@ VALUES = {
     "num_spot_light_shadows": [0, 2],
     "shadow_technique": [None, "map", "planar"],
     "shadow_filter": [None, "hard", "pcf"],
+    "shadow_offset": [None, "normal", "explicit"],
 }
 
 # Shadowed lights per type (dir, point, spot) for the shadow combinations.
@@ -75,22 +76,25 @@ def _texture_combinations():
 
 def _shadow_combinations():
     # Every shadow technique and filter with every shading mode, lit and in the shadow layer.
-    for shading, (technique, filt), counts, layer, spec in itertools.product(
-            VALUES["shading"], [("map", "hard"), ("map", "pcf"), ("planar", None)], SHADOW_COUNTS,
+    # Map lookups with each kind of offset (the automatic normal offset, an explicit bias, none).
+    for shading, (technique, filt, offset), counts, layer, spec in itertools.product(
+            VALUES["shading"], [("map", "hard", "normal"), ("map", "pcf", "normal"), ("map", "hard", None),
+                                ("map", "pcf", "explicit"), ("planar", None, None)], SHADOW_COUNTS,
             ["combined", "shadow", "specular"], [False, True]):
         lit = layer != "shadow"
         yield Features(shading=shading, layer=layer, specular=lit and spec, diffuse=layer == "combined",
                        num_dir_lights=(counts[0] + 1) if lit else 0, num_point_lights=counts[1] if lit else 0,
                        num_spot_lights=counts[2] if lit else 0, num_dir_light_shadows=counts[0],
                        num_point_light_shadows=counts[1], num_spot_light_shadows=counts[2],
-                       shadow_technique=technique, shadow_filter=filt)
+                       shadow_technique=technique, shadow_filter=filt, shadow_offset=offset)
     # Textures, bump maps and shadows together: their samplers must not share a unit.
     for shading, (technique, filt), texture, bump in itertools.product(
             VALUES["shading"], [("map", "hard"), ("map", "pcf"), ("planar", None)], [None, "image", "checker"],
             [None, "image", "noise"]):
         yield Features(shading=shading, specular=True, num_dir_lights=1, num_point_lights=1, num_spot_lights=1,
                        num_dir_light_shadows=1, num_point_light_shadows=1, num_spot_light_shadows=1,
-                       shadow_technique=technique, shadow_filter=filt, texture=texture,
+                       shadow_technique=technique, shadow_filter=filt,
+                       shadow_offset="normal" if technique == "map" else None, texture=texture,
                        texture_mode=texture and "modulate", bump=bump, uv=True)
 
 

@@ -101,16 +101,40 @@ def test_a_tilted_wall_is_judged_by_its_own_plane():
 
 
 # ---------------------------------------------------------------------------- same pixels
+def keep_every_caster(monkeypatch):
+    monkeypatch.setattr(shadows, "occluding_casters", lambda l, casters, receivers: list(range(len(casters))))
+
+
 @pytest.mark.parametrize("light", [SPOT, DIRECTIONAL, POINT], ids=["spot", "directional", "point"])
-@pytest.mark.parametrize("options", [{}, {"filter": "pcf", "pcf_radius": 2.0}, {"bias": 0.05}],
-                         ids=["hard", "pcf", "explicit-bias"])
+@pytest.mark.parametrize("options", [{"bias": 0.05}, {"bias": 0.15, "filter": "pcf", "pcf_radius": 2.0}],
+                         ids=["hard", "pcf"])
 def test_leaving_the_ground_out_changes_no_pixel(renderer, monkeypatch, light, options):
+    # Under an explicit bias the lookup is the same either way: only the buffer differs.
     scene = ground_scene(light, **options)
     lean = renderer.render(scene).pixels.copy()
-    monkeypatch.setattr(shadows, "occluding_casters", lambda l, casters, receivers: list(range(len(casters))))
+    keep_every_caster(monkeypatch)
     full = renderer.render(scene).pixels.copy()
     assert (lean[..., 0] < 100).sum() > 200          # the sphere's shadow is there
     assert np.array_equal(lean, full)
+
+
+@pytest.mark.parametrize("light", [SPOT, DIRECTIONAL, POINT], ids=["spot", "directional", "point"])
+@pytest.mark.parametrize("options", [{}, {"filter": "pcf", "pcf_radius": 2.0}], ids=["hard", "pcf"])
+def test_a_ground_out_of_every_buffer_is_looked_up_without_offset(renderer, monkeypatch, light, options):
+    # Under the automatic bias a surface no buffer holds cannot shadow itself, so its lookup
+    # is the exact surface point: no normal offset compiled in, and the sphere's shadow on
+    # the ground at least as close to the exact one as with the offset.
+    from renderer.features import derive_features
+    from renderer.reference import render_reference
+    scene = ground_scene(light, **options)
+    assert [f.shadow_offset for f in derive_features(scene)] == ["normal", None]
+    exact = render_reference(scene).pixels.astype(int)
+    lean = renderer.render(scene).pixels.astype(int)
+    keep_every_caster(monkeypatch)
+    assert [f.shadow_offset for f in derive_features(scene)] == ["normal", "normal"]
+    full = renderer.render(scene).pixels.astype(int)
+    assert (lean[..., 0] < 100).sum() > 200
+    assert np.abs(lean - exact).mean() <= np.abs(full - exact).mean()
 
 
 def test_an_explicit_bias_too_small_for_the_ground_only_loses_its_acne(renderer, monkeypatch):
@@ -118,7 +142,7 @@ def test_an_explicit_bias_too_small_for_the_ground_only_loses_its_acne(renderer,
     # buffer the ground shadows itself in speckles; out of it, those pixels are lit, as exact.
     scene = ground_scene(POINT, bias=0.01)
     lean = renderer.render(scene).pixels.astype(int)
-    monkeypatch.setattr(shadows, "occluding_casters", lambda l, casters, receivers: list(range(len(casters))))
+    keep_every_caster(monkeypatch)
     full = renderer.render(scene).pixels.astype(int)
     assert (lean != full).any() and (lean >= full).all()
 
@@ -163,3 +187,13 @@ def test_a_caster_reaching_behind_the_spot_gets_the_full_buffer():
     box = np.array([[x, y, z] for x in (-.5, .5) for y in (-4, 4) for z in (-.5, .5)], dtype=float)
     setup = shadows.fit_spot(scene.lights[0], np.zeros(3), [box], [box], 512)
     assert setup.size == (512, 512)
+
+
+def test_the_grounds_program_has_no_offset_code(renderer):
+    # The buffer's depth axis is read by the normal offset alone: the compiler keeps it only there.
+    from renderer.features import derive_features
+    sphere, ground = derive_features(ground_scene(SPOT))
+    assert renderer.program_for(sphere)[1].get("u_shadow_axis", None) is not None
+    assert renderer.program_for(ground)[1].get("u_shadow_axis", None) is None
+    assert renderer.program_for(ground)[1].get("u_shadow_matrix", None) is not None
+    assert "shadow_offset_normal" in sphere.labels() and "shadow_offset_normal" not in ground.labels()

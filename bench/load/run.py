@@ -10,8 +10,9 @@ request) on kept-alive connections for a bounded time. The set-ups' servers
 are all up at once and take turns in short slices (rounds), so that a
 disturbance of the machine falls on each of them alike. Then the raw floor
 loop (render + shaded's fast PNG) runs in the same set-ups, on the bench
-scene and on its no-shadow variant, as many loops
-at once as the set-up has workers, for its aggregate frames per second.
+scene, on its no-shadow variant and in its lean variant (back faces
+culled, no ground in the depth pass, as shaded does), as many loops at
+once as the set-up has workers, for its aggregate frames per second.
 Every loop is bounded by time and by count, and only 127.0.0.1 is used.
 
 Also measured for each set-up: start to ready (/readyz answers), the first
@@ -78,9 +79,13 @@ def drive(server: ShadedServer, bodies: list[bytes], clients: int, seconds: floa
     return {"n": len(all_lat), "elapsed": elapsed, "lat": all_lat, "errors": errors}
 
 
-def floor_aggregate(scene: dict, loops: int, env: dict, seconds: float) -> float:
-    """Frames per second of `loops` floor loops (render + shaded's PNG) running at once."""
-    workers = [Worker(f"floor{k}", [sys.executable, str(ROOT / "bench/peers/floor_worker.py"), "shaded"],
+def floor_aggregate(scene: dict, loops: int, env: dict, seconds: float, lean: bool = False) -> float:
+    """Frames per second of `loops` floor loops (render + shaded's PNG) running at once.
+
+    lean: the loop's lean variant (back faces culled, no ground in the depth pass).
+    """
+    argv = [sys.executable, str(ROOT / "bench/peers/floor_worker.py"), "shaded"] + (["lean"] if lean else [])
+    workers = [Worker(f"floor{k}", argv,
                       env={"PYTHONPATH": str(ROOT), **env}, cwd=str(ROOT)) for k in range(loops)]
     counts = [0] * loops
     try:
@@ -185,20 +190,25 @@ def main() -> int:
             workers, env = SETUPS[name]
             a = floor_aggregate(scene, workers, env, args.seconds / 4)
             b = floor_aggregate(variant(scene, "no-shadow"), workers, env, args.seconds / 4)
-            prev = floors.get(name, (0.0, 0.0))
-            floors[name] = (prev[0] + a / 2, prev[1] + b / 2)
+            c = floor_aggregate(scene, workers, env, args.seconds / 4, lean=True)
+            prev = floors.get(name, (0.0, 0.0, 0.0))
+            floors[name] = (prev[0] + a / 2, prev[1] + b / 2, prev[2] + c / 2)
     best_floor = max(f[0] for f in floors.values())
     best_floor_ns = max(f[1] for f in floors.values())
+    best_lean = max(f[2] for f in floors.values())
     print(markdown_table(["set-up", "clients", "requests/s", "p50 (ms)", "p99 (ms)", "requests", "errors"], rows))
     print()
-    print(markdown_table(["set-up", "floor loops at once", "floor frames/s, bench scene", "floor frames/s, no shadow"],
-                         [[n, str(SETUPS[n][0]), f"{f[0]:.1f}", f"{f[1]:.1f}"] for n, f in floors.items()]))
+    print(markdown_table(["set-up", "floor loops at once", "floor frames/s, bench scene", "floor frames/s, no shadow",
+                          "lean floor frames/s, bench scene"],
+                         [[n, str(SETUPS[n][0]), f"{f[0]:.1f}", f"{f[1]:.1f}", f"{f[2]:.1f}"]
+                          for n, f in floors.items()]))
     best = {}
     for r in rows:
         best[r[0]] = max(best.get(r[0], 0.0), float(r[2]))
     print()
-    print(markdown_table(["set-up", "best requests/s", "÷ best floor (bench scene)", "÷ best floor (no shadow)"],
-                         [[n, f"{b:.1f}", f"{b / best_floor:.0%}", f"{b / best_floor_ns:.0%}"]
+    print(markdown_table(["set-up", "best requests/s", "÷ best floor (bench scene)", "÷ best lean floor (bench scene)",
+                          "÷ best floor (no shadow)"],
+                         [[n, f"{b:.1f}", f"{b / best_floor:.0%}", f"{b / best_lean:.0%}", f"{b / best_floor_ns:.0%}"]
                           for n, b in best.items()]))
     print()
     print(markdown_table(["set-up", "start → ready (s)", "first bench render (ms)", "second (ms)",

@@ -14,7 +14,7 @@ from . import primitives
 from .mesh_normals import face_normals, mesh_surface, unit_rows
 from .primitives import Surface
 
-__all__ = ["Surface", "geometry_key", "build_surface", "flat_arrays", "face_normals", "unit_rows"]
+__all__ = ["Surface", "geometry_key", "build_surface", "flat_arrays", "face_normals", "unit_rows", "shape_bounds"]
 
 
 def geometry_key(obj) -> tuple:
@@ -69,3 +69,30 @@ def flat_arrays(s: Surface) -> dict[str, np.ndarray]:
 def bounds(s: Surface) -> np.ndarray:
     """Object-space axis-aligned bounds, shape (2, 3): min row, max row."""
     return np.stack([s.positions.min(axis=0), s.positions.max(axis=0)])
+
+
+def shape_bounds(obj) -> np.ndarray:
+    """Object-space bounds (2, 3) of the exact shape, from its parameters alone.
+
+    They contain the tessellation's (`bounds`), which lies on or inside the
+    exact surface; a mesh's are its vertices'. Used where a decision must be
+    made from the scene before any geometry is built (`shadows.buffered_objects`).
+    """
+    shape = obj.shape
+    if shape == "sphere":
+        r = (obj.radius,) * 3
+    elif shape == "box":
+        r = tuple(0.5 * c for c in obj.size)
+    elif shape == "plane":
+        r = (0.5 * obj.size[0], 0.0, 0.5 * obj.size[1])
+    elif shape in ("cylinder", "cone"):
+        r = (obj.radius, 0.5 * obj.height, obj.radius)
+    elif shape == "torus":
+        r = (obj.radius + obj.tube, obj.tube, obj.radius + obj.tube)
+    elif shape == "mesh":
+        v = obj.arrays[0]
+        return np.stack([v.min(axis=0), v.max(axis=0)])
+    else:
+        raise ValueError(f"unknown shape {shape!r}")
+    hi = np.asarray(r, dtype=np.float64)
+    return np.stack([-hi, hi])

@@ -138,9 +138,10 @@ class ShadowStage:
         max_tex = self.renderer.device.max_texture_size
         map_size = scene.shadow_map_size()
         setups, drawn = [], []
-        for l in lights:
+        position = {id(obj): j for j, (obj, _) in enumerate(casters)}
+        for l, in_buffer in zip(lights, shadows.buffered_objects(scene)):
             # The fit sees every caster, so leaving some out of the draw moves no texel.
-            keep = shadows.occluding_casters(l, casters, receivers)
+            keep = [position[id(scene.objects[i])] for i in sorted(in_buffer) if id(scene.objects[i]) in position]
             drawn.append(keep)
             kept_boxes = [casters[i][1] for i in keep]
             if isinstance(l, DirectionalLight):

@@ -61,6 +61,7 @@ float map_compare(int k, vec4 clip) {
     return texture(u_shadow_map[k], vec3(0.5 * ndc + 0.5));
 }
 
+#ifdef SHADOW_OFFSET_NORMAL
 // Normal offset of (texels) · texel world size · sin θ, on the light's side of the surface.
 // θ is the larger of the angles between the normal and the ray to the light L and between
 // the normal and the buffer's depth axis (they differ off-axis in a perspective buffer).
@@ -70,6 +71,7 @@ vec3 normal_offset(vec3 L, vec3 axis, float texel) {
     float sin_theta = sqrt(max(1.0 - min(ndl * ndl, nda * nda), 0.0));
     return (ndl < 0.0 ? -shadow_normal : shadow_normal) * (texel * sin_theta);
 }
+#endif
 
 // Light-clip position M·(P, 1) of the pixel's surface point for matrix light k.
 vec4 shadow_light_clip(int k, vec3 P) {
@@ -89,8 +91,13 @@ float shadow_visibility(int k, vec3 P) {
     bool point = k >= NUM_DIR_LIGHT_SHADOWS && k < NUM_DIR_LIGHT_SHADOWS + NUM_POINT_LIGHT_SHADOWS;
     if (point) {
         vec3 r = P - light.xyz;
-        vec3 d = r + (prm.z >= 0.0 ? prm.z * L
-                      : normal_offset(L, CUBE_FORWARD[cube_face(r)], prm.x * prm.y * max3(abs(r))));
+#if defined(SHADOW_OFFSET_NORMAL)
+        vec3 d = r + normal_offset(L, CUBE_FORWARD[cube_face(r)], prm.x * prm.y * max3(abs(r)));
+#elif defined(SHADOW_OFFSET_EXPLICIT)
+        vec3 d = r + prm.z * L;
+#else
+        vec3 d = r;
+#endif
 #ifdef SHADOW_FILTER_PCF
         // Taps spread across the face (and over its edges) in direction space.
         int face = cube_face(d);
@@ -107,10 +114,15 @@ float shadow_visibility(int k, vec3 P) {
         return cube_compare(k, d, d);
 #endif
     }
-    // clip(P + offset) = M·(P, 1) + M·(offset, 0): the affine part comes interpolated.
+    // clip(P + offset) = M·(P, 1) + M·(offset, 0): the affine part comes interpolated. No
+    // offset at all on a surface no buffer holds under the automatic bias: it cannot
+    // shadow itself (renderer/shadows.py, `shadow_features`).
     vec4 clip = shadow_light_clip(k, P);
-    vec3 offset = prm.z >= 0.0 ? prm.z * L : normal_offset(L, u_shadow_axis[k], prm.x * prm.y * clip.w);
-    clip += u_shadow_matrix[k] * vec4(offset, 0.0);
+#if defined(SHADOW_OFFSET_NORMAL)
+    clip += u_shadow_matrix[k] * vec4(normal_offset(L, u_shadow_axis[k], prm.x * prm.y * clip.w), 0.0);
+#elif defined(SHADOW_OFFSET_EXPLICIT)
+    clip += u_shadow_matrix[k] * vec4(prm.z * L, 0.0);
+#endif
 #ifdef SHADOW_FILTER_PCF
     int n = clamp(int(ceil(u_pcf_radius)), 1, 4);
     // One texel in clip units: 2 / size, times w for a perspective buffer.
