@@ -188,8 +188,10 @@ def buffered_objects(scene: Scene) -> list[frozenset[int]]:
     lights = [l for group in shadowed_lights(scene) for l in group]
     if not lights or scene.shadows.technique != "map":
         return [frozenset() for _ in lights]
-    corners = {i: _world_corners(o) for i, o in enumerate(scene.objects) if o.cast_shadows or o.receive_shadows}
     cast = [i for i, o in enumerate(scene.objects) if o.cast_shadows]
+    if not any(scene.objects[i].shape == "plane" for i in cast):
+        return [frozenset(cast) for _ in lights]          # only planes are ever left out
+    corners = {i: _world_corners(o) for i, o in enumerate(scene.objects) if o.cast_shadows or o.receive_shadows}
     casters = [(scene.objects[i], corners[i]) for i in cast]
     receivers = [(o, corners[i]) for i, o in enumerate(scene.objects) if o.receive_shadows]
     return [frozenset(cast[j] for j in occluding_casters(l, casters, receivers)) for l in lights]

@@ -29,6 +29,11 @@ class DrawItem:
     closed: bool = False                          # its surface bounds a solid (`Surface.closed`)
     cull_back: bool = False                       # closed and wholly beyond the near plane
 
+    @property
+    def front_face(self) -> str:
+        """The winding of its outward faces: a mirroring transform reverses it."""
+        return "cw" if np.linalg.det(self.model[:3, :3]) < 0 else "ccw"
+
 
 def normal_matrix(model: np.ndarray) -> np.ndarray:
     """Inverse transpose of the 3×3 part, scaled to unit size (only directions matter)."""
@@ -82,8 +87,7 @@ def draw(ctx: moderngl.Context, scene, camera, items: list[DrawItem], lights_bin
         object_uniforms(scene, item)
         if item.textures is not None:
             item.textures.apply(item.program)
-        # A mirroring transform reverses the winding: keep outward faces "front".
-        ctx.front_face = "cw" if np.linalg.det(item.model[:3, :3]) < 0 else "ccw"
+        ctx.front_face = item.front_face
         if item.cull_back != culling:
             (ctx.enable if item.cull_back else ctx.disable)(moderngl.CULL_FACE)
             culling = item.cull_back

@@ -154,7 +154,7 @@ class ShadowStage:
         needed = sorted({i for keep in drawn for i in keep})
         vaos = {i: (caster_items[i].model,
                     self.renderer.geometry_for(caster_items[i].obj).vertex_array(program, key, flat=False),
-                    "cw" if np.linalg.det(caster_items[i].model[:3, :3]) < 0 else "ccw")
+                    caster_items[i].front_face)
                 for i in needed}
         ctx = self.ctx
         ctx.polygon_offset = shadows.POLYGON_OFFSET if bias < 0 else (0.0, 0.0)
