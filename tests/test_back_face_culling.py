@@ -50,6 +50,20 @@ def test_a_closed_mesh_with_split_vertices_is_still_closed():
     assert not bounds_a_solid(TETRA, np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 2]]))
 
 
+def test_mirror_symmetric_vertices_weld_by_position():
+    # An octahedron split per face: its corners differ only in signs, which a weak hash of
+    # their bits would confuse (±x with ∓y); the weld must still find each corner's copies.
+    corners = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
+    faces = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
+    assert bounds_a_solid(corners, faces)
+    split = corners[faces].reshape(-1, 3)
+    assert bounds_a_solid(split, np.arange(24).reshape(8, 3))
+    # −0.0 and 0.0 are one position.
+    assert bounds_a_solid(np.where(split == 0, -0.0, split) * np.array([1, 1, 1]), np.arange(24).reshape(8, 3))
+    s = build_surface(Scene.model_validate({"objects": [{"shape": "sphere", "segments": 48, "rings": 24}]}).objects[0])
+    assert bounds_a_solid(s.positions[s.faces].reshape(-1, 3), np.arange(3 * len(s.faces)).reshape(-1, 3))
+
+
 def test_the_primitives_face_out_of_their_solids():
     # Every triangle's winding agrees with the outward vertex normals: culling keeps what is seen.
     for obj in ({"shape": "sphere"}, {"shape": "box"}, {"shape": "cylinder"}, {"shape": "cone"},

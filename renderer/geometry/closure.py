@@ -3,7 +3,8 @@
 The main pass culls the back faces of such a mesh when the whole of it lies
 beyond the near plane: seen from outside a closed surface, every back face
 is hidden behind a front face, so culling changes no pixel and saves their
-rasterisation and shading.
+rasterisation and shading. The test runs once per mesh content (the
+geometry cache keeps its answer), in a few sorts of integer keys.
 """
 from __future__ import annotations
 
@@ -21,19 +22,52 @@ def bounds_a_solid(positions: np.ndarray, faces: np.ndarray) -> bool:
     """
     if len(faces) < 4:
         return False
-    _, weld = np.unique(positions, axis=0, return_inverse=True)
-    f = weld.reshape(-1)[faces]
-    if np.any((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 2] == f[:, 0])):
-        return False
-    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])        # directed, (3m, 2)
-    n = int(f.max()) + 1
-    directed = edges[:, 0] * n + edges[:, 1]
-    reverse = edges[:, 1] * n + edges[:, 0]
-    uniq, counts = np.unique(directed, return_counts=True)
-    if np.any(counts != 1):
-        return False                                                        # an edge crossed twice the same way
-    if not np.all(np.isin(reverse, uniq, assume_unique=False)):
-        return False                                                        # a border edge
+    if not _closed_topology(faces, len(positions)):
+        f = _weld(positions)[faces]
+        if not _closed_topology(f, len(positions)):
+            return False
     p = positions[faces]
     volume = float(np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])).sum()) / 6.0
     return volume > 0.0
+
+
+def _closed_topology(f: np.ndarray, n: int) -> bool:
+    """Every directed edge once, and its reverse once: the sorted keys of both agree."""
+    if np.any((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 2] == f[:, 0])):
+        return False
+    a = np.concatenate([f[:, 0], f[:, 1], f[:, 2]]).astype(np.int64)
+    b = np.concatenate([f[:, 1], f[:, 2], f[:, 0]]).astype(np.int64)
+    directed = np.sort(a * n + b)
+    if np.any(directed[1:] == directed[:-1]):
+        return False                       # an edge crossed twice the same way
+    return bool(np.array_equal(directed, np.sort(b * n + a)))
+
+
+def _weld(positions: np.ndarray) -> np.ndarray:
+    """(n,) index of a representative vertex for each vertex, equal for identical positions.
+
+    Rows are grouped by a hash of their bits (one integer sort), then each
+    group is checked to hold one position only; a group that does not (a
+    hash collision) keeps its vertices apart, which can only make a mesh
+    look open, never closed.
+    """
+    p = np.ascontiguousarray(positions, dtype=np.float64) + 0.0      # −0.0 and 0.0 alike
+    bits = p.view(np.uint64)
+    h = _mix(_mix(_mix(bits[:, 0]) ^ bits[:, 1]) ^ bits[:, 2])
+    order = np.argsort(h)
+    hs = h[order]
+    start = np.ones(len(order), dtype=bool)
+    start[1:] = hs[1:] != hs[:-1]
+    group_first = order[np.maximum.accumulate(np.where(start, np.arange(len(order)), 0))]
+    same = np.all(p[order] == p[group_first], axis=1)
+    rep = np.where(same, group_first, order)
+    out = np.empty(len(order), dtype=np.int64)
+    out[order] = rep
+    return out
+
+
+def _mix(z: np.ndarray) -> np.ndarray:
+    """The splitmix64 finaliser: every input bit reaches every output bit (sign bits too)."""
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))

@@ -105,4 +105,5 @@ def cull_back_faces(closed: bool, corners: np.ndarray, camera) -> bool:
     if not closed:
         return False
     depth = (corners - camera.eye) @ camera.forward
-    return bool(depth.min() > camera.buffer_near * (1.0 + 1e-3))
+    near = camera.buffer_near
+    return bool(depth.min() > near + 1e-3 * abs(near))
