@@ -82,14 +82,18 @@ def _light_counts(scene: Scene) -> tuple[int, int, int]:
             sum(isinstance(l, SpotLight) for l in scene.lights))
 
 
-def derive_features(scene: Scene) -> list[Features]:
-    """One `Features` per object of `scene`, in object order."""
+def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Features]:
+    """One `Features` per object of `scene`, in object order.
+
+    buffered: `shadows.buffered_objects(scene)`, when the caller has it already
+    (the renderer computes it once per frame for this and the depth pass).
+    """
     layer = scene.output.layer
     lit = layer in _LIT_LAYERS
     n_dir, n_point, n_spot = _light_counts(scene) if lit else (0, 0, 0)
     has_lights = n_dir + n_point + n_spot > 0
     out = []
-    buffered = frozenset().union(*buffered_objects(scene))
+    in_buffer = frozenset().union(*(buffered_objects(scene) if buffered is None else buffered))
     for index, obj in enumerate(scene.objects):
         tex = obj.texture
         texture = None
@@ -122,6 +126,6 @@ def derive_features(scene: Scene) -> list[Features]:
             texture_mode=tex.mode if texture is not None else None,
             uv=texture is not None or bump is not None or layer == "uv",
             bump=bump,
-            **shadow_features(scene, obj, direct or layer == "shadow", index in buffered),
+            **shadow_features(scene, obj, direct or layer == "shadow", index in in_buffer),
         ))
     return out

@@ -14,7 +14,7 @@ import moderngl
 from .camera_setup import setup_camera
 from .encode import srgb_encode
 from .features import Features, derive_features
-from .geometry import build_surface, geometry_key
+from .geometry import box_corners, build_surface, geometry_key
 from .gpu.context import DeviceInfo, create_context
 from .gpu.programs import LRU, build_program
 from .gpu.resources import Framebuffers, GpuGeometry
@@ -22,6 +22,7 @@ from .gpu.textures import TextureCache, object_textures
 from .lights_block import pack_lights
 from .passes import main_pass
 from .passes.shadow_pass import ShadowStage
+from . import shadows
 from .scene import Scene
 
 LIGHTS_BINDING = 0
@@ -35,17 +36,6 @@ class Frame:
     features: list[str]                # what ran, for X-Render-Features
     compiles: int                      # shader programs compiled for this frame
     uploads: int                       # geometry buffers and texture images uploaded for this frame
-
-
-# (8, 3): for each corner of a box, which bound (0 min, 1 max) it takes on each axis.
-_CORNER_BOUNDS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-_AXES = np.arange(3)
-
-
-def _box_corners(b: np.ndarray, model: np.ndarray) -> np.ndarray:
-    """World corners (8, 3) of object-space bounds b (2, 3) under model (4, 4)."""
-    corners = b[_CORNER_BOUNDS, _AXES]
-    return corners @ model[:3, :3].T + model[:3, 3]
 
 
 class Renderer:
@@ -121,12 +111,14 @@ class Renderer:
         t0 = time.perf_counter()
         timings: dict[str, float] = {}
         compiles0 = self.compiles
-        features = derive_features(scene)
+        worlds = [obj.transform.to_matrix() for obj in scene.objects]
+        buffered = shadows.buffered_objects(scene, worlds)
+        features = derive_features(scene, buffered)
         items: list[main_pass.DrawItem] = []
         boxes = []
         eye = np.asarray(scene.camera.position, dtype=np.float64)
         uploads = 0
-        for obj, feat in zip(scene.objects, features):
+        for obj, feat, world in zip(scene.objects, features, worlds):
             geo = self.geometry_for(obj)
             if len(geo.surface.faces) == 0:
                 continue  # every triangle degenerate (a vanishing size): it covers no pixel
@@ -137,8 +129,7 @@ class Renderer:
             tex0 = self.textures.uploads
             textures = object_textures(self.textures, obj, feat)
             uploads += self.textures.uploads - tex0
-            world = obj.transform.to_matrix()
-            boxes.append(_box_corners(geo.local_bounds, world))
+            boxes.append(box_corners(geo.local_bounds, world))
             model = world.copy()
             model[:3, 3] -= eye
             items.append(main_pass.DrawItem(obj, feat, program, vao, model, textures=textures,
@@ -152,7 +143,7 @@ class Renderer:
         t1 = time.perf_counter()
         timings["geometry"] = (t1 - t0) * 1e3
 
-        shadow = self.shadow_stage.render(scene, items, boxes, camera)
+        shadow = self.shadow_stage.render(scene, items, boxes, camera, buffered)
         if shadow is not None:
             shadow.bind_textures()
             self.ctx.finish()

@@ -169,29 +169,27 @@ def plane_can_occlude(plane_obj, light, others: list) -> bool:
     return bool(depth.min() < -1e-9 * max(extent, 1e-300))
 
 
-def _world_corners(obj) -> np.ndarray:
-    """(8, 3) world corners of the exact shape's bounds (`geometry.shape_bounds`)."""
-    from .geometry import shape_bounds
-    b = shape_bounds(obj)
-    corners = np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-    m = obj.transform.to_matrix()
-    return corners @ m[:3, :3].T + m[:3, 3]
-
-
-def buffered_objects(scene: Scene) -> list[frozenset[int]]:
+def buffered_objects(scene: Scene, worlds: Optional[list] = None) -> list[frozenset[int]]:
     """Per shadowed light (global shadow index k), the indices of the objects its depth pass draws.
 
     The casting objects less those that can shadow no receiver from that light
     (`occluding_casters`), judged on the exact shapes' bounds, so that the
-    program features (`shadow_features`) and the depth pass agree.
+    program features (`shadow_features`) and the depth pass agree. worlds: the
+    objects' (4, 4) model matrices, when the caller has them.
     """
+    from .geometry import box_corners, shape_bounds
     lights = [l for group in shadowed_lights(scene) for l in group]
     if not lights or scene.shadows.technique != "map":
         return [frozenset() for _ in lights]
     cast = [i for i, o in enumerate(scene.objects) if o.cast_shadows]
     if not any(scene.objects[i].shape == "plane" for i in cast):
         return [frozenset(cast) for _ in lights]          # only planes are ever left out
-    corners = {i: _world_corners(o) for i, o in enumerate(scene.objects) if o.cast_shadows or o.receive_shadows}
+    if worlds is None:
+        worlds = [o.transform.to_matrix() for o in scene.objects]
+    part = [i for i, o in enumerate(scene.objects) if o.cast_shadows or o.receive_shadows]
+    boxes = box_corners(np.stack([shape_bounds(scene.objects[i]) for i in part]),
+                        np.stack([worlds[i] for i in part]))
+    corners = dict(zip(part, boxes))
     casters = [(scene.objects[i], corners[i]) for i in cast]
     receivers = [(o, corners[i]) for i, o in enumerate(scene.objects) if o.receive_shadows]
     return [frozenset(cast[j] for j in occluding_casters(l, casters, receivers)) for l in lights]

@@ -14,7 +14,8 @@ from . import primitives
 from .mesh_normals import face_normals, mesh_surface, unit_rows
 from .primitives import Surface
 
-__all__ = ["Surface", "geometry_key", "build_surface", "flat_arrays", "face_normals", "unit_rows", "shape_bounds"]
+__all__ = ["Surface", "geometry_key", "build_surface", "flat_arrays", "face_normals", "unit_rows", "shape_bounds",
+           "box_corners"]
 
 
 def geometry_key(obj) -> tuple:
@@ -80,19 +81,29 @@ def shape_bounds(obj) -> np.ndarray:
     """
     shape = obj.shape
     if shape == "sphere":
-        r = (obj.radius,) * 3
+        x = y = z = obj.radius
     elif shape == "box":
-        r = tuple(0.5 * c for c in obj.size)
+        x, y, z = (0.5 * c for c in obj.size)
     elif shape == "plane":
-        r = (0.5 * obj.size[0], 0.0, 0.5 * obj.size[1])
+        x, y, z = 0.5 * obj.size[0], 0.0, 0.5 * obj.size[1]
     elif shape in ("cylinder", "cone"):
-        r = (obj.radius, 0.5 * obj.height, obj.radius)
+        x, y, z = obj.radius, 0.5 * obj.height, obj.radius
     elif shape == "torus":
-        r = (obj.radius + obj.tube, obj.tube, obj.radius + obj.tube)
+        x, y, z = obj.radius + obj.tube, obj.tube, obj.radius + obj.tube
     elif shape == "mesh":
         v = obj.arrays[0]
         return np.stack([v.min(axis=0), v.max(axis=0)])
     else:
         raise ValueError(f"unknown shape {shape!r}")
-    hi = np.asarray(r, dtype=np.float64)
-    return np.stack([-hi, hi])
+    return np.array([[-x, -y, -z], [x, y, z]], dtype=np.float64)
+
+
+# (8, 3): for each corner of a box, which bound (0 min, 1 max) it takes on each axis.
+_CORNER_BOUNDS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+_AXES = np.arange(3)
+
+
+def box_corners(b: np.ndarray, model: np.ndarray) -> np.ndarray:
+    """World corners (..., 8, 3) of object-space bounds b (..., 2, 3) under models (..., 4, 4)."""
+    corners = b[..., _CORNER_BOUNDS, _AXES]
+    return np.einsum("...ij,...cj->...ci", model[..., :3, :3], corners) + model[..., None, :3, 3]

@@ -117,8 +117,9 @@ class ShadowStage:
             return key, build_program(self.ctx, "shadow_depth.vert", "shadow_depth.frag", defines)
         return r.programs.get(key, make)
 
-    def render(self, scene: Scene, items: list, boxes: list, camera) -> ShadowFrame | None:
-        """items: the main pass's DrawItems; boxes: world (8, 3) corners per object (same order)."""
+    def render(self, scene: Scene, items: list, boxes: list, camera, buffered: list) -> ShadowFrame | None:
+        """items: the main pass's DrawItems; boxes: world (8, 3) corners per object (same order);
+        buffered: `shadows.buffered_objects(scene)`, the objects each shadowed light's pass draws."""
         dirs, points, spots = shadows.shadowed_lights(scene)
         lights = dirs + points + spots
         if not lights:
@@ -139,7 +140,7 @@ class ShadowStage:
         map_size = scene.shadow_map_size()
         setups, drawn = [], []
         position = {id(obj): j for j, (obj, _) in enumerate(casters)}
-        for l, in_buffer in zip(lights, shadows.buffered_objects(scene)):
+        for l, in_buffer in zip(lights, buffered):
             # The fit sees every caster, so leaving some out of the draw moves no texel.
             keep = [position[id(scene.objects[i])] for i in sorted(in_buffer) if id(scene.objects[i]) in position]
             drawn.append(keep)
