@@ -131,18 +131,16 @@ class ShadowStage:
         if sh.technique == "planar":
             textures = planar_pass.render_masks(self, scene, items, camera, lights)
             return ShadowFrame("planar", lights, textures, [], vectors, offset, bias, sh.pcf_radius)
-        casters = [(it.obj, b) for it, b in zip(items, boxes) if it.obj.cast_shadows]
-        caster_items = [it for it in items if it.obj.cast_shadows]
-        receivers = [(it.obj, b) for it, b in zip(items, boxes) if it.obj.receive_shadows]
+        casters = [(it, b) for it, b in zip(items, boxes) if it.obj.cast_shadows]
         caster_boxes = [b for _, b in casters]
-        receiver_boxes = [b for _, b in receivers]
+        receiver_boxes = [b for it, b in zip(items, boxes) if it.obj.receive_shadows]
         max_tex = self.renderer.device.max_texture_size
         map_size = scene.shadow_map_size()
         setups, drawn = [], []
-        position = {id(obj): j for j, (obj, _) in enumerate(casters)}
         for l, in_buffer in zip(lights, buffered):
             # The fit sees every caster, so leaving some out of the draw moves no texel.
-            keep = [position[id(scene.objects[i])] for i in sorted(in_buffer) if id(scene.objects[i]) in position]
+            ids = {id(scene.objects[i]) for i in in_buffer}
+            keep = [j for j, (it, _) in enumerate(casters) if id(it.obj) in ids]
             drawn.append(keep)
             kept_boxes = [casters[i][1] for i in keep]
             if isinstance(l, DirectionalLight):
@@ -153,9 +151,9 @@ class ShadowStage:
                 setups.append(shadows.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size, kept_boxes))
         key, program = self.caster_program(planar=False)
         needed = sorted({i for keep in drawn for i in keep})
-        vaos = {i: (caster_items[i].model,
-                    self.renderer.geometry_for(caster_items[i].obj).vertex_array(program, key, flat=False),
-                    caster_items[i].front_face)
+        vaos = {i: (casters[i][0].model,
+                    self.renderer.geometry_for(casters[i][0].obj).vertex_array(program, key, flat=False),
+                    casters[i][0].front_face)
                 for i in needed}
         ctx = self.ctx
         ctx.polygon_offset = shadows.POLYGON_OFFSET if bias < 0 else (0.0, 0.0)
@@ -169,7 +167,7 @@ class ShadowStage:
         flt = moderngl.LINEAR if sh.filter == "pcf" else moderngl.NEAREST
         try:
             for l, setup, keep in zip(lights, setups, drawn):
-                cull = [exact_depths and caster_items[i].closed and shadows.outside_box(l, casters[i][1])
+                cull = [exact_depths and casters[i][0].closed and shadows.outside_box(l, casters[i][1])
                         for i in keep]
                 slot = used.get(setup.size, 0)
                 used[setup.size] = slot + 1
