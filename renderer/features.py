@@ -67,8 +67,13 @@ class Features:
         return out
 
     def key(self) -> tuple:
-        """The program-cache key: the field values in declaration order."""
-        return dataclasses.astuple(self)
+        """The program-cache key: the field values in declaration order.
+
+        (Every field is a str, int, bool or None, so no copy is needed:
+        `dataclasses.astuple` deep-copies each value, a tenth of a
+        millisecond per frame.)
+        """
+        return tuple(getattr(self, f.name) for f in dataclasses.fields(self))
 
     def labels(self) -> list[str]:
         """Human-readable names of what is switched on (for X-Render-Features)."""
