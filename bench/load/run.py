@@ -50,6 +50,17 @@ def rss_mb(pid: int) -> float:
     return float("nan")
 
 
+def timed_threads(target, n: int) -> float:
+    """Run target(k) for k in range(n), each on its own thread, all at once; the wall seconds taken."""
+    t0 = time.perf_counter()
+    threads = [threading.Thread(target=target, args=(k,)) for k in range(n)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return time.perf_counter() - t0
+
+
 def drive(server: ShadedServer, bodies: list[bytes], clients: int, seconds: float) -> dict:
     lat: list[list[float]] = [[] for _ in range(clients)]
     errors: list[str] = []
@@ -68,13 +79,7 @@ def drive(server: ShadedServer, bodies: list[bytes], clients: int, seconds: floa
         finally:
             conn.close()
 
-    t0 = time.perf_counter()
-    threads = [threading.Thread(target=client, args=(k,)) for k in range(clients)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    elapsed = time.perf_counter() - t0
+    elapsed = timed_threads(client, clients)
     all_lat = [x for l in lat for x in l]
     return {"n": len(all_lat), "elapsed": elapsed, "lat": all_lat, "errors": errors}
 
@@ -101,13 +106,8 @@ def floor_aggregate(scene: dict, loops: int, env: dict, seconds: float, lean: bo
                 workers[k].call({"op": "frame", "scene": spun(scene, i)})
                 counts[k] += 1
                 i += 1
-        t0 = time.perf_counter()
-        threads = [threading.Thread(target=run, args=(k,)) for k in range(loops)]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        return sum(counts) / (time.perf_counter() - t0)
+        elapsed = timed_threads(run, loops)
+        return sum(counts) / elapsed
     finally:
         for w in workers:
             w.close()
