@@ -15,7 +15,7 @@ from .camera_setup import setup_camera
 from .encode import srgb_encode
 from .features import Features, derive_features
 from .geometry import box_corners, build_surface, geometry_key
-from .gpu.context import DeviceInfo, create_context
+from .gpu.context import create_context
 from .gpu.programs import LRU, build_program
 from .gpu.resources import Framebuffers, GpuGeometry
 from .gpu.textures import TextureCache, object_textures
