@@ -15,7 +15,7 @@ from .camera_setup import setup_camera
 from .encode import srgb_encode
 from .features import Features, derive_features
 from .geometry import box_corners, build_surface, geometry_key
-from .gpu.context import create_context
+from .gpu.context import create_context, gl_finish
 from .gpu.programs import LRU, build_program
 from .gpu.resources import Framebuffers, GpuGeometry
 from .gpu.textures import TextureCache, object_textures
@@ -41,6 +41,7 @@ class Frame:
 class Renderer:
     def __init__(self, program_capacity: int = 64, geometry_capacity: int = 64):
         self.ctx, self.device = create_context()
+        self._finish, self.finish_kind = gl_finish(self.ctx)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.programs = LRU(program_capacity, self._release_program)
         self.geometry = LRU(geometry_capacity, lambda g: g.release())
@@ -146,7 +147,7 @@ class Renderer:
         shadow = self.shadow_stage.render(scene, items, boxes, camera, buffered)
         if shadow is not None:
             shadow.bind_textures()
-            self.ctx.finish()
+            self._finish()
             t_shadow = time.perf_counter()
             timings["shadow"] = (t_shadow - t1) * 1e3
             t1 = t_shadow
@@ -160,9 +161,12 @@ class Renderer:
         main_pass.draw(self.ctx, scene, camera, items, LIGHTS_BINDING,
                        program_setup=shadow.program_uniforms if shadow is not None else None)
         self.textures.end_frame()
+        # The frame is rasterised here, with the GIL released (`gl_finish`): the resolve
+        # below would otherwise run the whole frame inside a moderngl call.
+        self._finish()
         if resolve is not None:
             self.ctx.copy_framebuffer(resolve, fbo)
-        self.ctx.finish()
+            self._finish()
         t2 = time.perf_counter()
         timings["draw"] = (t2 - t1) * 1e3
 

@@ -6,8 +6,11 @@ only the render thread calls :func:`create_context`.
 """
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import dataclasses
 import os
+from typing import Callable
 
 import moderngl
 
@@ -39,3 +42,31 @@ def create_context() -> tuple[moderngl.Context, DeviceInfo]:
         version=str(info.get("GL_VERSION")), max_samples=int(ctx.max_samples),
         max_texture_size=int(info.get("GL_MAX_TEXTURE_SIZE", 4096)))
     return ctx, dev
+
+
+def gl_finish(ctx: moderngl.Context) -> tuple[Callable[[], None], str]:
+    """A glFinish that lets other Python threads run while the driver works, and its name.
+
+    moderngl's calls keep the GIL, and on llvmpipe the rasterisation of a
+    whole frame runs inside glFinish (on the calling thread, or waited for
+    there): through moderngl a large render would stall the event loop for
+    its whole length (a 2048² frame with 4096² PCF shadows kept /healthz
+    waiting 1.9 s). ctypes releases the GIL around a foreign call, so the
+    same glFinish, taken from EGL's eglGetProcAddress (which resolves core
+    functions for the current context, Mesa and NVIDIA alike), does not.
+    Where it cannot be resolved (another backend), moderngl's finish is
+    used and the name says so.
+    """
+    if os.environ.get("SHADED_GL_BACKEND", "egl") == "egl":
+        name = ctypes.util.find_library("EGL") or "libEGL.so.1"
+        try:
+            egl = ctypes.CDLL(name)
+        except OSError:
+            egl = None
+        if egl is not None:
+            egl.eglGetProcAddress.restype = ctypes.c_void_p
+            egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
+            address = egl.eglGetProcAddress(b"glFinish")
+            if address:
+                return ctypes.CFUNCTYPE(None)(address), "glFinish through ctypes (GIL released)"
+    return ctx.finish, "moderngl finish (GIL held)"
