@@ -48,3 +48,12 @@ def serve(contender) -> None:
         except Exception as exc:  # reported to the driver, which stops the run with it
             reply = {"ok": False, "error": f"{type(exc).__name__}: {exc}", "trace": traceback.format_exc()}
         proto.write(json.dumps(reply) + "\n")
+
+
+def pillow_png_level1(pixels) -> bytes:
+    """The peers' PNG encode: Pillow at zlib level 1 of a (h, w, 3) uint8 top-down image."""
+    import io
+    from PIL import Image
+    buf = io.BytesIO()
+    Image.fromarray(pixels).save(buf, format="PNG", compress_level=1)
+    return buf.getvalue()

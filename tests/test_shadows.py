@@ -242,29 +242,28 @@ def test_no_acne_at_any_angle_or_scale(render, kind, elevation, scale):
 
 
 # ---------------------------------------------------------------------------- filters
+def assert_fractional_only_near_edges(render, light, pcf_radius: float, band_texels: float) -> None:
+    """PCF: some plane pixels are fractional, and all of them lie within `band_texels`
+    texel footprints of the exact outline."""
+    scene = sphere_scene(light, filter="pcf", pcf_radius=pcf_radius)
+    img = render(public(scene))[..., 0]
+    P, on = plane_pixels(scene)
+    frac = on & (img > 0) & (img < 255)
+    assert frac.sum() > 50
+    near = band(P, light, scene["_occluders"], band_texels * texel_footprint(P, light, 512, PLANE))
+    assert int((frac & ~near).sum()) == 0
+
+
 def test_hard_is_binary_and_pcf_fractional_only_near_edges(render):
     light = LIGHTS["spot"]
     hard = render(public(sphere_scene(light)))[..., 0]
     assert set(np.unique(hard)) <= {0, 255}
-    scene = sphere_scene(light, filter="pcf", pcf_radius=2)
-    img = render(public(scene))[..., 0]
-    P, on = plane_pixels(scene)
-    frac = on & (img > 0) & (img < 255)
-    assert frac.sum() > 50
     # (radius + 1) texels of footprint each side of the exact outline hold every fractional pixel.
-    near = band(P, light, scene["_occluders"], 3.5 * texel_footprint(P, light, 512, PLANE))
-    assert int((frac & ~near).sum()) == 0
+    assert_fractional_only_near_edges(render, light, pcf_radius=2, band_texels=3.5)
 
 
 def test_pcf_point_light_is_fractional_near_edges(render):
-    light = LIGHTS["point"]
-    scene = sphere_scene(light, filter="pcf", pcf_radius=1.5)
-    img = render(public(scene))[..., 0]
-    P, on = plane_pixels(scene)
-    frac = on & (img > 0) & (img < 255)
-    assert frac.sum() > 50
-    near = band(P, light, scene["_occluders"], 3.0 * texel_footprint(P, light, 512, PLANE))
-    assert int((frac & ~near).sum()) == 0
+    assert_fractional_only_near_edges(render, LIGHTS["point"], pcf_radius=1.5, band_texels=3.0)
 
 
 # ---------------------------------------------------------------------------- the equation

@@ -9,7 +9,6 @@ and its material model is metallic-roughness PBR.
 """
 from __future__ import annotations
 
-import io
 import math
 import os
 import sys
@@ -22,7 +21,7 @@ import numpy as np                                           # noqa: E402
 
 from common import casts_shadows                             # noqa: E402
 from gl_loop import _primitives, look_at, model_matrix, surface_for  # noqa: E402
-from stdio_worker import serve                               # noqa: E402
+from stdio_worker import pillow_png_level1, serve                               # noqa: E402
 
 
 class PyrenderPeer:
@@ -72,10 +71,7 @@ class PyrenderPeer:
         return color
 
     def encode(self, pixels):
-        from PIL import Image
-        buf = io.BytesIO()
-        Image.fromarray(pixels).save(buf, format="PNG", compress_level=1)
-        return buf.getvalue()
+        return pillow_png_level1(pixels)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,6 @@ at zlib level 1.
 """
 from __future__ import annotations
 
-import io
 import os
 import sys
 from pathlib import Path
@@ -21,7 +20,7 @@ import numpy as np                                      # noqa: E402
 
 from common import casts_shadows                        # noqa: E402
 from gl_loop import _primitives, surface_for            # noqa: E402
-from stdio_worker import serve                          # noqa: E402
+from stdio_worker import pillow_png_level1, serve                          # noqa: E402
 
 
 def _orientation(obj):
@@ -83,10 +82,7 @@ class PyVistaPeer:
         return self.pl.screenshot(None, return_img=True)
 
     def encode(self, pixels):
-        from PIL import Image
-        buf = io.BytesIO()
-        Image.fromarray(pixels).save(buf, format="PNG", compress_level=1)
-        return buf.getvalue()
+        return pillow_png_level1(pixels)
 
 
 if __name__ == "__main__":
