@@ -1,12 +1,13 @@
-"""GET /: the browser playground (plain HTML, CSS and JavaScript in `app/static/`)."""
+"""GET /: the browser playground (plain HTML, CSS and JavaScript in the top-level `static/`)."""
 from __future__ import annotations
-
-from pathlib import Path
 
 from fastapi import APIRouter
 from fastapi.responses import FileResponse
 
-STATIC_DIR = Path(__file__).resolve().parents[1] / "static"
+from renderer.package_data import package_folder
+
+# Installed as `app/static/`; the top-level `static/` of a source checkout (renderer.package_data).
+STATIC_DIR = package_folder("app", "static")
 
 router = APIRouter(tags=["playground"])
 

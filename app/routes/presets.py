@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import functools
 import json
-from pathlib import Path
 from typing import Any
 
 from fastapi import APIRouter, HTTPException, Path as PathParam
 
-PRESETS_DIR = Path(__file__).resolve().parents[1] / "presets"
+from renderer.package_data import package_folder
+
+PRESETS_DIR = package_folder("app", "presets")
 
 router = APIRouter(tags=["presets"])
 

@@ -12,7 +12,10 @@ import functools
 import re
 from pathlib import Path
 
-SHADER_DIR = Path(__file__).resolve().parents[2] / "shaders"
+from ..package_data import package_folder
+
+# The installed `renderer/shaders/` or, in a source checkout, the top-level `shaders/` (package_data).
+SHADER_DIR = package_folder("renderer", "shaders")
 GLSL_VERSION = "#version 410 core"
 _INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([\w./-]+)[>"]\s*$')
 _MAX_DEPTH = 8

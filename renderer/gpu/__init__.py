@@ -1,0 +1,1 @@
+"""GL objects owned by the render thread: the context, programs, buffers, textures, shader sources."""
