@@ -1,0 +1,218 @@
+"""A real `shaded serve` process, and a meter for what one attack costs it.
+
+    with hostile_server(SHADED_WORKERS="1") as srv:
+        m = measure(srv, lambda: post(srv.url + "/render", body))
+        assert m.result.status == 422 and m.seconds < 1.0
+        assert m.rss_growth_mb < 150 and m.worst_healthz_ms < 100
+
+`measure` runs the attack while two threads watch the server: one samples
+the resident memory of the whole process tree (the server and every child
+it starts) every 10 ms, the other asks `/healthz` over and over on a kept
+connection and records the slowest answer. Growth is the peak over the
+baseline taken just before the attack.
+"""
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import http.client
+import os
+import subprocess
+import sys
+import threading
+import time
+import urllib.parse
+from pathlib import Path
+from typing import Any, Callable, Iterator, Optional
+
+from serving import free_port, wait_ready
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclasses.dataclass
+class Server:
+    url: str
+    proc: subprocess.Popen
+    log_path: Path
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def rss_mb(self) -> float:
+        """Resident memory of the server and all its descendants, in MiB."""
+        return sum(_rss_kb(p) for p in _tree(self.pid)) / 1024.0
+
+    def log(self) -> str:
+        return self.log_path.read_text(errors="replace")
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    task_dir = Path(f"/proc/{pid}/task")
+    try:
+        tasks = list(task_dir.iterdir())
+    except OSError:
+        return out
+    for t in tasks:
+        try:
+            out += [int(c) for c in (t / "children").read_text().split()]
+        except OSError:
+            continue
+    return out
+
+
+def _tree(pid: int) -> list[int]:
+    seen, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        seen.append(p)
+        todo += _children(p)
+    return seen
+
+
+def _rss_kb(pid: int) -> int:
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+    except OSError:
+        pass  # the process ended between listing and reading: it holds no memory now
+    return 0
+
+
+@contextlib.contextmanager
+def hostile_server(*args: str, ready_timeout: float = 60.0, **env: str) -> Iterator[Server]:
+    """`shaded serve` on a free loopback port (one worker unless SHADED_WORKERS says otherwise).
+
+    Keyword arguments become environment variables (SHADED_* settings);
+    positional ones are extra `shaded serve` arguments.
+    """
+    port = free_port()
+    environ = {**os.environ, "SHADED_WORKERS": "1", "SHADED_LOG_FORMAT": "text", **env}
+    environ.pop("PROMETHEUS_MULTIPROC_DIR", None)
+    log_path = Path(os.environ.get("TMPDIR", "/tmp")) / f"shaded-hostile-{port}.log"
+    with open(log_path, "wb") as log:
+        proc = subprocess.Popen([sys.executable, "-m", "app.cli", "serve", "--host", "127.0.0.1",
+                                 "--port", str(port), *args], cwd=ROOT, env=environ,
+                                stdout=log, stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + ready_timeout
+        while True:
+            try:
+                wait_ready(url, proc, timeout=max(deadline - time.monotonic(), 0.1))
+                break
+            except AssertionError:
+                if proc.poll() is not None or time.monotonic() >= deadline:
+                    raise AssertionError(f"server did not become ready:\n{log_path.read_text()[-3000:]}")
+        yield Server(url, proc, log_path)
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(5)
+
+
+@dataclasses.dataclass
+class Answer:
+    status: int
+    headers: dict
+    body: bytes
+
+    def json(self) -> Any:
+        import json
+        return json.loads(self.body)
+
+
+def request(url: str, method: str = "POST", body: bytes = b"", headers: Optional[dict] = None,
+            timeout: float = 120.0) -> Answer:
+    """One request on a fresh connection; any status is returned, never raised."""
+    u = urllib.parse.urlsplit(url)
+    conn = http.client.HTTPConnection(u.hostname, u.port, timeout=timeout)
+    try:
+        hdrs = {"Content-Type": "application/json", **(headers or {})}
+        conn.request(method, u.path + (f"?{u.query}" if u.query else ""), body=body, headers=hdrs)
+        r = conn.getresponse()
+        return Answer(r.status, {k.lower(): v for k, v in r.getheaders()}, r.read())
+    finally:
+        conn.close()
+
+
+def post(url: str, body: bytes | str, **kw) -> Answer:
+    return request(url, "POST", body.encode() if isinstance(body, str) else body, **kw)
+
+
+@dataclasses.dataclass
+class Measure:
+    result: Any                 # what the attack returned
+    seconds: float              # the attack's wall time
+    rss_baseline_mb: float
+    rss_peak_mb: float
+    worst_healthz_ms: float     # slowest /healthz answer while the attack ran
+    healthz_count: int          # /healthz answers seen while the attack ran
+    healthz_errors: list        # non-200 answers or failures of /healthz
+
+    @property
+    def rss_growth_mb(self) -> float:
+        return max(self.rss_peak_mb - self.rss_baseline_mb, 0.0)
+
+    def row(self, name: str) -> dict:
+        """One row of the hostile-input table the docs show."""
+        status = getattr(self.result, "status", None)
+        return {"attack": name, "status": status, "seconds": round(self.seconds, 3),
+                "rss_growth_mb": round(self.rss_growth_mb, 1), "worst_healthz_ms": round(self.worst_healthz_ms, 1)}
+
+
+def measure(srv: Server, attack: Callable[[], Any], healthz_timeout: float = 30.0) -> Measure:
+    """Run `attack()` while sampling the server's memory and its /healthz latency."""
+    stop = threading.Event()
+    peak = [srv.rss_mb()]
+    baseline = peak[0]
+    lat: list[float] = []
+    errors: list = []
+
+    def sample_rss():
+        while not stop.is_set():
+            peak[0] = max(peak[0], srv.rss_mb())
+            stop.wait(0.01)
+
+    def poll_healthz():
+        u = urllib.parse.urlsplit(srv.url)
+        conn = None
+        while not stop.is_set():
+            t0 = time.perf_counter()
+            try:
+                if conn is None:
+                    conn = http.client.HTTPConnection(u.hostname, u.port, timeout=healthz_timeout)
+                conn.request("GET", "/healthz")
+                r = conn.getresponse()
+                r.read()
+                if r.status != 200:
+                    errors.append(r.status)
+            except (OSError, http.client.HTTPException) as exc:
+                errors.append(type(exc).__name__)
+                if conn is not None:
+                    conn.close()
+                conn = None
+            lat.append((time.perf_counter() - t0) * 1e3)
+            stop.wait(0.005)
+        if conn is not None:
+            conn.close()
+
+    threads = [threading.Thread(target=sample_rss, daemon=True), threading.Thread(target=poll_healthz, daemon=True)]
+    for t in threads:
+        t.start()
+    time.sleep(0.05)
+    t0 = time.perf_counter()
+    try:
+        result = attack()
+    finally:
+        seconds = time.perf_counter() - t0
+        stop.set()
+        for t in threads:
+            t.join(healthz_timeout + 5)
+    return Measure(result, seconds, baseline, peak[0], max(lat, default=0.0), len(lat), errors)
