@@ -7,6 +7,35 @@ import sys
 from pathlib import Path
 
 
+# The image format an output file's suffix names (`-o picture.jpg`).
+_SUFFIX_FORMATS = {".png": "png", ".jpg": "jpeg", ".jpeg": "jpeg", ".webp": "webp"}
+
+
+def _fail(message: str) -> int:
+    print(f"shaded render: {message}", file=sys.stderr)
+    return 2
+
+
+def _output_format(data: dict, output: str) -> str | None:
+    """The format to write: the scene's `output.format`, or the one the file's suffix names.
+
+    Returns an error message when the two disagree or the suffix names no format.
+    """
+    if output == "-":
+        return None
+    suffix = Path(output).suffix.lower()
+    named = _SUFFIX_FORMATS.get(suffix)
+    given = (data.get("output") or {}).get("format") if isinstance(data.get("output", {}), dict) else None
+    if named is None:
+        return f"cannot tell the image format from {output!r}: use a .png, .jpg, .jpeg or .webp name"
+    if given is not None and given != named:
+        return f"the scene asks for output.format {given!r} but {output!r} names {named!r}"
+    out = data.setdefault("output", {})
+    if isinstance(out, dict):
+        out["format"] = named
+    return None
+
+
 def _render(args) -> int:
     from pydantic import ValidationError
 
@@ -14,21 +43,39 @@ def _render(args) -> int:
     from renderer.encode import encode_image
     from renderer.scene import Scene
 
-    text = sys.stdin.read() if args.scene == "-" else Path(args.scene).read_text()
     try:
-        scene = Scene.model_validate(json.loads(text))
-    except ValidationError as exc:
-        print(f"invalid scene: {exc}", file=sys.stderr)
-        return 2
+        text = sys.stdin.read() if args.scene == "-" else Path(args.scene).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return _fail(f"no scene file {args.scene!r}")
+    except UnicodeDecodeError:
+        return _fail(f"the scene file {args.scene!r} is not UTF-8 text")
+    except OSError as exc:
+        return _fail(f"cannot read the scene file {args.scene!r}: {exc.strerror}")
+    if args.output != "-":
+        folder = Path(args.output).resolve().parent
+        if not folder.is_dir():
+            return _fail(f"the output folder {str(folder)!r} does not exist")
+    try:
+        data = json.loads(text)
     except json.JSONDecodeError as exc:
-        print(f"invalid JSON: {exc}", file=sys.stderr)
-        return 2
+        return _fail(f"invalid JSON in {args.scene!r}: {exc}")
+    if isinstance(data, dict):
+        problem = _output_format(data, args.output)
+        if problem is not None:
+            return _fail(problem)
+    try:
+        scene = Scene.model_validate(data)
+    except ValidationError as exc:
+        return _fail(f"invalid scene: {exc}")
     frame = render_frame(scene)
-    data = encode_image(frame.pixels, scene.output)
+    body = encode_image(frame.pixels, scene.output)
     if args.output == "-":
-        sys.stdout.buffer.write(data)
+        sys.stdout.buffer.write(body)
     else:
-        Path(args.output).write_bytes(data)
+        try:
+            Path(args.output).write_bytes(body)
+        except OSError as exc:
+            return _fail(f"cannot write {args.output!r}: {exc.strerror}")
     if args.verbose:
         print(" ".join(f"{k}={v:.2f}ms" for k, v in frame.timings.items()), file=sys.stderr)
         print("features: " + ", ".join(frame.features), file=sys.stderr)
@@ -69,7 +116,9 @@ def main(argv: list[str] | None = None) -> int:
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("render", help="render a scene JSON file to an image")
     r.add_argument("scene", help="scene JSON file, or - for standard input")
-    r.add_argument("-o", "--output", default="out.png", help="image file to write, or - for standard output")
+    r.add_argument("-o", "--output", default="out.png",
+                   help="image file to write (default: out.png in the current folder), or - for standard output; "
+                        "its suffix (.png, .jpg, .jpeg, .webp) sets output.format")
     r.add_argument("-v", "--verbose", action="store_true", help="print stage timings and features")
     r.set_defaults(fn=_render)
     s = sub.add_parser("serve", help="serve the HTTP API (the same app as `uvicorn app.main:app`)")
