@@ -15,6 +15,8 @@ from playwright.sync_api import expect, sync_playwright
 
 from serving import ROOT, uvicorn_server
 
+pytestmark = pytest.mark.browser
+
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
         "--disable-sync", "--no-first-run"]
