@@ -3,19 +3,28 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-HOST   ?= 0.0.0.0
+# `make run` needs only the service's own dependencies; `make test` adds the test extra.
+RUN_STAMP := $(VENV)/.installed-run
+# The settings' default: reachable from this machine only. `make run HOST=0.0.0.0` serves the network.
+HOST   ?= 127.0.0.1
 PORT   ?= 8000
 # Two worker processes, each rasterising on its own thread, measured (bench/load)
 # at least as fast as one process with llvmpipe's threads on 2 cores.
 WORKERS        ?= 2
 LP_NUM_THREADS ?= 0
 
-.PHONY: run test egl chromium gallery venv clean bench bench-peers bench-floor bench-load bench-leave-out bench-versus
+.PHONY: run test test-quick egl chromium gallery venv clean bench bench-peers bench-floor bench-load bench-leave-out bench-versus
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
+	touch $@ $(RUN_STAMP)
+
+$(RUN_STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e .
 	touch $@
 
 venv: $(STAMP)
@@ -26,11 +35,15 @@ egl:
 chromium:
 	@bash scripts/ensure-chromium.sh
 
-run: $(STAMP) egl
+run: $(RUN_STAMP) egl
 	LP_NUM_THREADS=$(LP_NUM_THREADS) $(BIN)/shaded serve --host $(HOST) --port $(PORT) --workers $(WORKERS)
 
 test: $(STAMP) egl chromium
 	$(BIN)/python -m pytest -q
+
+# The suite without the families that build, install, attack or open a browser: a few minutes.
+test-quick: $(STAMP) egl
+	$(BIN)/python -m pytest -q -m "not (wheel or container or docs or client or hostile or browser)"
 
 gallery: $(STAMP) egl
 	$(BIN)/python scripts/gallery.py
