@@ -15,7 +15,7 @@ from .middleware import RequestContext
 from .render_queue import RenderQueue
 from .result_cache import ResultCache
 from .schema_limits import apply_limits
-from .routes import compare, health, metrics, playground, presets, render
+from .routes import api_docs, compare, health, metrics, playground, presets, render
 from .settings import Settings, get_settings
 
 DESCRIPTION = """\
@@ -44,7 +44,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             app.state.queue.close()
             metrics_registry.worker_exited()
 
-    app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
+    # /docs and /redoc from assets served here, never a CDN (app/routes/api_docs.py).
+    app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan,
+                  docs_url=None, redoc_url=None)
     app.state.settings = settings
     app.include_router(render.router)
     app.include_router(compare.router)
@@ -54,6 +56,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(playground.router)
     app.mount("/static", StaticFiles(directory=playground.STATIC_DIR), name="static")
     app.include_router(metrics.router)
+    api_docs.mount(app)
     app.add_middleware(RequestContext)
 
     def openapi() -> dict:
