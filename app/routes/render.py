@@ -27,9 +27,10 @@ _SCENE_BODY = {
 
 _RETRY_AFTER = {"Retry-After": {"description": "Seconds to wait before trying again.",
                                  "schema": {"type": "integer", "minimum": 1}}}
+_IMAGE = {"schema": {"type": "string", "format": "binary"}}  # the encoded bytes, for client generators
 _IMAGE_RESPONSES = {
     200: {"description": "The rendered image, with `Server-Timing`, `X-Render-Features` and `ETag` headers.",
-          "content": {"image/png": {}, "image/jpeg": {}, "image/webp": {}}},
+          "content": {"image/png": _IMAGE, "image/jpeg": _IMAGE, "image/webp": _IMAGE}},
     304: {"description": "`If-None-Match` names this scene's ETag: the image the client has is current."},
     408: {"description": "The client did not send the whole body within the read timeout."},
     413: {"description": "The request body is over the limit."},

@@ -5,9 +5,10 @@ import hashlib
 from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
-from pydantic import ConfigDict, Field, PlainSerializer, PlainValidator, PrivateAttr, WithJsonSchema, model_validator
+from pydantic import Field, PlainSerializer, PlainValidator, PrivateAttr, WithJsonSchema, model_validator
 
 from ..limits import get_limits
+from .alternatives import Alternative, OneOfSchema
 from .base import StrictModel
 from .material import Material
 from .texture import Bump, Texture
@@ -143,14 +144,16 @@ Normals = _array_validator(3, float, "normals")
 UVs = _array_validator(2, float, "uvs")
 
 
-class Mesh(ObjectBase):
-    model_config = ConfigDict(json_schema_extra={"anyOf": [
-        {"required": ["data"], "properties": {"data": {"type": "string"}, "vertices": {"type": "null"},
-                                              "faces": {"type": "null"}, "normals": {"type": "null"},
-                                              "uvs": {"type": "null"}}},
-        {"required": ["vertices", "faces"], "properties": {"vertices": {"type": "array"}, "faces": {"type": "array"},
-                                                           "data": {"type": "null"}, "format": {"type": "null"}}},
-    ]})
+class Mesh(OneOfSchema, ObjectBase):
+    """A triangle mesh: a mesh file (`data`) or inline arrays (`vertices`, `faces`)."""
+
+    # The schema is the oneOf of the two (renderer/scene/alternatives.py says why); validation is below.
+    schema_alternatives = (
+        Alternative("MeshFile", "A triangle mesh read from an OBJ, PLY, STL or GLB file.",
+                    required=("data",), leaves_out=("vertices", "faces", "normals", "uvs")),
+        Alternative("MeshArrays", "A triangle mesh given as inline arrays.",
+                    required=("vertices", "faces"), leaves_out=("data", "format")),
+    )
     shape: Literal["mesh"] = Field(description="A triangle mesh: inline arrays or a mesh file.")
     data: Optional[str] = Field(None, description="An OBJ, PLY, STL or GLB file as a data URI or base64.")
     format: Optional[Literal["obj", "ply", "stl", "glb"]] = Field(

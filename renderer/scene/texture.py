@@ -15,9 +15,10 @@ import warnings
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import Field, PrivateAttr, model_validator
 
 from ..limits import get_limits
+from .alternatives import Alternative, OneOfSchema
 from .base import StrictModel
 from .types import Color, Finite, Positive, Vec2
 
@@ -98,13 +99,19 @@ class Procedural(StrictModel):
     seed: int = Field(0, strict=True, ge=0, le=2**31 - 1, description="Seed of `noise`.")
 
 
-class TextureSource(StrictModel):
+def _image_or_procedural(image: tuple[str, str], procedural: tuple[str, str]) -> tuple[Alternative, ...]:
+    """The schema's two branches of a texture source, each (name, description): `image` or `procedural`."""
+    return (Alternative(*image, required=("image",), leaves_out=("procedural",)),
+            Alternative(*procedural, required=("procedural",), leaves_out=("image",)))
+
+
+class TextureSource(OneOfSchema):
     """Where texture values come from and how (s, t) addresses them."""
 
-    model_config = ConfigDict(json_schema_extra={"anyOf": [
-        {"required": ["image"], "properties": {"image": {"type": "string"}, "procedural": {"type": "null"}}},
-        {"required": ["procedural"], "properties": {"procedural": {"type": "object"}, "image": {"type": "null"}}},
-    ]})
+    # The schema is the oneOf of the two (renderer/scene/alternatives.py says why); `_decode` validates.
+    schema_alternatives = _image_or_procedural(
+        ("ImageSource", "Values read from a PNG, JPEG or WebP image (a bump's height: its luminance)."),
+        ("ProceduralSource", "Values of a procedural function of (s, t)."))
 
     image: Optional[str] = Field(None, description="A PNG, JPEG or WebP image as a data URI or base64.")
     procedural: Optional[Procedural] = Field(None, description="A procedural texture instead of an image.")
@@ -140,6 +147,11 @@ class TextureSource(StrictModel):
 
 
 class Texture(TextureSource):
+    """A texture: a source of colours and how they combine with the lighting."""
+
+    schema_alternatives = _image_or_procedural(
+        ("ImageTexture", "A texture read from a PNG, JPEG or WebP image."),
+        ("ProceduralTexture", "A texture computed by a procedural function of (s, t)."))
     mode: Literal["modulate", "replace"] = Field(
         "modulate",
         description="replace: I = T, no lighting (a glowing object). modulate: "
