@@ -44,9 +44,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             app.state.queue.close()
             metrics_registry.worker_exited()
 
-    # /docs and /redoc from assets served here, never a CDN (app/routes/api_docs.py).
+    # /docs and /redoc from assets served here, never a CDN (app/routes/api_docs.py). Each operationId
+    # is its route function's name (`render`, `render_compare`): the names generated clients call.
     app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan,
-                  docs_url=None, redoc_url=None)
+                  docs_url=None, redoc_url=None, generate_unique_id_function=lambda route: route.name)
     app.state.settings = settings
     app.include_router(render.router)
     app.include_router(compare.router)

@@ -143,6 +143,8 @@ def test_the_other_branchs_fields_as_null():
 def test_the_document_is_valid_openapi():
     validate_spec(SPEC)
     assert SPEC["openapi"].startswith("3.1")
+    ids = [op["operationId"] for path in SPEC["paths"].values() for op in path.values()]
+    assert len(ids) == len(set(ids)) and {"render", "render_compare"} <= set(ids)
     for name in ("Mesh", "Texture", "TextureSource"):
         schema = SPEC["components"]["schemas"][name]
         assert set(schema) == {"oneOf", "title", "description"}, name
@@ -180,8 +182,8 @@ def test_a_generated_client_renders(tmp_path, monkeypatch):
         monkeypatch.syspath_prepend(str(tmp_path))
         try:
             client_pkg = importlib.import_module(PACKAGE)
-            render = importlib.import_module(f"{PACKAGE}.api.render.render_render_post")
-            importlib.import_module(f"{PACKAGE}.api.render.render_compare_render_compare_post")
+            render = importlib.import_module(f"{PACKAGE}.api.render.render")
+            importlib.import_module(f"{PACKAGE}.api.render.render_compare")
             m = importlib.import_module(f"{PACKAGE}.models")
             types = importlib.import_module(f"{PACKAGE}.types")
 
