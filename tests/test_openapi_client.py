@@ -159,10 +159,10 @@ def test_the_document_is_valid_openapi():
 def _generate(spec_path: Path, out: Path) -> str:
     config = out.parent / "generator.json"
     config.write_text(json.dumps(GENERATOR_CONFIG))
-    bindir = Path(sys.executable).parent  # the generator and the ruff it formats with are in this venv
+    bindir = Path(sys.executable).parent  # the ruff the generator formats its output with is beside it
     proc = subprocess.run(
-        [str(bindir / "openapi-python-client"), "generate", "--path", str(spec_path), "--output-path", str(out),
-         "--meta", "none", "--config", str(config)],
+        [sys.executable, "-m", "openapi_python_client", "generate", "--path", str(spec_path),
+         "--output-path", str(out), "--meta", "none", "--config", str(config)],
         capture_output=True, text=True, timeout=120, env={"PATH": f"{bindir}:/usr/bin:/bin"})
     log = proc.stdout + proc.stderr
     assert proc.returncode == 0, log
