@@ -1,0 +1,67 @@
+# The documentation site: `make docs` (mkdocs build --strict) writes it to site/;
+# `.venv/bin/mkdocs serve` shows it while editing. tests/test_docs.py builds it too.
+site_name: shaded
+site_description: A web service that renders shaded images of 3D scenes.
+docs_dir: docs
+site_dir: site
+strict: true
+
+theme:
+  name: material
+  # Offline: no web fonts from a CDN; the system's fonts serve.
+  font: false
+  features:
+    - navigation.sections
+    - navigation.top
+    - navigation.footer
+    - toc.follow
+    - content.code.copy
+    - search.highlight
+  palette:
+    - scheme: default
+      primary: blue grey
+      accent: deep orange
+
+hooks:
+  - docs/hooks/generated.py
+
+# The hook's source is not a page.
+exclude_docs: |
+  hooks/
+
+markdown_extensions:
+  - toc:
+      permalink: true
+  - tables
+  - admonition
+  - attr_list
+  - md_in_html
+  - pymdownx.details
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.tabbed:
+      alternate_style: true
+
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Scenes:
+      - The scene format: scenes.md
+      - Scene reference: reference/scene.md
+      - Gallery: gallery.md
+  - How it renders:
+      - Lighting and decisions: lighting.md
+      - Textures and bump mapping: textures.md
+      - Shadows: shadows.md
+  - Accuracy: accuracy.md
+  - Performance: performance.md
+  - Running it:
+      - Operations and limits: operations.md
+      - Deployment: deploy.md
+  - Architecture: architecture.md
