@@ -129,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     s.set_defaults(fn=_serve)
     rp = sub.add_parser("report", help="measure error against run time for every quality knob")
     rp.add_argument("--quick", action="store_true", help="a small suite that finishes in under a minute")
-    rp.add_argument("--out", default="report", help="directory for report.csv and report.png")
+    rp.add_argument("--out", default="report", help="directory for report.csv, report.md and report.png")
     rp.add_argument("--size", type=int, default=None, help="image side in pixels (96 quick, 256 full)")
     rp.add_argument("--repeats", type=int, default=None, help="timed renders per setting (3 quick, 7 full)")
     rp.add_argument("--scenes", nargs="*", default=None, help="only these scenes of the suite")

@@ -9,6 +9,7 @@ nothing beyond the standard library and numpy: the peers' environments
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import json
 import math
@@ -16,10 +17,13 @@ import os
 import platform
 import statistics
 import subprocess
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SCENE = ROOT.parent / "shared" / "bench-scene.json"
+# What each benchmark printed, kept where the documentation includes it (docs/performance.md).
+RESULTS = ROOT / "bench" / "results"
 
 #: variant name → what it changes in the bench scene
 VARIANTS = {
@@ -38,6 +42,45 @@ def frame_arguments(parser: argparse.ArgumentParser, frames: int = 30, warmup: i
     """--frames (timed frames per contender) and --warmup (untimed frames first)."""
     parser.add_argument("--frames", type=int, default=frames)
     parser.add_argument("--warmup", type=int, default=warmup)
+
+
+def results_argument(parser: argparse.ArgumentParser, name: str) -> None:
+    """--out: the file that gets a copy of what the benchmark prints (default bench/results/NAME.md)."""
+    default = RESULTS / f"{name}.md"
+    parser.add_argument("--out", default=str(default),
+                        help=f"also write the results here (default {default.relative_to(ROOT)}; '-' for none)")
+
+
+class _Tee:
+    def __init__(self, stream):
+        self.stream, self.parts = stream, []
+
+    def write(self, text: str) -> int:
+        self.parts.append(text)
+        return self.stream.write(text)
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+
+@contextlib.contextmanager
+def results_to(path: str):
+    """Standard output goes on to the terminal and, once the block ends without an error, to
+    `path` as a whole (a failed run leaves the previous results in place)."""
+    if path == "-":
+        yield
+        return
+    tee = _Tee(sys.stdout)
+    sys.stdout = tee
+    try:
+        yield
+    finally:
+        sys.stdout = tee.stream
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".partial")
+    tmp.write_text("".join(tee.parts), encoding="utf-8")
+    tmp.replace(out)
 
 
 def load_scene(path: str) -> dict:

@@ -17,7 +17,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parent), str(HERE)]
 
-from common import ROOT, frame_arguments, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
+from common import ROOT, frame_arguments, git_revision, load_scene, machine, markdown_table, median, results_argument, results_to, scene_argument, spun, variant  # noqa: E402
 from worker_client import Worker  # noqa: E402
 
 
@@ -25,45 +25,47 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     scene_argument(ap)
     frame_arguments(ap)
+    results_argument(ap, "floor")
     args = ap.parse_args()
-    base = load_scene(args.scene)
-    print(f"# bench/floor — {machine()}, commit {git_revision()}, medians of {args.frames} frames\n")
-    loops = {}
-    for name in ("bench", "no-shadow", "1024"):
-        for enc in ("shaded", "pillow1"):
-            w = Worker(f"{name}/{enc}", [sys.executable, str(ROOT / "bench/peers/floor_worker.py"), enc],
-                       env={"PYTHONPATH": str(ROOT)}, cwd=str(ROOT))
-            s = variant(base, name)
-            info = w.call({"op": "setup", "scene": s})["info"]
-            loops[(name, enc)] = (w, s, info, {"render": [], "encode": []})
-    keys = list(loops)
-    try:
-        for i in range(-args.warmup, args.frames):
-            k = i % len(keys)
-            for key in keys[k:] + keys[:k]:
-                w, s, _, t = loops[key]
-                r = w.call({"op": "frame", "scene": spun(s, i + args.warmup)})
-                if i >= 0:
-                    t["render"].append(r["render_ms"])
-                    t["encode"].append(r["encode_ms"])
-    finally:
-        for w, *_ in loops.values():
-            w.close()
-    rows = []
-    for name in ("bench", "no-shadow", "1024"):
-        _, s, info, ts = loops[(name, "shaded")]
-        _, _, _, tp = loops[(name, "pillow1")]
-        render = median(ts["render"] + tp["render"])
-        rows.append([f"{name} ({s['width']}×{s['height']})", "yes" if info["shadow_pass"] else "no",
-                     f"{render:.1f}", f"{median(ts['encode']):.2f}", f"{render + median(ts['encode']):.1f}",
-                     f"{median(tp['encode']):.2f}", f"{render + median(tp['encode']):.1f}"])
-    print(markdown_table(["scene", "shadow pass", "render + readback (ms)", "shaded fast PNG (ms)",
-                          "floor total, shaded PNG (ms)", "Pillow level 1 (ms)", "floor total, Pillow 1 (ms)"], rows))
-    print()
-    sys.stdout.flush()
-    import encoders
-    sys.argv = [sys.argv[0], args.scene, "--frames", str(args.frames)]
-    return encoders.main()
+    with results_to(args.out):
+        base = load_scene(args.scene)
+        print(f"# bench/floor — {machine()}, commit {git_revision()}, medians of {args.frames} frames\n")
+        loops = {}
+        for name in ("bench", "no-shadow", "1024"):
+            for enc in ("shaded", "pillow1"):
+                w = Worker(f"{name}/{enc}", [sys.executable, str(ROOT / "bench/peers/floor_worker.py"), enc],
+                           env={"PYTHONPATH": str(ROOT)}, cwd=str(ROOT))
+                s = variant(base, name)
+                info = w.call({"op": "setup", "scene": s})["info"]
+                loops[(name, enc)] = (w, s, info, {"render": [], "encode": []})
+        keys = list(loops)
+        try:
+            for i in range(-args.warmup, args.frames):
+                k = i % len(keys)
+                for key in keys[k:] + keys[:k]:
+                    w, s, _, t = loops[key]
+                    r = w.call({"op": "frame", "scene": spun(s, i + args.warmup)})
+                    if i >= 0:
+                        t["render"].append(r["render_ms"])
+                        t["encode"].append(r["encode_ms"])
+        finally:
+            for w, *_ in loops.values():
+                w.close()
+        rows = []
+        for name in ("bench", "no-shadow", "1024"):
+            _, s, info, ts = loops[(name, "shaded")]
+            _, _, _, tp = loops[(name, "pillow1")]
+            render = median(ts["render"] + tp["render"])
+            rows.append([f"{name} ({s['width']}×{s['height']})", "yes" if info["shadow_pass"] else "no",
+                         f"{render:.1f}", f"{median(ts['encode']):.2f}", f"{render + median(ts['encode']):.1f}",
+                         f"{median(tp['encode']):.2f}", f"{render + median(tp['encode']):.1f}"])
+        print(markdown_table(["scene", "shadow pass", "render + readback (ms)", "shaded fast PNG (ms)",
+                              "floor total, shaded PNG (ms)", "Pillow level 1 (ms)", "floor total, Pillow 1 (ms)"], rows))
+        print()
+        sys.stdout.flush()
+        import encoders
+        sys.argv = [sys.argv[0], args.scene, "--frames", str(args.frames)]
+        return encoders.main()
 
 
 if __name__ == "__main__":

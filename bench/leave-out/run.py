@@ -22,7 +22,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parent), str(HERE.parents[1])]
 
-from common import first, frame_arguments, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
+from common import first, frame_arguments, git_revision, load_scene, machine, markdown_table, median, results_argument, results_to, scene_argument, spun, variant  # noqa: E402
 
 
 def base_of(scene: dict) -> dict:
@@ -74,44 +74,46 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     scene_argument(ap)
     frame_arguments(ap)
+    results_argument(ap, "leave-out")
     args = ap.parse_args()
-    from renderer.encode import encode_image
-    from renderer.pipeline import Renderer
-    from renderer.scene import Scene
+    with results_to(args.out):
+        from renderer.encode import encode_image
+        from renderer.pipeline import Renderer
+        from renderer.scene import Scene
 
-    base = base_of(load_scene(args.scene))
-    scenes = {n: with_(base, ch) for n, (ch, _) in FEATURES.items()}
-    r = Renderer()
-    times = {n: {"render": [], "encode": []} for n in scenes}
-    ran = {}
-    names = list(scenes)
-    for i in range(-args.warmup, args.frames):
-        k = i % len(names)
-        for n in names[k:] + names[:k]:
-            s = Scene.model_validate(spun(scenes[n], i + args.warmup))
-            t0 = time.perf_counter()
-            frame = r.render(s)
-            t1 = time.perf_counter()
-            encode_image(frame.pixels, s.output)
-            t2 = time.perf_counter()
-            ran[n] = FEATURES[n][1](frame.features)
-            if i >= 0:
-                times[n]["render"].append((t1 - t0) * 1e3)
-                times[n]["encode"].append((t2 - t1) * 1e3)
-    r.release()
-    b = median(times[names[0]]["render"]) + median(times[names[0]]["encode"])
-    rows = []
-    for n in names:
-        tot = median(times[n]["render"]) + median(times[n]["encode"])
-        if not ran[n]:
-            rows.append([n, "–", "–", "–", "not in this build (nothing ran for it)"])
-            continue
-        rows.append([n, f"{median(times[n]['render']):.1f}", f"{tot:.1f}",
-                     "–" if n == names[0] else f"{tot - b:+.1f}", f"{tot / b:.2f}×"])
-    print(f"# bench/leave-out — {machine()}, commit {git_revision()}, in process, "
-          f"{base['width']}×{base['height']}, medians of {args.frames} frames\n")
-    print(markdown_table(["scene", "render (ms)", "render + PNG (ms)", "cost of the feature (ms)", "vs base"], rows))
-    return 0
+        base = base_of(load_scene(args.scene))
+        scenes = {n: with_(base, ch) for n, (ch, _) in FEATURES.items()}
+        r = Renderer()
+        times = {n: {"render": [], "encode": []} for n in scenes}
+        ran = {}
+        names = list(scenes)
+        for i in range(-args.warmup, args.frames):
+            k = i % len(names)
+            for n in names[k:] + names[:k]:
+                s = Scene.model_validate(spun(scenes[n], i + args.warmup))
+                t0 = time.perf_counter()
+                frame = r.render(s)
+                t1 = time.perf_counter()
+                encode_image(frame.pixels, s.output)
+                t2 = time.perf_counter()
+                ran[n] = FEATURES[n][1](frame.features)
+                if i >= 0:
+                    times[n]["render"].append((t1 - t0) * 1e3)
+                    times[n]["encode"].append((t2 - t1) * 1e3)
+        r.release()
+        b = median(times[names[0]]["render"]) + median(times[names[0]]["encode"])
+        rows = []
+        for n in names:
+            tot = median(times[n]["render"]) + median(times[n]["encode"])
+            if not ran[n]:
+                rows.append([n, "–", "–", "–", "not in this build (nothing ran for it)"])
+                continue
+            rows.append([n, f"{median(times[n]['render']):.1f}", f"{tot:.1f}",
+                         "–" if n == names[0] else f"{tot - b:+.1f}", f"{tot / b:.2f}×"])
+        print(f"# bench/leave-out — {machine()}, commit {git_revision()}, in process, "
+              f"{base['width']}×{base['height']}, medians of {args.frames} frames\n")
+        print(markdown_table(["scene", "render (ms)", "render + PNG (ms)", "cost of the feature (ms)", "vs base"], rows))
+        return 0
 
 
 if __name__ == "__main__":

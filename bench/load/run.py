@@ -30,7 +30,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from common import ROOT, git_revision, load_scene, machine, markdown_table, median, p99, scene_argument, spun, variant  # noqa: E402
+from common import ROOT, git_revision, load_scene, machine, markdown_table, median, p99, results_argument, results_to, scene_argument, spun, variant  # noqa: E402
 from http_server import ShadedServer, encode_scene, post_render  # noqa: E402
 from worker_client import Worker  # noqa: E402
 
@@ -142,78 +142,80 @@ def main() -> int:
     ap.add_argument("--clients", default="1,2,4,8")
     ap.add_argument("--setups", default=",".join(str(i) for i in range(len(SETUPS))),
                     help="indices into the set-ups, comma-separated")
+    results_argument(ap, "load")
     args = ap.parse_args()
-    scene = load_scene(args.scene)
-    bodies = [encode_scene(spun(scene, i)) for i in range(360)]
-    clients = [int(c) for c in args.clients.split(",")]
-    chosen = [list(SETUPS)[int(i)] for i in args.setups.split(",")]
-    print(f"# bench/load — {machine()}, commit {git_revision()}, {args.seconds:g} s per step\n")
-    rows, start_rows, floors = [], [], {}
-    for name in chosen:
-        workers, env = SETUPS[name]
-        st = startup(scene, workers, env)
-        start_rows.append([name, f"{st['ready_s']:.2f}", f"{st['first_ms']:.0f}", f"{st['second_ms']:.0f}",
-                           ", ".join(f"{r:.0f}" for r in st["rss"])])
-    # All set-ups' servers stay up (an idle one costs nothing) and take turns in
-    # short slices, so that a disturbance of the machine falls on each alike.
-    servers = {}
-    try:
+    with results_to(args.out):
+        scene = load_scene(args.scene)
+        bodies = [encode_scene(spun(scene, i)) for i in range(360)]
+        clients = [int(c) for c in args.clients.split(",")]
+        chosen = [list(SETUPS)[int(i)] for i in args.setups.split(",")]
+        print(f"# bench/load — {machine()}, commit {git_revision()}, {args.seconds:g} s per step\n")
+        rows, start_rows, floors = [], [], {}
         for name in chosen:
             workers, env = SETUPS[name]
-            servers[name] = ShadedServer(env=env, workers=workers)
-            warm = [servers[name].connection() for _ in range(2 * workers)]
-            for c in warm:
-                post_render(c, bodies[0])
-                c.close()
-        pooled = {(n, c): {"count": 0, "time": 0.0, "lat": [], "errors": []} for n in chosen for c in clients}
-        for rnd in range(args.rounds):
+            st = startup(scene, workers, env)
+            start_rows.append([name, f"{st['ready_s']:.2f}", f"{st['first_ms']:.0f}", f"{st['second_ms']:.0f}",
+                               ", ".join(f"{r:.0f}" for r in st["rss"])])
+        # All set-ups' servers stay up (an idle one costs nothing) and take turns in
+        # short slices, so that a disturbance of the machine falls on each alike.
+        servers = {}
+        try:
+            for name in chosen:
+                workers, env = SETUPS[name]
+                servers[name] = ShadedServer(env=env, workers=workers)
+                warm = [servers[name].connection() for _ in range(2 * workers)]
+                for c in warm:
+                    post_render(c, bodies[0])
+                    c.close()
+            pooled = {(n, c): {"count": 0, "time": 0.0, "lat": [], "errors": []} for n in chosen for c in clients}
+            for rnd in range(args.rounds):
+                for n_clients in clients:
+                    order = chosen[rnd % len(chosen):] + chosen[:rnd % len(chosen)]
+                    for name in order:
+                        r = drive(servers[name], bodies, n_clients, args.seconds / args.rounds)
+                        p = pooled[(name, n_clients)]
+                        p["count"] += r["n"]
+                        p["time"] += r["elapsed"]
+                        p["lat"] += r["lat"]
+                        p["errors"] += r["errors"]
+                print(f"  round {rnd + 1}/{args.rounds} done", file=sys.stderr, flush=True)
+        finally:
+            for srv in servers.values():
+                srv.stop()
+        for name in chosen:
             for n_clients in clients:
-                order = chosen[rnd % len(chosen):] + chosen[:rnd % len(chosen)]
-                for name in order:
-                    r = drive(servers[name], bodies, n_clients, args.seconds / args.rounds)
-                    p = pooled[(name, n_clients)]
-                    p["count"] += r["n"]
-                    p["time"] += r["elapsed"]
-                    p["lat"] += r["lat"]
-                    p["errors"] += r["errors"]
-            print(f"  round {rnd + 1}/{args.rounds} done", file=sys.stderr, flush=True)
-    finally:
-        for srv in servers.values():
-            srv.stop()
-    for name in chosen:
-        for n_clients in clients:
-            p = pooled[(name, n_clients)]
-            rows.append([name, str(n_clients), f"{p['count'] / p['time']:.1f}", f"{median(p['lat']):.1f}",
-                         f"{p99(p['lat']):.1f}", str(p["count"]), "; ".join(sorted(set(p["errors"]))) or "–"])
-    for rnd in range(2):
-        for name in (chosen if rnd == 0 else chosen[::-1]):
-            workers, env = SETUPS[name]
-            a = floor_aggregate(scene, workers, env, args.seconds / 4)
-            b = floor_aggregate(variant(scene, "no-shadow"), workers, env, args.seconds / 4)
-            c = floor_aggregate(scene, workers, env, args.seconds / 4, lean=True)
-            prev = floors.get(name, (0.0, 0.0, 0.0))
-            floors[name] = (prev[0] + a / 2, prev[1] + b / 2, prev[2] + c / 2)
-    best_floor = max(f[0] for f in floors.values())
-    best_floor_ns = max(f[1] for f in floors.values())
-    best_lean = max(f[2] for f in floors.values())
-    print(markdown_table(["set-up", "clients", "requests/s", "p50 (ms)", "p99 (ms)", "requests", "errors"], rows))
-    print()
-    print(markdown_table(["set-up", "floor loops at once", "floor frames/s, bench scene", "floor frames/s, no shadow",
-                          "lean floor frames/s, bench scene"],
-                         [[n, str(SETUPS[n][0]), f"{f[0]:.1f}", f"{f[1]:.1f}", f"{f[2]:.1f}"]
-                          for n, f in floors.items()]))
-    best = {}
-    for r in rows:
-        best[r[0]] = max(best.get(r[0], 0.0), float(r[2]))
-    print()
-    print(markdown_table(["set-up", "best requests/s", "÷ best floor (bench scene)", "÷ best lean floor (bench scene)",
-                          "÷ best floor (no shadow)"],
-                         [[n, f"{b:.1f}", f"{b / best_floor:.0%}", f"{b / best_lean:.0%}", f"{b / best_floor_ns:.0%}"]
-                          for n, b in best.items()]))
-    print()
-    print(markdown_table(["set-up", "start → ready (s)", "first bench render (ms)", "second (ms)",
-                          "RSS per worker after 1024² (MB)"], start_rows))
-    return 0
+                p = pooled[(name, n_clients)]
+                rows.append([name, str(n_clients), f"{p['count'] / p['time']:.1f}", f"{median(p['lat']):.1f}",
+                             f"{p99(p['lat']):.1f}", str(p["count"]), "; ".join(sorted(set(p["errors"]))) or "–"])
+        for rnd in range(2):
+            for name in (chosen if rnd == 0 else chosen[::-1]):
+                workers, env = SETUPS[name]
+                a = floor_aggregate(scene, workers, env, args.seconds / 4)
+                b = floor_aggregate(variant(scene, "no-shadow"), workers, env, args.seconds / 4)
+                c = floor_aggregate(scene, workers, env, args.seconds / 4, lean=True)
+                prev = floors.get(name, (0.0, 0.0, 0.0))
+                floors[name] = (prev[0] + a / 2, prev[1] + b / 2, prev[2] + c / 2)
+        best_floor = max(f[0] for f in floors.values())
+        best_floor_ns = max(f[1] for f in floors.values())
+        best_lean = max(f[2] for f in floors.values())
+        print(markdown_table(["set-up", "clients", "requests/s", "p50 (ms)", "p99 (ms)", "requests", "errors"], rows))
+        print()
+        print(markdown_table(["set-up", "floor loops at once", "floor frames/s, bench scene", "floor frames/s, no shadow",
+                              "lean floor frames/s, bench scene"],
+                             [[n, str(SETUPS[n][0]), f"{f[0]:.1f}", f"{f[1]:.1f}", f"{f[2]:.1f}"]
+                              for n, f in floors.items()]))
+        best = {}
+        for r in rows:
+            best[r[0]] = max(best.get(r[0], 0.0), float(r[2]))
+        print()
+        print(markdown_table(["set-up", "best requests/s", "÷ best floor (bench scene)", "÷ best lean floor (bench scene)",
+                              "÷ best floor (no shadow)"],
+                             [[n, f"{b:.1f}", f"{b / best_floor:.0%}", f"{b / best_lean:.0%}", f"{b / best_floor_ns:.0%}"]
+                              for n, b in best.items()]))
+        print()
+        print(markdown_table(["set-up", "start → ready (s)", "first bench render (ms)", "second (ms)",
+                              "RSS per worker after 1024² (MB)"], start_rows))
+        return 0
 
 
 if __name__ == "__main__":

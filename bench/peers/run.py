@@ -23,7 +23,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from common import ROOT, casts_shadows, frame_arguments, git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
+from common import ROOT, casts_shadows, frame_arguments, git_revision, load_scene, machine, markdown_table, median, results_argument, results_to, scene_argument, spun, variant  # noqa: E402
 from http_server import ShadedServer, encode_scene, post_render, server_timing  # noqa: E402
 from worker_client import Worker, WorkerError  # noqa: E402
 
@@ -129,17 +129,19 @@ def main() -> int:
     ap.add_argument("--variants", default="bench,no-shadow,1024")
     ap.add_argument("--http-trees", default="", help="other source trees served over HTTP in the same rotation")
     ap.add_argument("--out", default=str(ROOT / "bench" / "out"), help="where the last frame of each contender goes")
+    results_argument(ap, "peers")
     args = ap.parse_args()
-    base = load_scene(args.scene)
-    out_dir = Path(args.out)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    print(f"# bench/peers — {machine()}, commit {git_revision()}, medians of {args.frames} frames, "
-          f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}\n")
-    for name in args.variants.split(","):
-        table, _ = run_variant(name, variant(base, name), args.frames, args.warmup, sys.executable, out_dir,
-                               tuple(t for t in args.http_trees.split(",") if t))
-        print(table + "\n", flush=True)
-    return 0
+    with results_to(args.out):
+        base = load_scene(args.scene)
+        out_dir = Path(args.out)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        print(f"# bench/peers — {machine()}, commit {git_revision()}, medians of {args.frames} frames, "
+              f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}\n")
+        for name in args.variants.split(","):
+            table, _ = run_variant(name, variant(base, name), args.frames, args.warmup, sys.executable, out_dir,
+                                   tuple(t for t in args.http_trees.split(",") if t))
+            print(table + "\n", flush=True)
+        return 0
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from common import ROOT, frame_arguments, machine, scene_argument  # noqa: E402
+from common import ROOT, frame_arguments, machine, results_argument, results_to, scene_argument  # noqa: E402
 
 
 def main() -> int:
@@ -36,38 +36,40 @@ def main() -> int:
     ap.add_argument("--trees", default=str(ROOT), help="comma-separated source trees of shaded")
     frame_arguments(ap, frames=60, warmup=3)
     ap.add_argument("--variant", default="bench")
+    results_argument(ap, "versus")
     args = ap.parse_args()
-    env = dict(os.environ, VERSUS_SCENE=str(Path(args.scene).resolve()))
-    names = ["floor", "floor-lean"] + [str(Path(t).resolve()) for t in args.trees.split(",")]
-    procs = {n: subprocess.Popen([sys.executable, str(HERE / "worker.py"), n, args.variant], cwd=str(ROOT),
-                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
-             for n in names}
-    results: dict[str, list[dict]] = {n: [] for n in names}
-    try:
-        for i in range(-args.warmup, args.frames):
-            k = i % len(names)
-            for n in names[k:] + names[:k]:
-                p = procs[n]
-                p.stdin.write(f"{i + args.warmup}\n")
-                p.stdin.flush()
-                line = p.stdout.readline()
-                if not line:
-                    raise SystemExit(f"{n} exited")
-                if i >= 0:
-                    results[n].append(json.loads(line))
-    finally:
-        for p in procs.values():
-            p.stdin.close()
-            p.wait()
-    print(f"# bench/versus — {machine()}, variant {args.variant}, medians of {args.frames} frames, "
-          f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}\n")
-    floor = statistics.median(t["total"] for t in results["floor"])
-    for n in names:
-        rows = results[n]
-        stages = "  ".join(f"{k} {statistics.median(t[k] for t in rows):.2f}" for k in rows[0] if k != "total")
-        total = statistics.median(t["total"] for t in rows)
-        print(f"{n}: total {total:.1f} ms ({total / floor:.2f}× floor)" + (f"; stages (ms): {stages}" if stages else ""))
-    return 0
+    with results_to(args.out):
+        env = dict(os.environ, VERSUS_SCENE=str(Path(args.scene).resolve()))
+        names = ["floor", "floor-lean"] + [str(Path(t).resolve()) for t in args.trees.split(",")]
+        procs = {n: subprocess.Popen([sys.executable, str(HERE / "worker.py"), n, args.variant], cwd=str(ROOT),
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
+                 for n in names}
+        results: dict[str, list[dict]] = {n: [] for n in names}
+        try:
+            for i in range(-args.warmup, args.frames):
+                k = i % len(names)
+                for n in names[k:] + names[:k]:
+                    p = procs[n]
+                    p.stdin.write(f"{i + args.warmup}\n")
+                    p.stdin.flush()
+                    line = p.stdout.readline()
+                    if not line:
+                        raise SystemExit(f"{n} exited")
+                    if i >= 0:
+                        results[n].append(json.loads(line))
+        finally:
+            for p in procs.values():
+                p.stdin.close()
+                p.wait()
+        print(f"# bench/versus — {machine()}, variant {args.variant}, medians of {args.frames} frames, "
+              f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}\n")
+        floor = statistics.median(t["total"] for t in results["floor"])
+        for n in names:
+            rows = results[n]
+            stages = "  ".join(f"{k} {statistics.median(t[k] for t in rows):.2f}" for k in rows[0] if k != "total")
+            total = statistics.median(t["total"] for t in rows)
+            print(f"{n}: total {total:.1f} ms ({total / floor:.2f}× floor)" + (f"; stages (ms): {stages}" if stages else ""))
+        return 0
 
 
 if __name__ == "__main__":

@@ -301,8 +301,10 @@ def report(quick: bool, out_dir: Path, size=None, repeats=None, only=None, strea
     plot(rows, out_dir / "report.png")
     from ..worker import default_thread
     dev = default_thread().renderer.device
-    print(f"shaded report{' --quick' if quick else ''}: {len(rows)} settings in "
-          f"{time.perf_counter() - t0:.1f} s on {dev.renderer}", file=stream)
-    print(format_tables(rows, slopes, skipped), file=stream)
-    print(f"\nwrote {out_dir / 'report.csv'} and {out_dir / 'report.png'}", file=stream)
+    text = (f"shaded report{' --quick' if quick else ''}: {len(rows)} settings in "
+            f"{time.perf_counter() - t0:.1f} s on {dev.renderer}\n{format_tables(rows, slopes, skipped)}")
+    # The same text beside the CSV and the plot: the documentation includes it (docs/accuracy.md).
+    (out_dir / "report.md").write_text(text + "\n", encoding="utf-8")
+    print(text, file=stream)
+    print(f"\nwrote {out_dir / 'report.csv'}, {out_dir / 'report.md'} and {out_dir / 'report.png'}", file=stream)
     return {"rows": rows, "slopes": slopes, "skipped": skipped}
