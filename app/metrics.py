@@ -17,8 +17,6 @@ import weakref
 from prometheus_client import CONTENT_TYPE_LATEST, CollectorRegistry, Counter, Gauge, Histogram, generate_latest
 from prometheus_client import multiprocess
 
-from renderer.gpu.programs import LRU
-
 _LATENCY = (0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0)
 
 REQUESTS = Counter("shaded_http_requests_total", "HTTP requests answered.", ["route", "method", "status"])
@@ -32,6 +30,10 @@ RENDER_TIMEOUTS = Counter("shaded_render_timeouts_total", "Renders answered 504 
 RENDER_FAILURES = Counter("shaded_render_failures_total", "Renders that failed inside the renderer (503).")
 CACHE_EVENTS = Counter("shaded_cache_events_total", "Renderer cache lookups and evictions.", ["cache", "event"])
 CACHE_SIZE = Gauge("shaded_cache_entries", "Entries held by a renderer cache.", ["cache"], multiprocess_mode="livesum")
+CACHE_BYTES = Gauge("shaded_cache_bytes", "Bytes held by a renderer cache (CPU arrays and GPU memory; programs "
+                    "estimated).", ["cache"], multiprocess_mode="livesum")
+CACHE_BUDGET = Gauge("shaded_cache_budget_bytes", "Byte budget of a renderer cache.", ["cache"],
+                     multiprocess_mode="livesum")
 SHADER_COMPILES = Counter("shaded_shader_compiles_total", "Shader programs compiled.")
 GL_ERRORS = Counter("shaded_gl_errors_total", "glGetError reports after a frame.", ["error"])
 THREAD_EVENTS = Counter("shaded_render_thread_events_total",
@@ -57,14 +59,14 @@ class RendererObserver:
         r = thread.renderer if thread is not None else None
         if r is None:
             return
-        for name, lru in vars(r).items():
-            if isinstance(lru, LRU):
-                cache = name.strip("_")
-                for event in ("hits", "misses", "evictions"):
-                    n = self._delta(lru, event, getattr(lru, event))
-                    if n:
-                        CACHE_EVENTS.labels(cache, event).inc(n)
-                CACHE_SIZE.labels(cache).set(len(lru))
+        for cache, lru in r.caches().items():
+            for event in ("hits", "misses", "evictions"):
+                n = self._delta(lru, event, getattr(lru, event))
+                if n:
+                    CACHE_EVENTS.labels(cache, event).inc(n)
+            CACHE_SIZE.labels(cache).set(len(lru))
+            CACHE_BYTES.labels(cache).set(lru.bytes)
+            CACHE_BUDGET.labels(cache).set(lru.max_bytes or 0)
         n = self._delta(r, "compiles", r.compiles)
         if n:
             SHADER_COMPILES.inc(n)

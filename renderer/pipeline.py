@@ -16,13 +16,15 @@ from .encode import srgb_encode
 from .features import Features, derive_features
 from .geometry import box_corners, build_surface, geometry_key
 from .gpu.context import create_context, gl_finish
-from .gpu.programs import LRU, build_program
+from .gpu.cache import LRU
+from .gpu.programs import PROGRAM_BYTES, build_program
 from .gpu.resources import Framebuffers, GpuGeometry
 from .gpu.textures import TextureCache, object_textures
 from .lights_block import pack_lights
 from .passes import main_pass
 from .passes.shadow_pass import ShadowStage
 from . import shadows
+from .limits import get_limits
 from .scene import Scene
 
 LIGHTS_BINDING = 0
@@ -39,26 +41,47 @@ class Frame:
 
 
 class Renderer:
-    def __init__(self, program_capacity: int = 64, geometry_capacity: int = 64):
+    """One GL context and its caches, each bounded in entries and in bytes (`gpu.cache.LRU`).
+
+    The byte budgets are the installed limits' (`renderer.limits`) unless given.
+    """
+
+    def __init__(self, program_capacity: int = 64, geometry_capacity: int = 64, budgets=None):
+        lim = budgets or get_limits()
         self.ctx, self.device = create_context()
         self._finish, self.finish_kind = gl_finish(self.ctx)
         self.ctx.enable(moderngl.DEPTH_TEST)
-        self.programs = LRU(program_capacity, self._release_program)
-        self.geometry = LRU(geometry_capacity, lambda g: g.release())
-        self.framebuffers = Framebuffers(self.ctx)
-        self.textures = TextureCache(self.ctx, self.device.max_texture_size)
+        self.programs = LRU(program_capacity, self._release_program, lim.program_cache_bytes,
+                            size_of=lambda entry: PROGRAM_BYTES)
+        self.geometry = LRU(geometry_capacity, lambda g: g.release(), lim.geometry_cache_bytes,
+                            size_of=lambda g: g.nbytes)
+        self.framebuffers = Framebuffers(self.ctx, max_bytes=lim.framebuffer_cache_bytes)
+        self.textures = TextureCache(self.ctx, self.device.max_texture_size, max_bytes=lim.texture_cache_bytes)
         self._lights_ubo: moderngl.Buffer | None = None
-        self.shadow_stage = ShadowStage(self)
+        self.shadow_stage = ShadowStage(self, max_bytes=lim.shadow_cache_bytes)
         self._lights_data: bytes | None = None     # what the block holds now
         self.compiles = 0
         self.frames = 0
         self.uploads = 0                           # geometry buffers uploaded, all frames
         self.light_uploads = 0                     # writes of the Lights block, all frames
 
+    def caches(self) -> dict[str, LRU]:
+        """Every cache by its name on /metrics."""
+        return {"programs": self.programs, "geometry": self.geometry, "textures": self.textures.cache,
+                "framebuffers": self.framebuffers.cache, "shadow_targets": self.shadow_stage.targets}
+
+    def _end_frame(self) -> None:
+        """Unpin what the frame used; each cache drops what is too large and evicts to its bounds."""
+        self.textures.end_frame()
+        self.shadow_stage.end_frame()
+        self.framebuffers.cache.end_frame()
+        self.geometry.end_frame()
+        self.programs.end_frame()
+
     # ------------------------------------------------------------------ programs
     def _release_program(self, entry) -> None:
         key, program = entry
-        for _, geo in list(self.geometry._items.items()):
+        for geo in self.geometry.values():
             geo.forget_program(key)
         program.release()
 
@@ -94,21 +117,25 @@ class Renderer:
     def stats(self) -> dict:
         """Plain counters of the caches and the work done, for /metrics.
 
-        Each cache gives size, hits, misses and evictions; the rest are
-        totals since the renderer started.
+        Each cache gives size (entries), bytes, budget, hits, misses and
+        evictions; the rest are totals since the renderer started.
         """
         return {
             "frames": self.frames,
             "compiles": self.compiles,
             "geometry_uploads": self.uploads,
             "light_block_uploads": self.light_uploads,
-            "programs": self.programs.stats(),
-            "geometry": self.geometry.stats(),
-            "framebuffers": self.framebuffers.cache.stats(),
+            **{name: cache.stats() for name, cache in self.caches().items()},
         }
 
     # ------------------------------------------------------------------ render
     def render(self, scene: Scene) -> Frame:
+        try:
+            return self._render(scene)
+        finally:
+            self._end_frame()
+
+    def _render(self, scene: Scene) -> Frame:
         t0 = time.perf_counter()
         timings: dict[str, float] = {}
         compiles0 = self.compiles
@@ -160,7 +187,6 @@ class Renderer:
         fbo.clear(*bg, 0.0 if scene.output.alpha else 1.0, depth=1.0)
         main_pass.draw(self.ctx, scene, camera, items, LIGHTS_BINDING,
                        program_setup=shadow.program_uniforms if shadow is not None else None)
-        self.textures.end_frame()
         # The frame is rasterised here, with the GIL released (`gl_finish`): the resolve
         # below would otherwise run the whole frame inside a moderngl call.
         self._finish()
@@ -193,8 +219,8 @@ class Renderer:
 
     def release(self) -> None:
         self.shadow_stage.release()
-        self.programs.clear()
         self.geometry.clear()
+        self.programs.clear()
         self.textures.clear()
         self.framebuffers.cache.clear()
         if self._lights_ubo is not None:

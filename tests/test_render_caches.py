@@ -97,6 +97,6 @@ def test_render_thread_exposes_the_stats():
         t.submit(Scene.model_validate({"width": 8, "height": 8, "objects": [{"shape": "box"}]})).result(30)
         st = t.stats()
         assert st["frames"] == 1 and st["queue_depth"] == 0
-        assert set(st["programs"]) == {"size", "hits", "misses", "evictions"}
+        assert set(st["programs"]) == {"size", "bytes", "budget", "hits", "misses", "evictions"}
     finally:
         t.stop()

@@ -32,7 +32,7 @@ def buffer_sizes(r: Renderer, data: dict) -> set[tuple[int, int]]:
     cache.clear()
     frame = r.render(Scene.model_validate(data))
     assert "shadow" in frame.timings
-    return {(w, h) for (w, h, _slot) in cache._items}
+    return {(w, h) for (kind, w, h, _slot) in cache.keys() if kind == "depth"}
 
 
 @pytest.mark.parametrize("width, height, want", [(512, 512, 1024), (1024, 16, 2048), (100, 60, 512),

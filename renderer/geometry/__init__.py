@@ -14,8 +14,8 @@ from . import primitives
 from .mesh_normals import face_normals, mesh_surface, unit_rows
 from .primitives import Surface
 
-__all__ = ["Surface", "geometry_key", "build_surface", "flat_arrays", "face_normals", "unit_rows", "shape_bounds",
-           "box_corners"]
+__all__ = ["Surface", "geometry_key", "build_surface", "flat_arrays", "FLAT_ATTRIBUTES", "face_normals", "unit_rows",
+           "shape_bounds", "box_corners", "surface_bytes"]
 
 
 def geometry_key(obj) -> tuple:
@@ -54,17 +54,36 @@ def build_surface(obj) -> Surface:
     raise ValueError(f"unknown shape {shape!r}")
 
 
-def flat_arrays(s: Surface) -> dict[str, np.ndarray]:
-    """De-indexed corner arrays for flat shading, each of shape (3m, k)."""
-    p = s.positions[s.faces]                                  # (m, 3, 3)
-    fn, _ = unit_rows(face_normals(s.positions, s.faces))
-    centroid = p.mean(axis=1)
-    return {
-        "a_position": p.reshape(-1, 3),
-        "a_face_normal": np.repeat(fn, 3, axis=0),
-        "a_centroid": np.repeat(centroid, 3, axis=0),
-        "a_uv": s.uvs[s.faces].reshape(-1, 2),
-    }
+FLAT_ATTRIBUTES = ("a_position", "a_face_normal", "a_centroid", "a_uv")
+
+
+def flat_arrays(s: Surface, names=FLAT_ATTRIBUTES) -> dict[str, np.ndarray]:
+    """De-indexed corner arrays for flat shading, each float32 of shape (3m, k), only those in `names`.
+
+    Each corner carries its triangle's position, geometric normal, centroid
+    and uv. Only the asked attributes are made, in float32 (what the GPU
+    reads), so that a large tessellation's transient arrays stay as small
+    as its buffers.
+    """
+    out: dict[str, np.ndarray] = {}
+    need_p = any(n in names for n in ("a_position", "a_face_normal", "a_centroid"))
+    p = s.positions[s.faces] if need_p else None              # (m, 3, 3) f64
+    if "a_position" in names:
+        out["a_position"] = p.reshape(-1, 3).astype(np.float32)
+    if "a_face_normal" in names:
+        fn, _ = unit_rows(face_normals(s.positions, s.faces))
+        out["a_face_normal"] = np.repeat(fn.astype(np.float32), 3, axis=0)
+    if "a_centroid" in names:
+        out["a_centroid"] = np.repeat(p.mean(axis=1).astype(np.float32), 3, axis=0)
+    if "a_uv" in names:
+        out["a_uv"] = s.uvs[s.faces].reshape(-1, 2).astype(np.float32)
+    return out
+
+
+def surface_bytes(s: Surface) -> int:
+    """Bytes of a surface's arrays (what a cached tessellation keeps on the CPU side)."""
+    arrays = (s.positions, s.normals, s.uvs, s.faces, s.dpdu, s.dpdv)
+    return sum(a.nbytes for a in arrays if a is not None)
 
 
 def bounds(s: Surface) -> np.ndarray:

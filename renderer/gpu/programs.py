@@ -1,12 +1,16 @@
-"""Shader programs, compiled once per feature set and kept in a bounded LRU."""
+"""Shader programs, compiled once per feature set and kept in the renderer's bounded LRU (`gpu.cache`)."""
 from __future__ import annotations
-
-import collections
-from typing import Callable, Hashable
 
 import moderngl
 
 from .shader_source import compose, explain_compile_error
+
+
+# What one linked program holds, estimated: GL reports no size. Measured on Mesa llvmpipe
+# (LLVM 15, 2 cores): RSS grew 1.8 MB per main program after its first draw without shadows,
+# 3.5 MB with shadow maps and 3.9 MB for the largest feature sets (textures, bump, PCF); the
+# estimate is the largest, rounded up.
+PROGRAM_BYTES = 4 << 20
 
 
 class ShaderCompileError(RuntimeError):
@@ -21,49 +25,3 @@ def build_program(ctx: moderngl.Context, vertex: str, fragment: str, defines: di
     except moderngl.Error as exc:
         msg = explain_compile_error(str(exc), vfiles if "vertex_shader" in str(exc) else ffiles)
         raise ShaderCompileError(f"{vertex}/{fragment} with {sorted(defines)}: {msg}") from exc
-
-
-class LRU:
-    """A bounded mapping that releases GL objects it evicts.
-
-    `release(value)` is called for every evicted value and on `clear()`.
-    Counts hits, misses and evictions for /metrics.
-    """
-
-    def __init__(self, capacity: int, release: Callable[[object], None]):
-        self.capacity = capacity
-        self._release = release
-        self._items: "collections.OrderedDict[Hashable, object]" = collections.OrderedDict()
-        self.hits = 0
-        self.misses = 0
-        self.evictions = 0
-
-    def get(self, key: Hashable, make: Callable[[], object]):
-        try:
-            value = self._items[key]
-        except KeyError:
-            self.misses += 1
-            value = make()
-            self._items[key] = value
-            while len(self._items) > self.capacity:
-                _, old = self._items.popitem(last=False)
-                self.evictions += 1
-                self._release(old)
-            return value
-        self.hits += 1
-        self._items.move_to_end(key)
-        return value
-
-    def __len__(self) -> int:
-        return len(self._items)
-
-    def __contains__(self, key) -> bool:
-        return key in self._items
-
-    def clear(self) -> None:
-        while self._items:
-            _, old = self._items.popitem(last=False)
-            self._release(old)
-
-    def stats(self) -> dict[str, int]:
-        return {"size": len(self._items), "hits": self.hits, "misses": self.misses, "evictions": self.evictions}

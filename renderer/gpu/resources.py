@@ -3,53 +3,69 @@
 Geometry is uploaded once per distinct tessellation (`geometry_key`), and
 only the attributes some program actually reads are uploaded; vertex arrays
 are made per (geometry, program). Framebuffers are kept per (size, samples).
+Both live in the renderer's byte-bounded caches (`gpu.cache.LRU`) and say
+what they hold (`nbytes`).
 """
 from __future__ import annotations
 
 import numpy as np
 import moderngl
 
-from ..geometry import Surface, bounds, flat_arrays
+from ..geometry import FLAT_ATTRIBUTES, Surface, bounds, flat_arrays, surface_bytes
 from ..geometry import tangents
-from .programs import LRU
+from .cache import LRU
 
 
 class GpuGeometry:
-    """One tessellation on the GPU, in a smooth (indexed) and a flat (de-indexed) variant."""
+    """One tessellation on the GPU, in a smooth (indexed) and a flat (de-indexed) variant.
+
+    The CPU side keeps only the indexed surface: de-indexed (flat) corners
+    and tangents are made for an upload and dropped once the buffer holds
+    them (a flat 4 M-triangle sphere's corners are 0.5 GB in float32), and
+    made again only if a later program reads an attribute not uploaded yet.
+    """
 
     def __init__(self, ctx: moderngl.Context, surface: Surface):
         self.ctx = ctx
         self.surface = surface
         self.local_bounds = bounds(surface)               # (2, 3)
-        self._flat: dict[str, np.ndarray] | None = None
-        self._tangents: dict[str, dict[str, np.ndarray]] = {}
         self._buffers: dict[tuple[str, str], moderngl.Buffer] = {}
         self._index: moderngl.Buffer | None = None
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
+        self._surface_bytes = surface_bytes(surface)
         self.uploads = 0
 
-    def _array(self, variant: str, name: str) -> np.ndarray:
-        if name in tangents.SMOOTH_ATTRIBUTES + tangents.FLAT_ATTRIBUTES:
-            if variant not in self._tangents:
-                build = tangents.flat_arrays if variant == "flat" else tangents.smooth_arrays
-                self._tangents[variant] = build(self.surface)
-            return self._tangents[variant][name]
-        if variant == "flat":
-            if self._flat is None:
-                self._flat = flat_arrays(self.surface)
-            return self._flat[name]
-        return {"a_position": self.surface.positions, "a_normal": self.surface.normals,
-                "a_uv": self.surface.uvs}[name]
+    @property
+    def nbytes(self) -> int:
+        """Bytes held: the surface's arrays and every buffer uploaded from it."""
+        gpu = sum(b.size for b in self._buffers.values()) + (self._index.size if self._index is not None else 0)
+        return self._surface_bytes + gpu
 
-    def _buffer(self, variant: str, name: str) -> moderngl.Buffer:
-        key = (variant, name)
-        buf = self._buffers.get(key)
-        if buf is None:
-            data = np.ascontiguousarray(self._array(variant, name), dtype=np.float32)
-            buf = self.ctx.buffer(data.tobytes())
-            self._buffers[key] = buf
+    def _arrays(self, variant: str, names: list[str]) -> dict[str, np.ndarray]:
+        """Transient CPU arrays of the attributes `names` of one variant, each (n or 3m, k)."""
+        out: dict[str, np.ndarray] = {}
+        tangent_names = tangents.SMOOTH_ATTRIBUTES + tangents.FLAT_ATTRIBUTES
+        if any(n in tangent_names for n in names):
+            build = tangents.flat_arrays if variant == "flat" else tangents.smooth_arrays
+            out.update({k: v for k, v in build(self.surface).items() if k in names})
+        base = [n for n in names if n not in tangent_names]
+        if variant == "flat":
+            out.update(flat_arrays(self.surface, [n for n in base if n in FLAT_ATTRIBUTES]))
+        else:
+            smooth = {"a_position": self.surface.positions, "a_normal": self.surface.normals,
+                      "a_uv": self.surface.uvs}
+            out.update({n: smooth[n] for n in base})
+        return out
+
+    def _upload(self, variant: str, names: list[str]) -> None:
+        missing = [n for n in names if (variant, n) not in self._buffers]
+        if not missing:
+            return
+        arrays = self._arrays(variant, missing)
+        for name in missing:
+            data = np.ascontiguousarray(arrays.pop(name), dtype=np.float32)
+            self._buffers[(variant, name)] = self.ctx.buffer(data)
             self.uploads += 1
-        return buf
 
     def vertex_array(self, program: moderngl.Program, program_key: tuple, flat: bool) -> moderngl.VertexArray:
         key = (program_key, flat)
@@ -59,15 +75,13 @@ class GpuGeometry:
         variant = "flat" if flat else "smooth"
         names = ["a_position", "a_uv"] + (["a_face_normal", "a_centroid"] if flat else ["a_normal"])
         names += list(tangents.FLAT_ATTRIBUTES if flat else tangents.SMOOTH_ATTRIBUTES)
-        content = []
-        for name in names:
-            if isinstance(program.get(name, None), moderngl.Attribute):
-                fmt = "2f" if name in tangents.TWO_COMPONENT else "3f"
-                content.append((self._buffer(variant, name), fmt, name))
+        read = [n for n in names if isinstance(program.get(n, None), moderngl.Attribute)]
+        self._upload(variant, read)
+        content = [(self._buffers[(variant, n)], "2f" if n in tangents.TWO_COMPONENT else "3f", n) for n in read]
         index = None
         if not flat:
             if self._index is None:
-                self._index = self.ctx.buffer(np.ascontiguousarray(self.surface.faces, dtype=np.uint32).tobytes())
+                self._index = self.ctx.buffer(np.ascontiguousarray(self.surface.faces, dtype=np.uint32))
                 self.uploads += 1
             index = self._index
         vao = self.ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
@@ -93,9 +107,14 @@ class GpuGeometry:
 class Framebuffers:
     """Colour + depth targets per (width, height, samples), with a resolve target for MSAA."""
 
-    def __init__(self, ctx: moderngl.Context, capacity: int = 4):
+    def __init__(self, ctx: moderngl.Context, capacity: int = 4, max_bytes: int | None = None):
         self.ctx = ctx
-        self.cache = LRU(capacity, self._release)
+        self.cache = LRU(capacity, self._release, max_bytes, size_of=self._entry_bytes)
+
+    @classmethod
+    def _entry_bytes(cls, entry) -> int:
+        color = entry[2]
+        return cls.nbytes(*color.size, max(color.samples, 1))
 
     @staticmethod
     def _release(entry) -> None:
@@ -103,8 +122,13 @@ class Framebuffers:
             if obj is not None:
                 obj.release()
 
+    @staticmethod
+    def nbytes(width: int, height: int, samples: int) -> int:
+        """RGBA8 colour and 32-bit depth per sample, and an RGBA8 resolve target under MSAA."""
+        return width * height * (8 * samples + (4 if samples > 1 else 0))
+
     def get(self, width: int, height: int, samples: int):
-        """(draw framebuffer, resolve framebuffer or None, attachments...)."""
+        """(draw framebuffer, resolve framebuffer or None, colour, depth, resolve colour or None)."""
         def make():
             size = (width, height)
             color = self.ctx.renderbuffer(size, 4, samples=samples if samples > 1 else 0)

@@ -4,7 +4,7 @@ Images are uploaded once per distinct content: the cache key is the decoded
 pixels' digest and whether the texels are sRGB-decoded by the sampler (a
 colour texture under ``output.encoding = "srgb"`` uses the GL_SRGB8_ALPHA8
 internal format; heights and linear scenes read the stored values / 255).
-The cache is bounded by count and by bytes and releases what it evicts.
+The cache is bounded by count and by bytes and releases what it evicts (`gpu.cache`).
 
 One sampler object exists per (wrap, filter): ``repeat`` is GL_REPEAT;
 ``clamp`` and ``mirror`` are GL_CLAMP_TO_EDGE, so s = 1 reads the last texel
@@ -15,14 +15,15 @@ on the first use that needs them).
 """
 from __future__ import annotations
 
-import collections
 import dataclasses
 from typing import Optional
 
 import moderngl
+import numpy as np
 
 from ..features import Features
 from ..scene.texture import Procedural, TextureSource
+from .cache import LRU
 
 GL_SRGB8_ALPHA8 = 0x8C43
 
@@ -45,45 +46,36 @@ class _Entry:
 
 
 class TextureCache:
-    """GPU textures keyed by (image digest, sRGB), bounded by `capacity` entries and `max_bytes`.
+    """GPU textures keyed by (image digest, sRGB), in a `gpu.cache.LRU` bounded by entries and bytes.
 
     Textures used by the frame being prepared are never evicted before it is
-    drawn: a frame may hold more than the bounds until `end_frame()`.
+    drawn: a frame may hold more than the bounds until `end_frame()`, and an
+    image larger than the whole budget is released after its frame.
     """
 
     def __init__(self, ctx: moderngl.Context, max_size: int, capacity: int = 32, max_bytes: int = 1 << 30):
         self.ctx = ctx
         self.max_size = max_size
-        self.capacity = capacity
-        self.max_bytes = max_bytes
-        self._items: "collections.OrderedDict[tuple, _Entry]" = collections.OrderedDict()
+        self.cache = LRU(capacity, lambda entry: entry.texture.release(), max_bytes,
+                         size_of=lambda entry: entry.nbytes)
         self._samplers: dict[tuple[str, str], moderngl.Sampler] = {}
-        self._in_frame: set[tuple] = set()
-        self.bytes = 0
         self.uploads = 0
-        self.hits = 0
-        self.misses = 0
-        self.evictions = 0
+
+    # The bounds and counters are the LRU's.
+    capacity = property(lambda self: self.cache.capacity, lambda self, v: setattr(self.cache, "capacity", v))
+    max_bytes = property(lambda self: self.cache.max_bytes, lambda self, v: setattr(self.cache, "max_bytes", v))
+    bytes = property(lambda self: self.cache.bytes)
+    hits = property(lambda self: self.cache.hits)
+    misses = property(lambda self: self.cache.misses)
+    evictions = property(lambda self: self.cache.evictions)
 
     def texture(self, source: TextureSource, srgb: bool, mipmap: bool) -> moderngl.Texture:
         """The GL texture of `source`'s image, uploading it on first use."""
-        key = (source.digest, srgb)
-        self._in_frame.add(key)
-        entry = self._items.get(key)
-        if entry is None:
-            self.misses += 1
-            entry = self._upload(source, srgb)
-            self._items[key] = entry
-            self.bytes += entry.nbytes
-            self._evict()
-        else:
-            self.hits += 1
-            self._items.move_to_end(key)
+        entry = self.cache.get((source.digest, srgb), lambda: self._upload(source, srgb))
         if mipmap and not entry.mipmapped:
             entry.texture.build_mipmaps()
             entry.mipmapped = True
-            self.bytes += entry.nbytes // 3
-            entry.nbytes += entry.nbytes // 3
+            entry.nbytes += entry.nbytes // 3      # the chain of halved levels adds a third
         return entry.texture
 
     def _upload(self, source: TextureSource, srgb: bool) -> _Entry:
@@ -93,27 +85,14 @@ class TextureCache:
             raise RuntimeError(f"texture image {cols}×{rows} exceeds this device's maximum texture size "
                                f"{self.max_size}: lower the server's max_texture_side")
         # Row 0 of the array is t = 0, as GL's first row: uploaded as is.
-        tex = self.ctx.texture((cols, rows), 4, pixels.tobytes(), alignment=1,
+        tex = self.ctx.texture((cols, rows), 4, np.ascontiguousarray(pixels), alignment=1,
                                internal_format=GL_SRGB8_ALPHA8 if srgb else None)
         self.uploads += 1
         return _Entry(tex, rows * cols * 4)
 
-    def _evict(self) -> None:
-        """Release least recently used textures, not those of the current frame, while over a bound."""
-        for key in list(self._items):
-            if len(self._items) <= self.capacity and self.bytes <= self.max_bytes:
-                break
-            if key in self._in_frame:
-                continue
-            old = self._items.pop(key)
-            self.bytes -= old.nbytes
-            self.evictions += 1
-            old.texture.release()
-
     def end_frame(self) -> None:
         """The frame is drawn: its textures may be evicted again."""
-        self._in_frame.clear()
-        self._evict()
+        self.cache.end_frame()
 
     def sampler(self, wrap: str, filter: str) -> moderngl.Sampler:
         key = (wrap, filter)
@@ -125,21 +104,16 @@ class TextureCache:
         return s
 
     def __len__(self) -> int:
-        return len(self._items)
+        return len(self.cache)
 
     def clear(self) -> None:
-        for entry in self._items.values():
-            entry.texture.release()
-        self._items.clear()
-        self._in_frame.clear()
-        self.bytes = 0
+        self.cache.clear()
         for s in self._samplers.values():
             s.release()
         self._samplers.clear()
 
     def stats(self) -> dict[str, int]:
-        return {"size": len(self._items), "bytes": self.bytes, "hits": self.hits, "misses": self.misses,
-                "evictions": self.evictions}
+        return self.cache.stats()
 
 
 def _set(program: moderngl.Program, name: str, value) -> None:

@@ -15,24 +15,24 @@ import moderngl
 import numpy as np
 
 from .. import shadows
-from ..gpu.programs import LRU
+from ..gpu.cache import LRU
 
 PROGRAM_KEY = ("planar_mask",)
 
 
 class MaskTargets:
-    """RGBA8 mask textures with framebuffers per (width, height, slot), bounded, released on eviction."""
+    """RGBA8 mask textures with framebuffers per (width, height, slot), in the shadow-target cache."""
 
-    def __init__(self, ctx: moderngl.Context, capacity: int = 8):
+    def __init__(self, ctx: moderngl.Context, cache: LRU):
         self.ctx = ctx
-        self.cache = LRU(capacity, lambda entry: [obj.release() for obj in entry])
+        self.cache = cache
 
     def get(self, size: tuple[int, int], slot: int) -> tuple[moderngl.Texture, moderngl.Framebuffer]:
         def make():
             tex = self.ctx.texture(size, 4)
             tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
             return tex, self.ctx.framebuffer(color_attachments=[tex])
-        return self.cache.get((size[0], size[1], slot), make)
+        return self.cache.get(("mask", size[0], size[1], slot), make)
 
 
 def render_masks(stage, scene, items: list, camera, lights: list) -> list[moderngl.Texture]:

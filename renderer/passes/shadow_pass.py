@@ -13,7 +13,8 @@ import numpy as np
 import moderngl
 
 from .. import shadows
-from ..gpu.programs import LRU, build_program
+from ..gpu.cache import LRU
+from ..gpu.programs import build_program
 from ..scene import DirectionalLight, PointLight, Scene
 from . import planar_pass
 
@@ -27,17 +28,26 @@ def f32(m: np.ndarray) -> bytes:
     return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
 
 
+def shadow_targets(capacity: int = 32, max_bytes: int | None = None) -> LRU:
+    """The one cache of shadow targets: depth buffers and planar masks, each (texture, framebuffer).
+
+    Both hold four bytes per texel (24-bit depth stored in 32 bits; RGBA8).
+    """
+    return LRU(capacity, lambda entry: [obj.release() for obj in entry], max_bytes,
+               size_of=lambda entry: entry[0].width * entry[0].height * 4)
+
+
 class DepthTargets:
-    """Depth textures (with their framebuffers) per (width, height, slot), bounded, released on eviction.
+    """Depth textures (with their framebuffers) per (width, height, slot), in the shadow-target cache.
 
     `slot` is the texture's place among those of the same size in one frame,
     so a frame with several shadowed lights of one size gets distinct buffers
     and the next frame reuses them.
     """
 
-    def __init__(self, ctx: moderngl.Context, capacity: int = 24):
+    def __init__(self, ctx: moderngl.Context, cache: LRU):
         self.ctx = ctx
-        self.cache = LRU(capacity, lambda entry: [obj.release() for obj in entry])
+        self.cache = cache
 
     def get(self, size: tuple[int, int], slot: int) -> tuple[moderngl.Texture, moderngl.Framebuffer]:
         def make():
@@ -45,7 +55,7 @@ class DepthTargets:
             tex.repeat_x = tex.repeat_y = False
             tex.compare_func = "<="
             return tex, self.ctx.framebuffer(depth_attachment=tex)
-        return self.cache.get((size[0], size[1], slot), make)
+        return self.cache.get(("depth", size[0], size[1], slot), make)
 
 
 @dataclasses.dataclass
@@ -101,11 +111,12 @@ def _array(program: moderngl.Program, name: str, data: np.ndarray, item_bytes: i
 class ShadowStage:
     """Owns the shadow targets; draws with the renderer's cached programs and geometry."""
 
-    def __init__(self, renderer):
+    def __init__(self, renderer, max_bytes: int | None = None):
         self.renderer = renderer
         self.ctx: moderngl.Context = renderer.ctx
-        self.depth_targets = DepthTargets(self.ctx)
-        self.masks = planar_pass.MaskTargets(self.ctx)
+        self.targets = shadow_targets(max_bytes=max_bytes)
+        self.depth_targets = DepthTargets(self.ctx, self.targets)
+        self.masks = planar_pass.MaskTargets(self.ctx, self.targets)
 
     def caster_program(self, planar: bool) -> tuple[tuple, moderngl.Program]:
         key = planar_pass.PROGRAM_KEY if planar else DEPTH_PROGRAM_KEY
@@ -191,6 +202,8 @@ class ShadowStage:
             ctx.front_face = "ccw"
         return ShadowFrame("map", lights, textures, setups, vectors, offset, bias, sh.pcf_radius)
 
+    def end_frame(self) -> None:
+        self.targets.end_frame()
+
     def release(self) -> None:
-        self.depth_targets.cache.clear()
-        self.masks.cache.clear()
+        self.targets.clear()
