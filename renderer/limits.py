@@ -1,4 +1,4 @@
-"""Server-configurable size limits that the scene model enforces.
+"""Server-configurable size limits that the scene model enforces, and the renderer's cache budgets.
 
 The scene model is the only place validation lives, but some of its bounds
 (image size, triangle counts, upload sizes) are deployment settings.  The
@@ -27,6 +27,15 @@ class Limits:
     max_texture_side: int = 16384
     # Shadow-buffer texels of one scene: map_size² per spot or directional casting light, 6·map_size² per point.
     max_shadow_texels: int = 1 << 29
+    # The renderer's estimate of a scene's render time (renderer.cost), in seconds of Mesa llvmpipe
+    # on two cores; over it a scene is refused before it is queued.
+    max_render_cost_s: float = 15.0
+    # Byte budgets of the renderer's caches (renderer.gpu.cache), per GL context.
+    geometry_cache_bytes: int = 256 << 20
+    texture_cache_bytes: int = 128 << 20
+    program_cache_bytes: int = 128 << 20
+    framebuffer_cache_bytes: int = 64 << 20
+    shadow_cache_bytes: int = 128 << 20
 
 
 _lock = threading.Lock()
