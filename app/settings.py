@@ -1,7 +1,8 @@
 """Service settings from environment variables (prefix SHADED_), with defaults.
 
-Every field is documented in the README's limits table; a test keeps the two
-in step.
+Every field needs a description: the settings table of the documentation
+(docs/operations.md) is generated from these fields, and the docs build fails
+on a field without one.
 """
 from __future__ import annotations
 
