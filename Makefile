@@ -13,7 +13,7 @@ PORT   ?= 8000
 WORKERS        ?= 2
 LP_NUM_THREADS ?= 0
 
-.PHONY: run test test-quick egl chromium gallery venv clean bench bench-peers bench-floor bench-load bench-leave-out bench-versus
+.PHONY: run test test-quick egl chromium gallery docs venv clean bench bench-peers bench-floor bench-load bench-leave-out bench-versus
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -47,6 +47,10 @@ test-quick: $(STAMP) egl
 
 gallery: $(STAMP) egl
 	$(BIN)/python scripts/gallery.py
+
+# The documentation site, into site/ (mkdocs.yml); tests/test_docs.py builds it the same way.
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 # Peer renderers for bench/peers, each in its own environment (pyrender needs numpy < 2).
 PEERS := bench/.venvs

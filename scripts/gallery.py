@@ -1,7 +1,8 @@
-"""Render every preset to docs/gallery/<name>.png and rewrite the README's gallery table.
+"""Render every preset to docs/gallery/<name>.png.
 
 Presets with a `sweep` are rendered once per value and stacked top to bottom, so
-that a scene-wide switch (lighting, shadows.technique) shows both states.
+that a scene-wide switch (lighting, shadows.technique) shows both states. The
+gallery page (docs/gallery.md) is written from the presets when the site is built.
 Run with `make gallery`.
 """
 from __future__ import annotations
@@ -21,8 +22,6 @@ from app.routes.presets import load_presets  # noqa: E402
 from renderer import render  # noqa: E402
 
 OUT = ROOT / "docs" / "gallery"
-README = ROOT / "README.md"
-START, END = "<!-- gallery:start -->", "<!-- gallery:end -->"
 
 
 def set_path(obj: dict, path: str, value) -> None:
@@ -47,23 +46,12 @@ def preset_image(preset: dict) -> np.ndarray:
 
 def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
-    rows = []
     for name, preset in load_presets().items():
         img = Image.fromarray(preset_image(preset))
         buf = io.BytesIO()
         img.save(buf, format="PNG", optimize=True)
         (OUT / f"{name}.png").write_bytes(buf.getvalue())
-        sweep = preset.get("sweep")
-        note = f" (top to bottom: `{sweep['path']}` = {', '.join(map(str, sweep['values']))})" if sweep else ""
-        rows.append(f"| <img src=\"docs/gallery/{name}.png\" width=\"360\" alt=\"{preset['title']}\"> | "
-                    f"**{preset['title']}** (`{name}`){note}: {preset['description']} |")
         print(f"{name}: {img.width}×{img.height}")
-    table = "\n".join(["| image | preset |", "| --- | --- |", *rows])
-    text = README.read_text(encoding="utf-8")
-    if START in text and END in text:
-        head, rest = text.split(START, 1)
-        _, tail = rest.split(END, 1)
-        README.write_text(f"{head}{START}\n{table}\n{END}{tail}", encoding="utf-8")
 
 
 if __name__ == "__main__":

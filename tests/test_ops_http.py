@@ -115,14 +115,22 @@ def test_slow_body_gets_408():
     assert r.status_code == 408 and "within 0.3 s" in r.json()["detail"]
 
 
-def test_every_setting_is_in_the_readme_table():
-    readme = (__import__("pathlib").Path(__file__).parents[1] / "README.md").read_text()
-    rows = {m.group(1): m.group(2) for m in re.finditer(r"^\| `(SHADED_[A-Z_]+)` \| `([^`]*)` \|", readme, re.M)}
+def test_every_setting_has_a_description_and_a_row_in_the_docs_table():
+    # docs/operations.md's settings table is generated from Settings (docs/hooks/generated.py):
+    # a setting without a description fails the docs build, and this test, by name.
+    import importlib.util
+    from pathlib import Path
+
+    hook = Path(__file__).parents[1] / "docs" / "hooks" / "generated.py"
+    spec = importlib.util.spec_from_file_location("docs_generated", hook)
+    generated = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(generated)
+    for name, field in Settings.model_fields.items():
+        assert field.description, f"setting {name} has no description"
+    rows = {env: default for env, default, _bounds, _meaning in generated.settings_rows()}
     for name, field in Settings.model_fields.items():
         env = "SHADED_" + name.upper()
-        assert env in rows, f"{env} is missing from the README's limits table"
-        default = field.default
-        assert rows[env] == str(default), f"{env}: README says {rows[env]}, the default is {default}"
+        assert rows.get(env) == str(field.default), f"{env}: the docs table says {rows.get(env)}, the default is {field.default}"
 
 
 @pytest.mark.parametrize("path", ["/healthz", "/readyz", "/metrics"])

@@ -346,7 +346,8 @@ def settings_rows() -> list[tuple[str, str, str, str]]:
 
 def settings(_arg: str | None = None) -> str:
     return _table(["variable", "default", "bounds", "meaning"],
-                  [[f"`{env}`", f"`{default}`", bounds, meaning] for env, default, bounds, meaning in settings_rows()])
+                  [[f"`{env}`", "absent" if default == "None" else f"`{default}`", bounds, meaning]
+                   for env, default, bounds, meaning in settings_rows()])
 
 
 def metrics(_arg: str | None = None) -> str:
@@ -390,15 +391,15 @@ def _absent(what: str, command: str) -> str:
 
 
 def _results_text(text: str) -> str:
-    """A results file's first line (`# bench/NAME — machine, commit …`) as a sentence; its
-    other headings one level under the page's section."""
-    lines = text.strip().splitlines()
+    """A results file with its title lines (`# bench/NAME — machine, commit …`) as sentences
+    and any other heading one level under the page's section."""
     out = []
-    for i, line in enumerate(lines):
-        if i == 0 and line.startswith("# "):
-            out.append(f"*Measured: {line[2:].split(' — ', 1)[-1]}.*")
+    for line in text.strip().splitlines():
+        title = re.match(r"^# (bench/.+?) — (.*)$", line)
+        if title:
+            out.append(f"*{title.group(1)}, measured on {title.group(2)}.*")
         elif line.startswith("#"):
-            out.append("###" + line.lstrip("#").rstrip())
+            out.append("####" + line.lstrip("#").rstrip())
         else:
             out.append(line)
     return "\n".join(out)
