@@ -35,10 +35,20 @@ egl:
 chromium:
 	@bash scripts/ensure-chromium.sh
 
+# Rootful podman, runc, the CNI bridge and mmdebstrap: what scripts/container.sh needs.
+.PHONY: container-tools image
+container-tools:
+	@bash scripts/ensure-podman.sh
+
+# The container image, localhost/shaded:latest (and :VERSION), built with podman; the base image
+# and the layer cache stay in /var/tmp/shaded-podman between builds.
+image: container-tools
+	bash scripts/container.sh build
+
 run: $(RUN_STAMP) egl
 	LP_NUM_THREADS=$(LP_NUM_THREADS) $(BIN)/shaded serve --host $(HOST) --port $(PORT) --workers $(WORKERS)
 
-test: $(STAMP) egl chromium
+test: $(STAMP) egl chromium container-tools
 	$(BIN)/python -m pytest -q
 
 # The suite without the families that build, install, attack or open a browser: a few minutes.
