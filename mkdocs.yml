@@ -25,9 +25,13 @@ theme:
 hooks:
   - docs/hooks/generated.py
 
-# The hook's source is not a page.
+extra_css:
+  - stylesheets/extra.css
+
+# The hook's source is not a page, nor are the results files the hook includes in pages.
 exclude_docs: |
   hooks/
+  results/**/*.md
 
 markdown_extensions:
   - toc:

@@ -30,19 +30,30 @@ def _reject_bool(v: Any) -> Any:
     return v
 
 
+def _magnitude_bounds(*keys: str):
+    """The magnitude limit as schema bounds, where a field states no tighter one of its own
+    (`cutoff: Finite = Field(le=90)` keeps its maximum 90)."""
+    limits = {"minimum": -MAX_MAGNITUDE, "maximum": MAX_MAGNITUDE}
+
+    def extra(schema: dict) -> None:
+        for key in keys:
+            if key not in schema and "exclusive" + key.capitalize() not in schema:
+                schema[key] = limits[key]
+    return extra
+
+
 # Field comes first so that the JSON schema states the bounds (after a validator they would be lost);
 # strict: a number must be a JSON number, never a numeric string or a boolean.
-_BOUNDED = {"minimum": -MAX_MAGNITUDE, "maximum": MAX_MAGNITUDE}
 Finite = Annotated[
-    float, Field(strict=True, allow_inf_nan=False, json_schema_extra=_BOUNDED), BeforeValidator(_reject_bool),
-    AfterValidator(_check_magnitude)
+    float, Field(strict=True, allow_inf_nan=False, json_schema_extra=_magnitude_bounds("minimum", "maximum")),
+    BeforeValidator(_reject_bool), AfterValidator(_check_magnitude)
 ]
 NonNegative = Annotated[
-    float, Field(strict=True, ge=0, allow_inf_nan=False, json_schema_extra={"maximum": MAX_MAGNITUDE}),
+    float, Field(strict=True, ge=0, allow_inf_nan=False, json_schema_extra=_magnitude_bounds("maximum")),
     BeforeValidator(_reject_bool), AfterValidator(_check_magnitude)
 ]
 Positive = Annotated[
-    float, Field(strict=True, ge=MIN_SIZE, allow_inf_nan=False, json_schema_extra={"maximum": MAX_MAGNITUDE}),
+    float, Field(strict=True, ge=MIN_SIZE, allow_inf_nan=False, json_schema_extra=_magnitude_bounds("maximum")),
     BeforeValidator(_reject_bool), AfterValidator(_check_magnitude)
 ]
 
