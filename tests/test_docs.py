@@ -80,21 +80,24 @@ def test_scene_reference_lists_every_model_and_field(site):
 def test_settings_page_lists_every_setting_with_its_default(site):
     from app.settings import Settings
 
-    text = _text(site / "operations" / "index.html")
+    text = " ".join(_text(site / "operations" / "index.html").split())
     for name, field in Settings.model_fields.items():
         env = "SHADED_" + name.upper()
         default = "absent" if field.default is None else str(field.default)
-        assert re.search(rf"{env}\s+{re.escape(default)}\s", text), f"{env} = {default} missing"
-        assert field.description in text
+        assert re.search(rf"{env} {re.escape(default)} ", text), f"{env} = {default} missing"
+        # Rendered, `code` loses its backticks and gains spaces where the tags were.
+        words = re.findall(r"[^\s`]+", field.description)
+        assert re.search(r"\s*".join(map(re.escape, words)), text), f"{env}: its description is missing"
 
 
 def test_gallery_shows_every_preset(site):
     from app.routes.presets import load_presets
 
-    page = (site / "gallery" / "index.html").read_text(encoding="utf-8")
-    for name, preset in load_presets().items():
-        assert f'src="../gallery/{name}.png"' in page, name
-        assert (site / "gallery" / f"{name}.png").is_file()
+    path = site / "gallery" / "index.html"
+    shown = {(path.parent / src).resolve() for src in re.findall(r'<img [^>]*src="([^"]+)"', path.read_text("utf-8"))}
+    for name in load_presets():
+        image = (site / "gallery" / f"{name}.png").resolve()
+        assert image in shown and image.is_file(), f"the gallery does not show {name}"
 
 
 def test_site_loads_nothing_from_other_origins(site):
