@@ -102,14 +102,12 @@ class _Describe:
         high = s.get("maximum") if s.get("maximum") != self.magnitude else None
         if low is not None and high is not None:
             out.append(f"{_num(low)} … {_num(high)}")
-        elif low is not None:
-            out.append(f"≥ {_num(low)}")
-        elif high is not None:
-            out.append(f"≤ {_num(high)}")
-        if "exclusiveMinimum" in s:
-            out.append(f"> {_num(s['exclusiveMinimum'])}")
-        if "exclusiveMaximum" in s:
-            out.append(f"< {_num(s['exclusiveMaximum'])}")
+        else:
+            lower = f"≥ {_num(low)}" if low is not None else (
+                f"> {_num(s['exclusiveMinimum'])}" if "exclusiveMinimum" in s else None)
+            upper = f"≤ {_num(high)}" if high is not None else (
+                f"< {_num(s['exclusiveMaximum'])}" if "exclusiveMaximum" in s else None)
+            out += [", ".join(b for b in (lower, upper) if b)] if lower or upper else []
         if "maxLength" in s:
             out.append(f"at most {s['maxLength']} characters")
         if "pattern" in s:
