@@ -1,7 +1,7 @@
 """Tessellation of the analytic shapes, in object space, with numpy.
 
-Each builder returns a `Surface`.  Texture coordinates (documented in the
-README): sphere and plane as the specification gives; box: each face maps
+Each builder returns a `Surface`.  Texture coordinates (documented in
+docs/lighting.md): sphere and plane as the specification gives; box: each face maps
 the whole [0, 1]² (s to the right and t up, seen from outside with +y up, or
 +z up for the top and bottom faces); cylinder and cone sides: s around the
 axis as for the sphere (s = 0.5 + atan2(x, z)/2π), t = (y + h/2)/h; their

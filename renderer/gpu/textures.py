@@ -128,7 +128,7 @@ def _st(source: Optional[TextureSource]) -> tuple[float, float, float, float]:
     return (float(source.repeat[0]), float(source.repeat[1]), float(source.offset[0]), float(source.offset[1]))
 
 
-# Central-difference steps of procedural heights, in (s, t) (see the README).
+# Central-difference steps of procedural heights, in (s, t) (docs/textures.md, bump mapping).
 def procedural_delta(p: Procedural) -> float:
     return 1.0 / 512.0 if p.kind == "fake_sphere" else 1.0 / (64.0 * p.scale)
 

@@ -3,8 +3,8 @@
     from renderer.reference import render_reference
     ref = render_reference(scene)            # ReferenceImage: pixels, color, ids, depth, visibility, edges
 
-It shares only the scene model with the GL path; see the README's
-"Accuracy" section for what it computes and the decisions it makes.
+It shares only the scene model with the GL path; see docs/accuracy.md
+for what it computes and the decisions it makes.
 """
 from .render import ReferenceImage, ReferenceTimeout, render_reference
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..scene import Camera, Scene
 
-# The GL path's automatic depth range (README): far just beyond the farthest bound corner,
+# The GL path's automatic depth range (docs/lighting.md): far just beyond the farthest bound corner,
 # near the nearest depth a visible point can have, never below far·1e-5. Only the `depth`
 # layer shows these numbers, so the reference needs them only there.
 _FAR_MARGIN = 1e-3

@@ -3,7 +3,7 @@
 Vertex normals, when a mesh has none, are the area-weighted average of the
 adjacent faces' normals (the sum of the unnormalised cross products); where
 that sum (or a supplied normal) vanishes, each corner takes its own face's
-normal. This is the README's rule, computed here per corner.
+normal. This is the rule of docs/lighting.md, computed here per corner.
 
 Rays are traced through a binary BVH of axis-aligned boxes (median splits
 along the longest axis, leaves of at most ``LEAF`` triangles), traversed
@@ -114,7 +114,7 @@ class TriangleMesh:
 
         The vertex's tangents: the area-weighted average of the adjacent triangles'
         (those with degenerate texture coordinates count as zero), as smooth shading
-        on meshes uses them (README, bump mapping).
+        on meshes uses them (docs/textures.md, bump mapping).
         """
         if self._corner_tangents is None:
             pu, pv = self.triangle_uv_derivatives(np.arange(len(self.f)))

@@ -6,7 +6,7 @@ ray towards −direction) meets no object with `cast_shadows`, else 0.
 `planar` keeps that meaning, restricted to what the technique can draw:
 only points of the receivers — objects that receive shadows and whose whole
 surface lies in the plane (a `plane` shape or a mesh, within a relative
-1e-6 of the scene's size; README, Shadows) — are darkened, and only by lights
+1e-6 of the scene's size; docs/shadows.md) — are darkened, and only by lights
 strictly on the plane's lit (normal) side; points off the plane and lights
 at or below it see no planar shadow. Casters behind the plane (on the side
 away from the light) do not darken it, since the segment to the light

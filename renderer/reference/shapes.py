@@ -11,7 +11,7 @@ space, d not necessarily unit, so t is the world ray's parameter):
 
 The normals are those of the smooth shape, the limit of infinite
 tessellation. Texture coordinates follow the specification (sphere, plane)
-and the README's parametrisation of the others (the same as the GL path's
+and the parametrisation of the others in docs/lighting.md (the same as the GL path's
 tessellation, so that textures agree).
 """
 from __future__ import annotations
@@ -106,7 +106,7 @@ class Sphere:
         return Surface(n, np.stack([s, t], -1), dpdu, dpdv)
 
 
-# Box faces: (axis, sign, right, up) as the README's parametrisation: each face maps [0, 1]²,
+# Box faces: (axis, sign, right, up) as docs/lighting.md parametrises them: each face maps [0, 1]²,
 # s to the right and t up seen from outside (+y up; +z up for the top and bottom faces).
 _BOX_FACES = [
     (0, 1, (0, 0, -1), (0, 1, 0)), (0, -1, (0, 0, 1), (0, 1, 0)),

@@ -8,7 +8,7 @@ interpolated with the ray's barycentric weights for meshes, which is the
 perspective-correct interpolation), bump, shadows, textures, the layer
 and the clamp. Inputs are the hits of one object; every array is (n, …).
 
-Decisions the specification leaves open (README): bump mapping perturbs
+Decisions the specification leaves open (docs/textures.md): bump mapping perturbs
 the normal where the mode evaluates the equation — per pixel for `phong`
 and analytic shapes (the limit of infinite tessellation), once per
 triangle at its centroid's (s, t) with the triangle's tangents for `flat`,

@@ -3,7 +3,7 @@
 Images: texel (c, r), c from the left and r from the bottom, covers
 [c/C, (c+1)/C) × [r/R, (r+1)/R). ``mirror`` first folds each coordinate to
 s' = 1 − |(s mod 2) − 1| and then addresses s' as ``clamp`` does (the
-README's formula, the GL path's too). ``nearest`` reads the texel containing
+formula of docs/textures.md, the GL path's too). ``nearest`` reads the texel containing
 the wrapped point; ``linear`` blends the four texels whose centres surround
 it (OpenGL's rule, wrap applied to texel indices); ``mipmap`` is trilinear over
 a pyramid of 2×2 box-filtered levels (each side halved, rounded down, down
@@ -12,7 +12,7 @@ to 1×1), the level chosen from the exact screen footprint of the pixel
 differentials, λ = log₂ ρ; λ ≤ 0 reads level 0 with ``linear``).
 
 Procedural kinds and the bump height follow the project's shared
-definitions (README): value noise with the fixed 32-bit hash, checker,
+definitions (docs/textures.md): value noise with the fixed 32-bit hash, checker,
 stripes and fake_sphere as the specification, h = strength · luminance by
 central differences of one texel (images) or 1/(64·scale) (checker,
 stripes, noise) or 1/512 (fake_sphere).
