@@ -11,7 +11,7 @@ write, so it cannot drift from them:
 * `gallery`: every preset with its picture in docs/gallery/ (`make gallery` renders them).
 * `bench NAME`: the results file bench/NAME/run.py writes (bench/results/NAME.md).
 * `report`: what `shaded report --out docs/results/report` wrote.
-* `hostile`: the hostile-input results the suite writes (docs/results/hostile.json).
+* `hostile FAMILY`: the hostile-input results a real-server test file writes (docs/results/hostile-FAMILY.json).
 
 An unknown marker, a setting without a description, a preset without its picture or a schema
 construct this module cannot describe fails the build (mkdocs build --strict sees the error).
@@ -31,7 +31,6 @@ ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
 BENCH_RESULTS = ROOT / "bench" / "results"
 REPORT_DIR = DOCS / "results" / "report"
-HOSTILE = DOCS / "results" / "hostile.json"
 
 MARKER = re.compile(r"^<!-- generate: ([a-z-]+)(?: ([\w.-]+))? -->$", re.M)
 
@@ -431,16 +430,20 @@ def report(_arg: str | None = None) -> str:
     return "\n".join(out)
 
 
-def hostile(_arg: str | None = None) -> str:
-    if not HOSTILE.is_file():
-        return _absent("`docs/results/hostile.json`", "python -m pytest tests/test_ops_hostile.py")
-    data = json.loads(HOSTILE.read_text(encoding="utf-8"))
+def hostile(family: str | None = None) -> str:
+    """The table `tests/test_hostile_FAMILY.py` writes to docs/results/hostile-FAMILY.json."""
+    if family is None:
+        raise PluginError("hostile: name the family, e.g. `generate: hostile http`")
+    path = DOCS / "results" / f"hostile-{family}.json"
+    if not path.is_file():
+        return _absent(f"`docs/results/hostile-{family}.json`", f"python -m pytest tests/test_hostile_{family}.py")
+    data = json.loads(path.read_text(encoding="utf-8"))
     intro = []
     if isinstance(data, dict):
         intro = [f"*{k}: {v}*" for k, v in data.items() if not isinstance(v, (list, dict))]
         data = next((v for v in data.values() if isinstance(v, list)), None)
     if not isinstance(data, list) or not all(isinstance(r, dict) for r in data):
-        raise PluginError("hostile: docs/results/hostile.json holds no list of result rows")
+        raise PluginError(f"hostile: {path.name} holds no list of result rows")
     keys = list(dict.fromkeys(k for r in data for k in r))
     body = _table(keys, [[_num(r[k]) if isinstance(r.get(k), (int, float)) else str(r.get(k, ""))
                           for k in keys] for r in data])
