@@ -253,14 +253,18 @@ def test_the_image_holds_the_wheel_and_no_tools(built):
 def test_image_size_is_reported(built):
     # Sizes in MB to one decimal and steps without content digests: the file changes when the
     # image does, not at every build.
+    base = dockerfile.stages()[0].base
     history = json.loads(podman("history", "--format", "json", IMAGE).stdout)
-    layers = [{"size_mb": round(int(h["size"]) / 1e6, 1),
-               "step": re.sub(r"(dir|file):[0-9a-f]{64} ", "", h["CreatedBy"].removeprefix("/bin/sh -c "))
-                         .removeprefix("#(nop) ")[:100].strip()}
-              for h in reversed(history) if int(h["size"]) > 0]
+    layers = []
+    for h in reversed(history):       # from the base up
+        step = re.sub(r"(dir|file):[0-9a-f]{64} ", "", h["CreatedBy"].removeprefix("/bin/sh -c "))
+        step = " ".join(step.removeprefix("#(nop) ").split())
+        if int(h["size"]) >= 50_000:
+            layers.append({"size_mb": round(int(h["size"]) / 1e6, 1),
+                           "step": f"FROM {base}" if not layers else step[:100]})
     report = {
         "image": IMAGE,
-        "base": dockerfile.stages()[0].base,
+        "base": base,
         "size_mb": round(built.size_bytes / 1e6, 1),
         "layers": layers,
     }
