@@ -55,15 +55,38 @@ def parse_json(request: Request, raw: bytes) -> Any:
                                        "msg": f"invalid JSON: {exc}"}]) from None
 
 
+# A 422 lists at most this many errors, then one item that counts the rest; no text in it is longer
+# than MAX_ERROR_TEXT characters (a key of the body in `loc`, a message, a value of `ctx`).
+MAX_ERRORS = 20
+MAX_ERROR_TEXT = 1000
+MAX_LOC_KEY = 64
+
+
+def _cut(text: str, limit: int) -> str:
+    return text if len(text) <= limit else text[:limit] + f"… ({len(text)} characters)"
+
+
 def clean_errors(exc: ValidationError) -> list[dict]:
-    """pydantic errors as JSON-safe dicts, `loc` prefixed with "body" as FastAPI does."""
+    """pydantic errors as JSON-safe dicts, `loc` prefixed with "body" as FastAPI does.
+
+    Each item is {type, loc, msg, ctx?}. At most MAX_ERRORS are listed; when there were more, a last
+    item of type `too_many_errors` (loc ["body"]) says how many were left out (`ctx.omitted`). `ctx`
+    holds JSON scalars; its `error` (the exception a validator raised) is left out, as `msg` says it.
+    """
+    errors = exc.errors(include_url=False, include_input=False)
     out = []
-    for e in exc.errors(include_url=False):
-        item = {"type": e["type"], "loc": ("body",) + tuple(e["loc"]), "msg": e["msg"]}
-        if "ctx" in e:
-            item["ctx"] = {k: (v if isinstance(v, (int, float, str, bool)) or v is None else str(v))
-                           for k, v in e["ctx"].items()}
+    for e in errors[:MAX_ERRORS]:
+        loc = tuple(_cut(p, MAX_LOC_KEY) if isinstance(p, str) else p for p in e["loc"])
+        item = {"type": e["type"], "loc": ("body",) + loc, "msg": _cut(e["msg"], MAX_ERROR_TEXT)}
+        ctx = {k: (v if isinstance(v, (int, float, bool)) or v is None else _cut(str(v), MAX_ERROR_TEXT))
+               for k, v in e.get("ctx", {}).items() if k != "error"}
+        if ctx:
+            item["ctx"] = ctx
         out.append(item)
+    if len(errors) > MAX_ERRORS:
+        omitted = len(errors) - MAX_ERRORS
+        out.append({"type": "too_many_errors", "loc": ("body",), "ctx": {"omitted": omitted},
+                    "msg": f"{omitted} more error{'s' * (omitted > 1)} not listed (the first {MAX_ERRORS} are above)"})
     return out
 
 

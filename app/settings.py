@@ -58,6 +58,14 @@ class Settings(BaseSettings):
     max_texture_pixels: int = Field(16_777_216, ge=1, description="Most pixels in a texture image (read from its header).")
     max_texture_side: int = Field(16384, ge=1, description="Longest side of a texture image (read from its header).")
     max_shadow_texels: int = Field(2**29, ge=64 * 64, description="Most shadow-buffer texels one scene may need (422 above).")
+    max_scene_texture_bytes: int = Field(
+        256 << 20, ge=1, description="Most bytes a scene's distinct texture and bump images take decoded (RGBA, 4 bytes "
+                                     "a texel; sizes read from their headers before any is decoded).")
+    max_scene_mesh_bytes: int = Field(
+        64 << 20, ge=1, description="Most bytes of a scene's distinct mesh files together (checked before any is parsed).")
+    max_mesh_file_parts: int = Field(
+        4096, ge=1, description="Most parts of a GLB file: nodes, and primitives of its meshes as they are and as its "
+                                "nodes place them.")
 
     def limits(self) -> Limits:
         return Limits(**{f: getattr(self, f) for f in Limits.__dataclass_fields__ if hasattr(self, f)})

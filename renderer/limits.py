@@ -27,6 +27,12 @@ class Limits:
     max_texture_side: int = 16384
     # Shadow-buffer texels of one scene: map_size² per spot or directional casting light, 6·map_size² per point.
     max_shadow_texels: int = 1 << 29
+    # Per-scene budgets of decoded resources (renderer/scene/budget.py), each distinct payload counted once:
+    # the texels of the texture images decoded to RGBA8 (4 bytes a texel: four 4096² images), and the bytes
+    # of the mesh files. A GLB's parts (primitives as its nodes place them) each cost trimesh a mesh object.
+    max_scene_texture_bytes: int = 256 << 20
+    max_scene_mesh_bytes: int = 64 << 20
+    max_mesh_file_parts: int = 4096
     # The renderer's estimate of a scene's render time (renderer.cost), in seconds of Mesa llvmpipe
     # on two cores; over it a scene is refused before it is queued.
     max_render_cost_s: float = 15.0
@@ -36,6 +42,11 @@ class Limits:
     program_cache_bytes: int = 128 << 20
     framebuffer_cache_bytes: int = 64 << 20
     shadow_cache_bytes: int = 128 << 20
+
+    @property
+    def max_vertices_per_mesh(self) -> int:
+        """Most vertex rows (vertices, normals, uvs) of a mesh: the most its triangles can index, three each."""
+        return 3 * self.max_triangles_per_mesh
 
 
 _lock = threading.Lock()

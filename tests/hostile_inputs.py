@@ -1,17 +1,23 @@
 """A corpus of hostile request bodies, built byte by byte (nothing here is downloaded).
 
-Each case is (name, body bytes, content type, expected status, a fragment of
-the message, the `loc` prefix the 422 must name or None).
+Each case of `corpus` is (name, body bytes, content type, expected status, a
+fragment of the message, the `loc` prefix the 422 must name or None).
+`scene_attacks` holds the attacks on the scene model's budgets that
+tests/test_hostile_scene.py throws at a real server, with the bounds each
+must keep; `corpus` holds them too, for the in-process test.
 """
 from __future__ import annotations
 
 import base64
+import dataclasses
 import io
 import json
 import random
 import struct
 import zlib
+from typing import Callable, Optional
 
+import numpy as np
 from PIL import Image
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -91,6 +97,133 @@ def ply_claiming_a_billion_vertices() -> bytes:
     return header + b"\0" * 100
 
 
+def many_items(key: str, n: int) -> bytes:
+    """`{key: [1, 1, …]}` with n items: 2 bytes an item."""
+    return b'{"' + key.encode() + b'": [' + b"1," * (n - 1) + b"1]}"
+
+
+def many_keys(n: int, inside_object: bool = False) -> bytes:
+    """n unknown keys at the top level, or in the scene's one object."""
+    keys = b",".join(b'"k%d": 1' % i for i in range(n))
+    if inside_object:
+        return b'{"objects": [{"shape": "box", ' + keys + b"}]}"
+    return b"{" + keys + b"}"
+
+
+def bilevel_png(side: int = 4096, mark: int = -1) -> bytes:
+    """A 1-bit side×side PNG of about 2 kB that decodes to side² RGBA texels (64 MiB at 4096);
+    `mark` ≥ 0 sets one pixel, so that each mark is a distinct image."""
+    img = Image.new("1", (side, side))
+    if mark >= 0:
+        img.putpixel((mark % side, mark // side), 1)
+    return _png(img)
+
+
+def _png_uri(png: bytes) -> str:
+    return "data:image/png;base64," + base64.b64encode(png).decode()
+
+
+def textured_boxes(pngs: list[bytes]) -> bytes:
+    return _json({"width": 8, "height": 8, "objects": [{"shape": "box", "texture": {"image": _png_uri(p)}}
+                                                       for p in pngs]})
+
+
+def obj_vertex_at(x: float) -> bytes:
+    return f"v {x!r} 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n".encode()
+
+
+def shadowed_mesh(raw: bytes, fmt: str) -> bytes:
+    """The mesh above a plane under a shadow-casting point light."""
+    return _json({"width": 16, "height": 16, "lights": [{"type": "point", "position": [0, 5, 0], "cast_shadows": True}],
+                  "objects": [{"shape": "mesh", "format": fmt, "data": base64.b64encode(raw).decode()},
+                              {"shape": "plane", "transform": {"translate": [0, -1, 0]}}]})
+
+
+def obj_material_groups(vertices: int = 100_000, groups: int = 300) -> bytes:
+    """Many vertices, then one triangle per `usemtl` group: trimesh's grouping copies every vertex per group."""
+    lines = [b"v %d 0 %d" % (i % 97, i % 89) for i in range(vertices)]
+    for m in range(groups):
+        lines += [b"usemtl m%d" % m, b"f 1 2 3"]
+    return b"\n".join(lines) + b"\n"
+
+
+def obj_polygons(megabytes: int = 8) -> bytes:
+    """Faces of 198 corners (196 triangles each in 400 bytes) mixed with triangles: millions of triangles."""
+    big = b"f " + b" ".join([b"1", b"2", b"3"] * 66) + b"\n"
+    unit = big + b"f 1 2 3\n"
+    return b"v 0 0 0\nv 1 0 0\nv 0 1 0\n" + unit * (megabytes * 2**20 // len(unit))
+
+
+def ply_ascii_lines(lines: int = 2_000_000) -> bytes:
+    """A valid one-triangle ASCII PLY followed by millions of short lines its header never declared."""
+    head = (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            b"element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    return head + b"0\n" * lines
+
+
+def ply_texture_file() -> bytes:
+    return (b"ply\nformat ascii 1.0\ncomment TextureFile texture.png\nelement vertex 3\nproperty float x\n"
+            b"property float y\nproperty float z\nproperty float s\nproperty float t\nelement face 1\n"
+            b"property list uchar int vertex_indices\nend_header\n0 0 0 0 0\n1 0 0 1 0\n0 1 0 0 1\n3 0 1 2\n")
+
+
+def glb(doc: dict, binary: bytes = b"") -> bytes:
+    """A GLB container: the JSON chunk, then the BIN chunk when there is one."""
+    js = json.dumps(doc).encode()
+    js += b" " * (-len(js) % 4)
+    binary += b"\0" * (-len(binary) % 4)
+    chunks = struct.pack("<I", len(js)) + b"JSON" + js
+    if binary:
+        chunks += struct.pack("<I", len(binary)) + b"BIN\0" + binary
+    return b"glTF" + struct.pack("<II", 2, 12 + len(chunks)) + chunks
+
+
+def glb_triangle(nodes: int = 1) -> tuple[dict, bytes]:
+    """A one-triangle GLB document placed by `nodes` nodes, and its binary chunk."""
+    pos = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32).tobytes()
+    doc = {"asset": {"version": "2.0"}, "buffers": [{"byteLength": len(pos)}],
+           "bufferViews": [{"buffer": 0, "byteLength": len(pos)}],
+           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                          "max": [1, 1, 0], "min": [0, 0, 0]}],
+           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+           "nodes": [{"mesh": 0} for _ in range(nodes)], "scenes": [{"nodes": list(range(nodes))}], "scene": 0}
+    return doc, pos
+
+
+def glb_accessor_without_view(count: int = 50_000_000) -> bytes:
+    """A NORMAL accessor with no bufferView: trimesh fills `count` zeros (600 MB) from a 1 kB file."""
+    doc, pos = glb_triangle()
+    doc["accessors"].append({"componentType": 5126, "count": count, "type": "VEC3"})
+    doc["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = 1
+    return glb(doc, pos)
+
+
+def glb_many_nodes(nodes: int = 100_000) -> bytes:
+    """100,000 nodes placing one triangle: 2 MB that trimesh turns into 100,000 meshes."""
+    return glb(*glb_triangle(nodes))
+
+
+def glb_with_image(png: bytes) -> bytes:
+    """A textured triangle whose base colour texture is `png`, embedded in the binary chunk."""
+    doc, pos = glb_triangle()
+    uv = np.zeros((3, 2), np.float32).tobytes()
+    pad = b"\0" * (-len(png) % 4)
+    doc["bufferViews"] += [{"buffer": 0, "byteOffset": len(pos), "byteLength": len(png)},
+                           {"buffer": 0, "byteOffset": len(pos) + len(png) + len(pad), "byteLength": len(uv)}]
+    doc["buffers"][0]["byteLength"] = len(pos) + len(png) + len(pad) + len(uv)
+    doc["accessors"].append({"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC2"})
+    doc["images"] = [{"bufferView": 1, "mimeType": "image/png"}]
+    doc["textures"] = [{"source": 0}]
+    doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]
+    prim = doc["meshes"][0]["primitives"][0]
+    prim["material"], prim["attributes"]["TEXCOORD_0"] = 0, 1
+    return glb(doc, pos + png + pad + uv)
+
+
+def inline_mesh(vertices) -> bytes:
+    return _json({"width": 8, "height": 8, "objects": [{"shape": "mesh", "vertices": vertices, "faces": [[0, 1, 2]]}]})
+
+
 def _json(obj) -> bytes:
     return json.dumps(obj).encode()
 
@@ -126,4 +259,79 @@ def corpus(max_body_bytes: int):
                                             "\"vertices\": [" + "[0, 0, 0], " * (10**6 - 1) + "[0, NaN, 0]]}]}"
                                             ).encode(), j, 422, "vertices[999999] must hold finite numbers",
          MESH_LOC + ("vertices",)),
+    ] + [a.case() for a in scene_attacks() if a.status == 422]
+
+
+@dataclasses.dataclass(frozen=True)
+class Attack:
+    """One attack on the scene model's budgets and the bounds the server must keep under it."""
+
+    name: str
+    body: Callable[[], bytes]     # built when thrown, so that importing the corpus stays cheap
+    status: int
+    # Fragments, one of which a 422's message holds: the scene model's, and the body scanner's
+    # (app/json_bounds.py) where it refuses the same body first, while the bytes arrive.
+    message: Optional[tuple[str, ...]]
+    loc: Optional[tuple]          # the `loc` prefix the 422 names
+    max_seconds: float = 1.0      # the answer's time
+    max_growth_mb: float = 150.0  # the server's peak RSS over its baseline
+
+    def case(self) -> tuple:
+        """As a `corpus` case."""
+        return (self.name, self.body(), "application/json", self.status, self.message, self.loc)
+
+
+OBJECTS_LOC = ("body", "objects")
+_SCANNED_OBJECTS = "objects has more than 256 items"
+_SCANNED_MEMBERS = "has more than 64 members"
+_SCANNED_LIST = "has more than 64 items"
+
+
+def scene_attacks() -> list[Attack]:
+    refused = [
+        Attack("400,000-item objects list", lambda: many_items("objects", 400_000), 422,
+               ("400000 objects is over the limit of 256", _SCANNED_OBJECTS), OBJECTS_LOC),
+        Attack("5,000,000-item objects list", lambda: many_items("objects", 5_000_000), 422,
+               ("5000000 objects is over the limit of 256", _SCANNED_OBJECTS), OBJECTS_LOC),
+        Attack("400,000-item lights list", lambda: many_items("lights", 400_000), 422,
+               ("400000 lights is over the limit of 16", "lights has more than 16 items"), ("body", "lights")),
+        Attack("400,000-number transform matrix",
+               lambda: b'{"objects": [{"shape": "box", "transform": {"matrix": [' + b'"a",' * 399_999 + b'"a"]}}]}',
+               422, ("matrix needs 16 numbers, got 400000", _SCANNED_LIST), ("body", "objects", 0)),
+        Attack("1,000,000 unknown top-level keys", lambda: many_keys(1_000_000), 422,
+               ("1000000 unknown fields", _SCANNED_MEMBERS), ("body",)),
+        Attack("1,000,000 unknown keys in an object", lambda: many_keys(1_000_000, inside_object=True), 422,
+               ("1000000 unknown fields", _SCANNED_MEMBERS), ("body", "objects", 0)),
+        Attack("20 MB shape tag", lambda: _json({"objects": [{"shape": "x" * 20_000_000}]}), 422,
+               ("unknown shape",), ("body", "objects", 0)),
+        Attack("16 distinct 4096² bilevel textures", lambda: textured_boxes([bilevel_png(mark=i) for i in range(16)]),
+               422, ("bytes per scene",), ("body", "objects", 4, "box", "texture", "image")),
+        Attack("300 boxes sharing a 4096² bilevel texture", lambda: textured_boxes([bilevel_png()] * 300), 422,
+               ("300 objects is over the limit of 256", _SCANNED_OBJECTS), OBJECTS_LOC),
+        Attack("OBJ vertex at 1e308 under a shadow-casting light", lambda: shadowed_mesh(obj_vertex_at(1e308), "obj"),
+               422, ("must hold finite numbers of magnitude",), MESH_LOC),
+        Attack("OBJ of 8 MB polygons (4 M triangles)", lambda: _json(_mesh(obj_polygons(), "obj")), 422,
+               ("over the limit of 2000000",), MESH_LOC),
+        Attack("ASCII PLY with 2 M undeclared lines", lambda: _json(_mesh(ply_ascii_lines(), "ply")), 422,
+               ("its header declares",), MESH_LOC),
+        Attack("GLB accessor of 5e7 zeros without a bufferView", lambda: _json(_mesh(glb_accessor_without_view(), "glb")),
+               422, ("has no bufferView",), MESH_LOC),
+        Attack("GLB placing one triangle by 100,000 nodes", lambda: _json(_mesh(glb_many_nodes(), "glb")), 422,
+               ("over the limit of 4096",), MESH_LOC),
+        Attack("GLB embedding an 8192² bilevel PNG", lambda: _json(_mesh(glb_with_image(bilevel_png(8192)), "glb")),
+               422, ("`texture`",), MESH_LOC),
+        Attack("PLY naming a texture file", lambda: _json(_mesh(ply_texture_file(), "ply")), 422,
+               ("`texture`",), MESH_LOC),
+        Attack("inline vertices holding true", lambda: inline_mesh([[0, 0, 0], [1, True, 0], [0, 1, 0]]), 422,
+               ("vertices[1] must hold numbers",), MESH_LOC + ("vertices",)),
+        Attack("inline vertices holding numeric strings", lambda: inline_mesh([[0, 0, 0], [1, 0, 0], ["0", "1", "0"]]),
+               422, ("vertices[2] must hold numbers",), MESH_LOC + ("vertices",)),
     ]
+    legal = [
+        # One decode and one array for the sixteen: sixteen decodes would hold over 1 GB.
+        Attack("16 boxes sharing a 4096² bilevel texture", lambda: textured_boxes([bilevel_png()] * 16), 200,
+               None, None, max_seconds=10.0, max_growth_mb=450.0),
+        Attack("OBJ of 300 material groups over 100,000 vertices", lambda: _json(_mesh(obj_material_groups(), "obj")),
+               200, None, None, max_seconds=5.0),
+    ]
+    return refused + legal

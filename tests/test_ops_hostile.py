@@ -16,7 +16,8 @@ def test_hostile_input_is_refused_clearly(client, name, body, ctype, status, mes
     assert r.status_code == status, r.text[:500]
     detail = r.json()["detail"]
     if status == 422:
-        assert any(message in e["msg"] for e in detail), detail
+        fragments = message if isinstance(message, tuple) else (message,)
+        assert any(f in e["msg"] for e in detail for f in fragments), detail
         if loc is not None:
             assert any(tuple(e["loc"])[: len(loc)] == loc for e in detail), detail
     else:

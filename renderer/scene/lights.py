@@ -5,7 +5,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 
 from pydantic import BeforeValidator, Field, field_validator
 
-from .base import StrictModel
+from .base import StrictModel, known_tag
 from .types import Color, Finite, NonNegative, NonZeroVec3, Vec3
 
 Attenuation = tuple[NonNegative, NonNegative, NonNegative]
@@ -64,8 +64,12 @@ class SpotLight(LightBase, _Attenuated):
         description="Softens the edge: f_spot × smoothstep(cos(cutoff), cos(cutoff·(1−p)), cos β).")
 
 
+LIGHT_TYPES = ("point", "directional", "spot")
+
+
 def _homogeneous_form(v: Any) -> Any:
     """`{"position": [x, y, z, w]}` without a type: w = 1 point, w = 0 directional."""
+    known_tag(v, "type", LIGHT_TYPES, "light type")
     if isinstance(v, dict) and "type" not in v:
         pos = v.get("position")
         if isinstance(pos, (list, tuple)) and len(pos) == 4:

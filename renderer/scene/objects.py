@@ -2,18 +2,20 @@
 from __future__ import annotations
 
 import hashlib
-from typing import Annotated, Any, Literal, Optional, Union
+import itertools
+from typing import Annotated, Any, Callable, Literal, Optional, Union, get_args
 
 import numpy as np
-from pydantic import Field, PlainSerializer, PlainValidator, PrivateAttr, WithJsonSchema, model_validator
+from pydantic import BeforeValidator, Field, PlainSerializer, PlainValidator, PrivateAttr, WithJsonSchema, model_validator
 
-from ..limits import get_limits
+from ..limits import Limits, get_limits
 from .alternatives import Alternative, OneOfSchema
-from .base import StrictModel
+from . import budget
+from .base import StrictModel, known_tag
 from .material import Material
 from .texture import Bump, Texture
 from .transform import Transform
-from .types import MAX_MAGNITUDE, Positive, Vec2
+from .types import MAX_MAGNITUDE, Positive, Vec2, check_finite_rows
 
 Shading = Literal["flat", "gouraud", "phong"]
 
@@ -101,36 +103,53 @@ class Torus(ObjectBase):
         return 2 * self.segments * self.rings
 
 
-def _array_validator(columns: int, dtype, what: str):
+def _first(rows: Any, bad: Callable[[Any], bool]) -> int:
+    """The index of the first row for which `bad` holds (an error path: it loops in Python)."""
+    return next(i for i, row in enumerate(rows) if bad(row))
+
+
+def _array_validator(columns: int, dtype, what: str, max_rows: Callable[[Limits], int], unit: str = "rows"):
+    integer = dtype is int
+    kinds, allowed = ("iu", {int}) if integer else ("iuf", {int, float})
+    noun = "integers" if integer else "numbers"
+
     def parse(v: Any) -> np.ndarray:
+        if not isinstance(v, (list, tuple, np.ndarray)):
+            raise ValueError(f"{what} must be a list of {columns}-element lists")
+        limit = max_rows(get_limits())
+        if len(v) > limit:  # before a row is read: a body cannot buy a conversion past the limit
+            raise ValueError(f"{what} has {len(v)} {unit}, over the limit of {limit}")
         if isinstance(v, np.ndarray):
+            if v.dtype.kind not in kinds:
+                raise ValueError(f"{what} must hold {noun}, not {v.dtype} values")
             arr = v
         else:
-            if not isinstance(v, (list, tuple)):
+            # Type checks of the parsed values in C loops (map, set), not one Python step a number:
+            # np.array would take booleans as 1 and 0 and numeric strings as numbers.
+            if not set(map(type, v)) <= {list, tuple}:
                 raise ValueError(f"{what} must be a list of {columns}-element lists")
+            if v and set(map(len, v)) != {columns}:
+                i = _first(v, lambda row: len(row) != columns)
+                raise ValueError(f"{what}[{i}] must hold {columns} numbers, not {len(v[i])}")
+            if not set(map(type, itertools.chain.from_iterable(v))) <= allowed:
+                i = _first(v, lambda row: not set(map(type, row)) <= allowed)
+                kind = next(type(x).__name__ for x in v[i] if type(x) not in allowed)
+                raise ValueError(f"{what}[{i}] must hold {noun}, not a {_JSON_NAMES.get(kind, kind)}")
             try:
-                arr = np.array(v, dtype=object if dtype is int else np.float64)
-            except (ValueError, TypeError):
-                raise ValueError(f"{what} must be a list of {columns}-element lists of numbers") from None
+                arr = np.array(v, dtype=np.int64 if integer else np.float64)
+            except OverflowError:  # an integer past int64 (an index) or past float64 (a coordinate)
+                i = _first(v, lambda row: any(abs(x) >= 2**63 if integer else abs(x) > MAX_MAGNITUDE for x in row))
+                raise ValueError(f"{what}[{i}] holds an index out of range" if integer else
+                                 f"{what}[{i}] must hold finite numbers of magnitude ≤ {MAX_MAGNITUDE:g}") from None
         if arr.ndim != 2 or arr.shape[1] != columns:
             if arr.size == 0:
-                return np.zeros((0, columns), dtype=np.int64 if dtype is int else np.float64)
+                return np.zeros((0, columns), dtype=np.int64 if integer else np.float64)
             raise ValueError(f"{what} must be a list of {columns}-element lists, got shape {arr.shape}")
-        if dtype is int:
-            flat = arr.ravel()
-            bad = [i for i, x in enumerate(flat) if isinstance(x, bool) or not isinstance(x, (int, np.integer))]
-            if bad:
-                raise ValueError(f"{what}[{bad[0] // columns}] must hold integers")
-            big = [i for i, x in enumerate(flat) if not -2**63 <= x < 2**63]
-            if big:  # no mesh has that many vertices; int64 cannot even hold the index
-                raise ValueError(f"{what}[{big[0] // columns}] holds an index out of range")
-            return arr.astype(np.int64)
-        if arr.dtype == object:
-            raise ValueError(f"{what} must hold numbers")
-        bad = ~np.isfinite(arr).all(axis=1) | (np.abs(arr) > MAX_MAGNITUDE).any(axis=1)
-        if bad.any():
-            raise ValueError(f"{what}[{int(np.argmax(bad))}] must hold finite numbers of magnitude ≤ {MAX_MAGNITUDE:g}")
-        return np.ascontiguousarray(arr)
+        if integer:
+            return np.ascontiguousarray(arr, dtype=np.int64)
+        arr = np.ascontiguousarray(arr, dtype=np.float64)
+        check_finite_rows(arr, what)
+        return arr
 
     schema = {"type": "array", "items": {"type": "array", "minItems": columns, "maxItems": columns,
                                          "items": {"type": "integer" if dtype is int else "number"}}}
@@ -138,10 +157,18 @@ def _array_validator(columns: int, dtype, what: str):
                      PlainSerializer(lambda a: a.tolist(), return_type=list)]
 
 
-Vertices = _array_validator(3, float, "vertices")
-Faces = _array_validator(3, int, "faces")
-Normals = _array_validator(3, float, "normals")
-UVs = _array_validator(2, float, "uvs")
+# JSON's names for the Python types a parsed body holds.
+_JSON_NAMES = {"bool": "boolean", "str": "string", "NoneType": "null", "dict": "object", "list": "list"}
+
+
+def _vertex_rows(lim: Limits) -> int:
+    return lim.max_vertices_per_mesh
+
+
+Vertices = _array_validator(3, float, "vertices", _vertex_rows)
+Faces = _array_validator(3, int, "faces", lambda lim: lim.max_triangles_per_mesh, "triangles")
+Normals = _array_validator(3, float, "normals", _vertex_rows)
+UVs = _array_validator(2, float, "uvs", _vertex_rows)
 
 
 class Mesh(OneOfSchema, ObjectBase):
@@ -169,42 +196,18 @@ class Mesh(OneOfSchema, ObjectBase):
 
     @model_validator(mode="after")
     def _build(self):
-        from .mesh_files import load_mesh_file
-
         if self.data is not None:
             if self.vertices is not None or self.faces is not None or self.normals is not None or self.uvs is not None:
                 raise ValueError("give either `data` or `vertices`/`faces`, not both")
-            v, f, n, uv = load_mesh_file(self.data, self.format)
+            self._arrays, self._digest = _mesh_file(self.data, self.format)
         else:
             if self.vertices is None or self.faces is None:
                 raise ValueError("a mesh needs `data`, or `vertices` and `faces`")
             if self.format is not None:
                 raise ValueError("`format` applies to `data` only")
-            v, f, n, uv = self.vertices, self.faces, self.normals, self.uvs
-        nv = len(v)
-        if len(f) == 0:
-            raise ValueError("a mesh needs at least one face")
-        if f.min() < 0 or f.max() >= nv:
-            bad = int(np.argmax((f < 0).any(axis=1) | (f >= nv).any(axis=1)))
-            raise ValueError(f"faces[{bad}] indexes a vertex outside 0..{nv - 1}")
-        if n is not None and len(n) != nv:
-            raise ValueError(f"normals has {len(n)} rows but there are {nv} vertices")
-        if uv is not None and len(uv) != nv:
-            raise ValueError(f"uvs has {len(uv)} rows but there are {nv} vertices")
-        limit = get_limits().max_triangles_per_mesh
-        if len(f) > limit:
-            raise ValueError(f"mesh has {len(f)} triangles, over the limit of {limit}")
-        if (self.texture is not None or self.bump is not None) and uv is None:
+            self._arrays, self._digest = _checked_arrays(self.vertices, self.faces, self.normals, self.uvs)
+        if (self.texture is not None or self.bump is not None) and self._arrays[3] is None:
             raise ValueError("this mesh has no texture coordinates (uvs), so it cannot take a texture or bump map")
-        v = np.ascontiguousarray(v, dtype=np.float64)
-        f = np.ascontiguousarray(f, dtype=np.int64)
-        n = None if n is None else np.ascontiguousarray(n, dtype=np.float64)
-        uv = None if uv is None else np.ascontiguousarray(uv, dtype=np.float64)
-        self._arrays = (v, f, n, uv)
-        h = hashlib.blake2b(digest_size=16)
-        for a in (v, f, n, uv):
-            h.update(b"-" if a is None else repr(a.shape).encode() + a.tobytes())
-        self._digest = h.hexdigest()
         return self
 
     @property
@@ -220,7 +223,63 @@ class Mesh(OneOfSchema, ObjectBase):
         return len(self._arrays[1])
 
 
+def _checked_arrays(v: np.ndarray, f: np.ndarray, n: Optional[np.ndarray], uv: Optional[np.ndarray]):
+    """The mesh's arrays, checked against each other and the limits, and their content digest."""
+    nv = len(v)
+    if len(f) == 0:
+        raise ValueError("a mesh needs at least one face")
+    if f.min() < 0 or f.max() >= nv:
+        bad = int(np.argmax((f < 0).any(axis=1) | (f >= nv).any(axis=1)))
+        raise ValueError(f"faces[{bad}] indexes a vertex outside 0..{nv - 1}")
+    if n is not None and len(n) != nv:
+        raise ValueError(f"normals has {len(n)} rows but there are {nv} vertices")
+    if uv is not None and len(uv) != nv:
+        raise ValueError(f"uvs has {len(uv)} rows but there are {nv} vertices")
+    limit = get_limits().max_triangles_per_mesh
+    if len(f) > limit:
+        raise ValueError(f"mesh has {len(f)} triangles, over the limit of {limit}")
+    arrays = (np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int64),
+              None if n is None else np.ascontiguousarray(n, dtype=np.float64),
+              None if uv is None else np.ascontiguousarray(uv, dtype=np.float64))
+    h = hashlib.blake2b(digest_size=16)
+    for a in arrays:
+        h.update(b"-" if a is None else repr(a.shape).encode() + a.tobytes())
+    return arrays, h.hexdigest()
+
+
+def _mesh_file(data: str, fmt: Optional[str]):
+    """A mesh file's checked arrays and digest; within a scene, parsed once per distinct file (or failure)."""
+    from .mesh_files import load_mesh_file
+
+    scene = budget.current()
+    key = (data, fmt)
+    if scene is not None and key in scene.meshes:
+        known = scene.meshes[key]
+        if isinstance(known, ValueError):
+            raise ValueError(str(known))
+        return known
+    try:
+        result = _checked_arrays(*load_mesh_file(data, fmt))
+    except ValueError as exc:
+        if scene is not None:
+            scene.meshes[key] = exc
+        raise
+    if scene is not None:
+        scene.meshes[key] = result
+    return result
+
+
+_OBJECT_TYPES = (Sphere, Box, Plane, Cylinder, Cone, Torus, Mesh)
+SHAPES = tuple(get_args(cls.model_fields["shape"].annotation)[0] for cls in _OBJECT_TYPES)
+
+
+def _known_shape(v: Any) -> Any:
+    known_tag(v, "shape", SHAPES, "shape")
+    return v
+
+
 SceneObject = Annotated[
-    Union[Sphere, Box, Plane, Cylinder, Cone, Torus, Mesh],
+    Union[_OBJECT_TYPES],
     Field(discriminator="shape"),
+    BeforeValidator(_known_shape),
 ]

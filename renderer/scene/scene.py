@@ -1,11 +1,13 @@
 """The top-level scene: what a client POSTs to /render."""
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Iterator, Literal
 
-from pydantic import Field, ValidationInfo, field_validator, model_validator
+from pydantic import Field, ModelWrapValidatorHandler, ValidationInfo, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 from ..limits import get_limits
+from . import budget
 from .base import StrictModel
 from .camera import Camera
 from .lights import Light, default_lights
@@ -45,15 +47,24 @@ class Scene(StrictModel):
             raise ValueError(f"{info.field_name} {v} is over the limit of {limit}")
         return v
 
+    @field_validator("lights", "objects", mode="before")
+    @classmethod
+    def _count_limit(cls, v: Any, info: ValidationInfo) -> Any:
+        # Before the items validate: 400,000 items over a limit of 256 cost one error, not 400,000.
+        lim = get_limits()
+        limit = lim.max_lights if info.field_name == "lights" else lim.max_objects
+        if isinstance(v, (list, tuple)) and len(v) > limit:
+            raise PydanticCustomError("too_long", f"{len(v)} {info.field_name} is over the limit of {limit}",
+                                      {"max_length": limit, "actual_length": len(v)})
+        if info.field_name == "objects" and isinstance(v, (list, tuple)):
+            budget.check_mesh_files(v)
+        return v
+
     @model_validator(mode="after")
     def _limits(self) -> "Scene":
         lim = get_limits()
         if self.width * self.height > lim.max_pixels:
             raise ValueError(f"width × height = {self.width * self.height} is over the limit of {lim.max_pixels} pixels")
-        if len(self.lights) > lim.max_lights:
-            raise ValueError(f"{len(self.lights)} lights is over the limit of {lim.max_lights}")
-        if len(self.objects) > lim.max_objects:
-            raise ValueError(f"{len(self.objects)} objects is over the limit of {lim.max_objects}")
         tris = sum(o.triangle_count() for o in self.objects)
         if tris > lim.max_triangles_per_scene:
             raise ValueError(f"the scene has {tris} triangles, over the limit of {lim.max_triangles_per_scene}")
@@ -64,6 +75,25 @@ class Scene(StrictModel):
                 raise ValueError(f"the shadow buffers of the casting lights need {texels} texels at map_size "
                                  f"{sh.map_size}, over the limit of {lim.max_shadow_texels}")
         return self
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _decoded_resources(cls, data: Any, handler: ModelWrapValidatorHandler["Scene"]) -> "Scene":
+        # Every field and the limits above validate first; the images decode last, within the budget.
+        if isinstance(data, Scene):
+            return handler(data)
+        with budget.collecting():
+            scene = handler(data)
+        budget.decode_images(list(scene._texture_sources()))
+        return scene
+
+    def _texture_sources(self) -> Iterator[tuple[tuple, Any]]:
+        """(loc of the `image` field, texture source) of every object's texture and bump height, in order."""
+        for i, obj in enumerate(self.objects):
+            if obj.texture is not None:
+                yield ("objects", i, obj.shape, "texture", "image"), obj.texture
+            if obj.bump is not None:
+                yield ("objects", i, obj.shape, "bump", "height", "image"), obj.bump.height
 
     def _shadow_buffers(self) -> int:
         """Square shadow buffers the casting lights need (a point light: six faces)."""

@@ -1,91 +1,25 @@
 """Textures and bump maps: bitmap images (data URIs) and procedural functions.
 
-Images are decoded here, during validation, so that every bad upload is a
-422 naming the field: only PNG, JPEG and WebP are opened, and the pixel
-count is checked from the header before any pixel is decoded.
+Images are checked here, during validation, so that every bad upload is a
+422 naming the field: only PNG, JPEG and WebP are opened, and the format,
+sides and pixel count are read from the header before any pixel is decoded
+(renderer/scene/images.py). Inside a scene the pixels are decoded once the
+scene's budget of decoded texture bytes is known to hold
+(renderer/scene/budget.py); a texture source validated on its own decodes
+its image at once.
 """
 from __future__ import annotations
 
-import base64
-import binascii
-import hashlib
-import io
-import re
-import warnings
 from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field, PrivateAttr, model_validator
 
-from ..limits import get_limits
+from . import budget
 from .alternatives import Alternative, OneOfSchema
 from .base import StrictModel
+from .images import EncodedImage, read_image
 from .types import Color, Finite, Positive, Vec2
-
-_DATA_URI = re.compile(r"^data:(?P<mime>[\w.+-]+/[\w.+-]+)?(?P<params>(;[\w-]+=[^;,]*)*)(?P<b64>;base64)?,", re.I)
-_IMAGE_FORMATS = ("PNG", "JPEG", "WEBP")
-
-
-class _Refused(ValueError):
-    """One of our own checks refused the image (Pillow's ValueErrors are decoding failures)."""
-
-
-def decode_base64_payload(data: str, what: str, max_bytes: int) -> tuple[bytes, Optional[str]]:
-    """Decode a data URI or plain base64 string; returns (bytes, mime type or None)."""
-    mime = None
-    m = _DATA_URI.match(data)
-    if m:
-        mime = (m.group("mime") or "").lower() or None
-        if not m.group("b64"):
-            raise ValueError(f"{what} data URI must be base64-encoded (';base64,')")
-        data = data[m.end():]
-    # base64 grows 4/3: refuse before decoding what cannot fit the limit.
-    if len(data) * 3 // 4 > max_bytes + 3:
-        raise ValueError(f"{what} is larger than the limit of {max_bytes} bytes")
-    try:
-        raw = base64.b64decode("".join(data.split()), validate=True)
-    except (binascii.Error, ValueError) as exc:
-        raise ValueError(f"{what} is not valid base64: {exc}") from None
-    if not raw:
-        raise ValueError(f"{what} is empty")
-    if len(raw) > max_bytes:
-        raise ValueError(f"{what} is larger than the limit of {max_bytes} bytes")
-    return raw, mime
-
-
-def decode_image(data: str) -> np.ndarray:
-    """Decode a PNG/JPEG/WebP data URI or base64 string to RGBA8.
-
-    Returns a uint8 array of shape (rows, columns, 4), row 0 the bottom row of
-    the image (texel r counts from the bottom, as in the specification).
-    """
-    from PIL import Image
-
-    limits = get_limits()
-    raw, mime = decode_base64_payload(data, "texture image", limits.max_texture_bytes)
-    if mime is not None and mime not in ("image/png", "image/jpeg", "image/jpg", "image/webp"):
-        raise ValueError(f"texture image type {mime!r} is not supported: use PNG, JPEG or WebP")
-    try:
-        with warnings.catch_warnings():
-            # Our own pixel cap below is the bomb check; Pillow's warning would only be noise.
-            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
-            img = Image.open(io.BytesIO(raw), formats=list(_IMAGE_FORMATS))
-            w, h = img.size
-            if w < 1 or h < 1:
-                raise _Refused("texture image has no pixels")
-            if w > limits.max_texture_side or h > limits.max_texture_side or w * h > limits.max_texture_pixels:
-                raise _Refused(
-                    f"texture image is {w}×{h} pixels, over the limit of {limits.max_texture_pixels} pixels "
-                    f"({limits.max_texture_side} per side)")
-            img = img.convert("RGBA")
-            arr = np.asarray(img, dtype=np.uint8)
-    except _Refused:
-        raise
-    except Image.DecompressionBombError as exc:
-        raise ValueError(f"texture image is too large: {exc}") from None
-    except Exception as exc:  # Pillow raises many types for corrupt data; each is a bad upload.
-        raise ValueError(f"texture image could not be decoded as PNG, JPEG or WebP: {exc}") from None
-    return np.ascontiguousarray(arr[::-1])
 
 
 class Procedural(StrictModel):
@@ -124,16 +58,28 @@ class TextureSource(OneOfSchema):
 
     _pixels: Optional[np.ndarray] = PrivateAttr(None)
     _digest: Optional[str] = PrivateAttr(None)
+    _pending: Optional[EncodedImage] = PrivateAttr(None)
 
     @model_validator(mode="after")
     def _decode(self):
         if (self.image is None) == (self.procedural is None):
             raise ValueError("give exactly one of `image` and `procedural`")
         if self.image is not None:
-            self._pixels = decode_image(self.image)
-            self._digest = hashlib.blake2b(self._pixels.tobytes(), digest_size=16,
-                                           key=repr(self._pixels.shape).encode()).hexdigest()
+            scene = budget.current()
+            if scene is None:
+                self.take_pixels(*read_image(self.image).decode())
+            else:  # the scene decodes it once its budget is known to hold
+                self._pending = scene.image(self.image)
         return self
+
+    @property
+    def pending_image(self) -> Optional[EncodedImage]:
+        """The image whose header was read and whose texels the scene has yet to decode, or None."""
+        return self._pending
+
+    def take_pixels(self, pixels: np.ndarray, digest: str) -> None:
+        """Hold the decoded texels (shared with every source of the same image) and their digest."""
+        self._pixels, self._digest, self._pending = pixels, digest, None
 
     @property
     def pixels(self) -> Optional[np.ndarray]:

@@ -20,6 +20,14 @@ class Transform(StrictModel):
         None, description="16 numbers, row-major, acting on column vectors (translation in elements 3, 7, 11); "
                           "affine and invertible. Replaces translate/rotate/scale.")
 
+    @field_validator("matrix", mode="before")
+    @classmethod
+    def _sixteen(cls, v):
+        # Before its numbers validate: a matrix of 400,000 wrong numbers is one error.
+        if isinstance(v, (list, tuple)) and len(v) != 16:
+            raise ValueError(f"matrix needs 16 numbers, got {len(v)}")
+        return v
+
     @field_validator("scale")
     @classmethod
     def _nonzero_scale(cls, v):
@@ -34,8 +42,6 @@ class Transform(StrictModel):
             return self
         if self.model_fields_set & {"translate", "rotate", "scale"}:
             raise ValueError("give either `matrix` or translate/rotate/scale, not both")
-        if len(self.matrix) != 16:
-            raise ValueError(f"matrix needs 16 numbers, got {len(self.matrix)}")
         m = np.array(self.matrix, dtype=np.float64).reshape(4, 4)
         if not np.array_equal(m[3], [0.0, 0.0, 0.0, 1.0]):
             raise ValueError("matrix must be affine: its last row must be [0, 0, 0, 1]")

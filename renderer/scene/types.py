@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any
 
+import numpy as np
 from pydantic import AfterValidator, BeforeValidator, Field, WithJsonSchema
 
 MAX_MAGNITUDE = 1e15
@@ -74,6 +75,16 @@ Color = Annotated[
 
 Vec3 = tuple[Finite, Finite, Finite]
 Vec2 = tuple[Finite, Finite]
+
+
+def check_finite_rows(arr: np.ndarray, what: str) -> None:
+    """Refuse an (n, k) float array holding NaN, ±Infinity or a number past MAX_MAGNITUDE, naming its first row.
+
+    The rule of every number of a scene, for arrays: inline mesh data and what mesh files hold alike.
+    """
+    if arr.size and not np.abs(arr).max() <= MAX_MAGNITUDE:  # NaN compares false: refused too
+        bad = ~np.isfinite(arr).all(axis=1) | (np.abs(arr) > MAX_MAGNITUDE).any(axis=1)
+        raise ValueError(f"{what}[{int(np.argmax(bad))}] must hold finite numbers of magnitude ≤ {MAX_MAGNITUDE:g}")
 
 
 def norm3(v: tuple[float, float, float]) -> float:
