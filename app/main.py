@@ -5,18 +5,20 @@ import contextlib
 
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
-from fastapi.staticfiles import StaticFiles
 
 from renderer.limits import set_limits
 from renderer.scene import Scene
 
 from . import metrics as metrics_registry
+from .body import BodyBudget
+from .encoder import Encoder
 from .middleware import RequestContext
 from .render_queue import RenderQueue
 from .result_cache import ResultCache
 from .schema_limits import apply_limits
 from .routes import api_docs, compare, health, metrics, playground, presets, render
 from .settings import Settings, get_settings
+from .validation import Validator
 
 DESCRIPTION = """\
 shaded renders shaded images of 3D scenes: POST a JSON scene (camera, lights,
@@ -38,16 +40,25 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.queue = RenderQueue(settings.queue_size, settings.render_timeout_s, settings.hang_timeout_s,
                                       settings.max_renders_per_context)
         app.state.result_cache = ResultCache(settings.result_cache_bytes)
+        app.state.body_budget = BodyBudget(settings.body_buffer_bytes)
+        app.state.validator = Validator(settings.validation_workers, settings.validation_queue_size,
+                                        settings.validation_timeout_s, settings.limits())
+        app.state.encoder = Encoder(settings.encoder_queue_size, settings.encode_timeout_s)
         try:
             yield
         finally:
+            app.state.validator.close()
+            app.state.encoder.close()
             app.state.queue.close()
             metrics_registry.worker_exited()
 
     # /docs and /redoc from assets served here, never a CDN (app/routes/api_docs.py). Each operationId
     # is its route function's name (`render`, `render_compare`): the names generated clients call.
+    # No trailing-slash redirects from the router: it builds Location from the Host header
+    # (app/middleware.py answers them with a relative Location).
     app = FastAPI(title="shaded", version="0.1.0", description=DESCRIPTION, lifespan=lifespan,
-                  docs_url=None, redoc_url=None, generate_unique_id_function=lambda route: route.name)
+                  docs_url=None, redoc_url=None, generate_unique_id_function=lambda route: route.name,
+                  redirect_slashes=False)
     app.state.settings = settings
     app.include_router(render.router)
     app.include_router(compare.router)
@@ -55,7 +66,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(presets.router)
     # The playground: GET / and its assets under /static (no catch-all, so API routes keep priority).
     app.include_router(playground.router)
-    app.mount("/static", StaticFiles(directory=playground.STATIC_DIR), name="static")
+    app.mount("/static", playground.FILES, name="static")
     app.include_router(metrics.router)
     api_docs.mount(app)
     app.add_middleware(RequestContext)

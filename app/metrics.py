@@ -39,6 +39,8 @@ GL_ERRORS = Counter("shaded_gl_errors_total", "glGetError reports after a frame.
 THREAD_EVENTS = Counter("shaded_render_thread_events_total",
                         "Render-thread faults and recoveries (hang, context_lost, died, recovered, recycled).",
                         ["event"])
+REJECTED = Counter("shaded_rejected_total", "Requests refused with 503 before their work because something was "
+                   "full: connections, bodies (the body budget), validation, encoder.", ["stage"])
 RESULT_CACHE = Counter("shaded_result_cache_total", "Result-cache lookups (hit, miss) and 304s (not_modified).",
                        ["event"])
 

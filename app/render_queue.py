@@ -1,13 +1,12 @@
 """The asyncio side of the render thread: await a frame without blocking the loop.
 
 The render thread and its watchdog are `renderer.supervisor.RenderSupervisor`;
-this wrapper adds the per-render time limit and the encoder pool, and turns
-the renderer's outcomes into the exceptions the routes map to HTTP.
+this wrapper adds the per-render time limit and turns the renderer's outcomes
+into the exceptions the routes map to HTTP. The encode stage is app/encoder.py.
 """
 from __future__ import annotations
 
 import asyncio
-import concurrent.futures
 import logging
 import time
 from typing import Callable, Optional
@@ -41,7 +40,6 @@ class RenderQueue:
         self.observer = metrics.RendererObserver()
         dev = self.supervisor.thread.renderer.device
         self.device_tag = f"{dev.renderer} | {dev.version}"
-        self._encoder = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="shaded-encode")
 
     @staticmethod
     def _on_event(kind: str, detail: str) -> None:
@@ -89,10 +87,6 @@ class RenderQueue:
             log.exception("render failed")
             raise RenderFailed(f"the renderer failed: {type(exc).__name__}: {exc}") from None
 
-    async def run_encoder(self, fn, *args):
-        """Encode off the event loop (Pillow releases the GIL while compressing)."""
-        return await asyncio.get_running_loop().run_in_executor(self._encoder, fn, *args)
-
     @property
     def thread(self):
         return self.supervisor.thread
@@ -103,4 +97,3 @@ class RenderQueue:
 
     def close(self) -> None:
         self.supervisor.close()
-        self._encoder.shutdown(wait=True)

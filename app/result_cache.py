@@ -25,14 +25,14 @@ def scene_etag(scene: Scene, salt: str) -> str:
 
 
 def etag_matches(if_none_match: Optional[str], etag: str) -> bool:
-    """RFC 9110 weak comparison of If-None-Match against our ETag."""
+    """RFC 9110 weak comparison of the entity tags listed in If-None-Match against our ETag.
+
+    `*` names no tag: whether it matches depends on the resource having a current
+    representation, which the caller knows (app/routes/render.py says why /render has none).
+    """
     if not if_none_match:
         return False
-    for tag in if_none_match.split(","):
-        tag = tag.strip()
-        if tag == "*" or tag.removeprefix("W/") == etag:
-            return True
-    return False
+    return any(tag.strip().removeprefix("W/") == etag for tag in if_none_match.split(","))
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,30 @@ class Settings(BaseSettings):
     body_read_timeout_s: float = Field(30.0, gt=0, description="Time a client has to send its whole body (408 past it).")
     keep_alive_timeout_s: float = Field(5.0, gt=0, description="Idle keep-alive connections are closed after this.")
 
+    # Hostile clients: connections, request bodies, validation and the encoder (503 with Retry-After
+    # beyond a bound, 504 past a time limit).
+    max_connections: int = Field(
+        8192, ge=1, description="Open connections per worker process; beyond it a new connection gets a 503 and is "
+                                "closed. `shaded serve` raises the open-file limit to its hard limit at start and "
+                                "keeps this under it.")
+    header_timeout_s: float = Field(
+        10.0, gt=0, description="Time a connection has to send a whole request head, from its start or from the "
+                                "end of the previous response (closed past it).")
+    body_buffer_bytes: int = Field(
+        256 * 1024 * 1024, ge=1, description="Request-body bytes a worker holds at once, all requests together "
+                                             "(a body reserves its Content-Length; 503 beyond).")
+    validation_workers: int = Field(
+        1, ge=1, description="Processes that parse and validate bodies over 1 MiB (smaller ones: a thread).")
+    validation_queue_size: int = Field(4, ge=0, description="Large bodies waiting for a validation process before 503.")
+    validation_timeout_s: float = Field(
+        30.0, gt=0, description="Time limit of one validation, waiting included (504 past it; the process is replaced).")
+    encoder_queue_size: int = Field(
+        4, ge=1, description="Encodes admitted at once (running or waiting; 503 beyond). Fast PNG and JPEG "
+                             "frames up to a megapixel are encoded on the render thread instead.")
+    encode_timeout_s: float = Field(
+        30.0, gt=0, description="Time limit of one encode, waiting included: 422 for an encode estimated to pass "
+                                "it alone, 503 when the queue's estimated work would, 504 past it.")
+
     reference_max_rays: int = Field(
         1_048_576, ge=1, description="/render/compare: most reference rays (pixels × supersamples); 422 above.")
     reference_max_triangles: int = Field(

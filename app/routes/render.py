@@ -2,17 +2,22 @@
 from __future__ import annotations
 
 import time
+from typing import Optional
 
 from fastapi import APIRouter, HTTPException, Request, Response
+from fastapi.exceptions import RequestValidationError
 
 from renderer.encode import MIME, encode_image
+from renderer.limits import get_limits
 from renderer.scene import Scene
 
 from .. import metrics
-from ..body import parse_json, read_body, validate_scene
+from ..body import read_body, require_json
 from ..deps import QueueDep, SettingsDep
+from ..encoder import EncoderBusy, EncodeTimeout, EncodeTooSlow
 from ..render_queue import QueueFull, RenderFailed, RenderThreadStopped, RenderTimeout
-from ..result_cache import CachedImage, etag_matches, scene_etag
+from ..result_cache import CachedImage, etag_matches
+from ..validation import INLINE_BYTES, Validated, ValidationBusy, ValidationTimeout, ValidatorFailed
 
 router = APIRouter(tags=["render"])
 
@@ -35,10 +40,12 @@ _IMAGE_RESPONSES = {
     408: {"description": "The client did not send the whole body within the read timeout."},
     413: {"description": "The request body is over the limit."},
     415: {"description": "The body is not JSON."},
-    422: {"description": "The scene is invalid; `detail` names each field (`loc`) and the reason."},
-    503: {"description": "The render queue is full, or the renderer is restarting; see `Retry-After`.",
+    422: {"description": "The scene is invalid, or its encode could not finish within the encoder's time limit; "
+                         "`detail` names each field (`loc`) and the reason."},
+    503: {"description": "The render queue, the encoder queue, the validation workers or the server's budget of "
+                         "request bodies is full, or the renderer is restarting; see `Retry-After`.",
           "headers": _RETRY_AFTER},
-    504: {"description": "The render passed its time limit."},
+    504: {"description": "The validation, the render or the encode passed its time limit."},
 }
 
 
@@ -46,11 +53,33 @@ def server_timing(stages: dict[str, float]) -> str:
     return ", ".join(f"{k};dur={v:.3f}" for k, v in stages.items())
 
 
+async def validated_request(request: Request, settings, etag_salt: Optional[str] = None) -> Validated:
+    """The request's scene (and its ETag under `etag_salt`), read and validated off the event loop."""
+    require_json(request)
+    state = request.app.state
+    validator = state.validator
+    declared = request.headers.get("content-length")
+    if declared is not None and declared.isdigit() and int(declared) > INLINE_BYTES:
+        validator.pool.start()      # the workers fork while the body arrives
+    body = await read_body(request, settings.max_body_bytes, settings.body_read_timeout_s, state.body_budget,
+                           get_limits(), settings.retry_after_s, validator.scan_pool)
+    try:
+        return await validator.validate(body.data, etag_salt)
+    except ValidationBusy as exc:
+        metrics.REJECTED.labels("validation").inc()
+        raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
+    except ValidationTimeout as exc:
+        raise HTTPException(504, str(exc)) from None
+    except ValidatorFailed as exc:
+        raise HTTPException(500, str(exc)) from None
+    finally:
+        body.release()
+
+
 async def scene_from_request(request: Request, settings) -> tuple[Scene, float]:
-    raw = await read_body(request, settings.max_body_bytes, settings.body_read_timeout_s)
-    t0 = time.perf_counter()
-    scene = validate_scene(parse_json(request, raw))
-    return scene, (time.perf_counter() - t0) * 1e3
+    """(scene, validation ms) of the request."""
+    v = await validated_request(request, settings)
+    return v.scene, v.ms
 
 
 # Frames encoded on the render thread right after their readback (fast PNG or
@@ -104,9 +133,16 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
     readback, encode, and shadow when a light casts shadows) in milliseconds;
     `X-Render-Features` lists the feature set used to specialise the shaders.
     """
-    scene, validate_ms = await scene_from_request(request, settings)
+    v = await validated_request(request, settings, f"{request.app.version} | {queue.device_tag}")
+    scene, validate_ms, etag = v.scene, v.ms, v.etag
     metrics.STAGE_SECONDS.labels("validate").observe(validate_ms / 1e3)
-    etag = scene_etag(scene, f"{request.app.version} | {queue.device_tag}")
+    # If-None-Match (RFC 9110 §13.1.2). POST /render is a safe query for the image of the scene in
+    # its body, and the ETag names that image: a listed tag that matches is answered 304, as a GET
+    # of that image would be. `*` is false only "if the origin server has a current representation
+    # for the target resource"; the target, /render, has none (GET /render is 405 and every image
+    # is made for its request), so under `*` the condition holds and the image is sent. Were it
+    # false, §13.1.2 would ask a 412 of a POST, never a 304; and a client that sends `*` says it
+    # holds nothing to revalidate.
     if etag_matches(request.headers.get("if-none-match"), etag):
         metrics.RESULT_CACHE.labels("not_modified").inc()
         return Response(status_code=304, headers={"ETag": etag})
@@ -121,10 +157,21 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
         frame, queue_ms, body, encode_ms = await render_scene(
             queue, settings, scene, lambda f: encode_image(f.pixels, scene.output))
     else:
-        frame, queue_ms = await render_scene(queue, settings, scene)
-        t0 = time.perf_counter()
-        body = await queue.run_encoder(encode_image, frame.pixels, scene.output)
-        encode_ms = (time.perf_counter() - t0) * 1e3
+        encoder = request.app.state.encoder
+        try:
+            ticket = encoder.admit(scene.output, scene.width, scene.height)   # before the render it would waste
+        except EncodeTooSlow as exc:
+            raise RequestValidationError([{"type": "value_error", "loc": exc.loc, "msg": str(exc)}]) from None
+        except EncoderBusy as exc:
+            metrics.REJECTED.labels("encoder").inc()
+            raise HTTPException(503, str(exc), headers={"Retry-After": str(exc.retry_after_s)}) from None
+        try:
+            frame, queue_ms = await render_scene(queue, settings, scene)
+            body, encode_ms = await encoder.run(ticket, encode_image, frame.pixels, scene.output)
+        except EncodeTimeout as exc:
+            raise HTTPException(504, str(exc)) from None
+        finally:
+            ticket.drop()
     metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
     stages = {"validate": validate_ms, "queue": queue_ms, **frame.timings, "encode": encode_ms}
     headers = {"Server-Timing": server_timing(stages), "X-Render-Features": ", ".join(frame.features),
