@@ -2,6 +2,8 @@
 // kind: num (slider + box), int, select, color (picker + "r, g, b"), coef (number or triple),
 // vec2/vec3 (one box per component), bool, optnum / optcolor (null = automatic / inherit).
 // min/max bound the slider only; any value typed in a box goes to the server unchanged.
+// short: the name a strip's caption uses ("k_d = 0.2"); hint: a line of help under the control;
+// when(get): why the field does not apply to the scene as it stands (the control is disabled), or null.
 
 const f = (key, kind, label, opts = {}) => ({ key, kind, label, ...opts });
 
@@ -10,8 +12,8 @@ export const SCENE = [
   f("height", "int", "Height (px)", { def: 512, min: 16, max: 1024, step: 16 }),
   f("background", "color", "Background", { def: [0, 0, 0] }),
   f("ambient", "color", "Global ambient I_a", { def: [0.2, 0.2, 0.2] }),
-  f("lighting", "select", "Specular model", { def: "phong", options: ["phong", "blinn_phong"] }),
-  f("shading", "select", "Shading mode", { def: "phong", options: ["flat", "gouraud", "phong"] }),
+  f("lighting", "select", "Specular model", { def: "phong", options: ["phong", "blinn_phong"], short: "specular model" }),
+  f("shading", "select", "Shading mode", { def: "phong", options: ["flat", "gouraud", "phong"], short: "shading" }),
 ];
 
 export const CAMERA = [
@@ -33,9 +35,11 @@ export const LIGHT_TYPES = {
   point: [POS, ATT],
   directional: [DIR],
   spot: [POS, { ...DIR, def: [0, -1, 0] }, ATT,
-    f("cutoff", "num", "Cutoff (°)", { def: 30, min: 1, max: 90, step: 1 }),
-    f("exponent", "num", "Exponent ε", { def: 0, min: 0, max: 128, step: 1 }),
-    f("penumbra", "num", "Penumbra", { def: 0, min: 0, max: 1, step: 0.01 })],
+    f("cutoff", "num", "Cutoff (°)", { def: 30, min: 1, max: 90, step: 1, short: "cutoff",
+      hint: "The cone's half-angle: lit where β ≤ cutoff. At 90° the spot lights the whole half-space it faces, so a wide cone's edge may lie outside the floor." }),
+    f("exponent", "num", "Exponent ε", { def: 0, min: 0, max: 128, step: 1, short: "ε",
+      hint: "f_spot = (cos β)^ε: 0 lights the cone evenly, larger values fade it towards the edge." }),
+    f("penumbra", "num", "Penumbra", { def: 0, min: 0, max: 1, step: 0.01, short: "penumbra" })],
 };
 
 export const LIGHT_COMMON = [
@@ -43,7 +47,7 @@ export const LIGHT_COMMON = [
   f("intensity", "num", "Intensity", { def: 1, min: 0, max: 5, step: 0.05 }),
   f("ambient", "color", "Local ambient A", { def: [0, 0, 0] }),
   f("specular", "optcolor", "Specular colour", { def: null, auto: "same as colour" }),
-  f("cast_shadows", "bool", "Casts shadows", { def: false }),
+  f("cast_shadows", "bool", "Casts shadows", { def: false, hint: "Needs a shadow technique other than none (Shadows, above)." }),
 ];
 
 const RADIUS = f("radius", "num", "Radius", { def: 1, min: 0.05, max: 5, step: 0.05 });
@@ -62,7 +66,7 @@ export const SHAPES = {
 
 export const OBJECT_COMMON = [
   f("shading", "select", "Shading (object)", { def: null, options: [null, "flat", "gouraud", "phong"], none: "scene's" }),
-  f("cast_shadows", "bool", "Casts shadows", { def: true }),
+  f("cast_shadows", "bool", "Casts a shadow (when a light casts)", { def: true }),
   f("receive_shadows", "bool", "Receives shadows", { def: true }),
 ];
 
@@ -74,10 +78,10 @@ export const TRANSFORM = [
 
 export const MATERIAL = [
   f("color", "color", "Colour C", { def: [1, 1, 1] }),
-  f("ambient", "coef", "k_a (ambient)", { def: 0.2, min: 0, max: 1, step: 0.01 }),
-  f("diffuse", "coef", "k_d (diffuse)", { def: 0.8, min: 0, max: 1, step: 0.01 }),
-  f("specular", "coef", "k_s (specular)", { def: 0, min: 0, max: 1, step: 0.01 }),
-  f("shininess", "num", "Shininess k", { def: 32, min: 0, max: 256, step: 1 }),
+  f("ambient", "coef", "k_a (ambient)", { def: 0.2, min: 0, max: 1, step: 0.01, short: "k_a" }),
+  f("diffuse", "coef", "k_d (diffuse)", { def: 0.8, min: 0, max: 1, step: 0.01, short: "k_d" }),
+  f("specular", "coef", "k_s (specular)", { def: 0, min: 0, max: 1, step: 0.01, short: "k_s" }),
+  f("shininess", "num", "Shininess k", { def: 32, min: 0, max: 256, step: 1, short: "k" }),
   f("emission", "color", "Emission", { def: [0, 0, 0] }),
 ];
 
@@ -104,14 +108,19 @@ export const BUMP = [
   f("strength", "num", "Strength", { def: 1, min: -0.1, max: 0.1, step: 0.001 }),
 ];
 
+// The technique decides which of the other shadow fields mean anything.
+const technique = (get) => get("shadows.technique") ?? "map";
+const mapOnly = (get) => (technique(get) === "map" ? null : "used by technique map (the shadow buffer) only");
+const planarOnly = (get) => (technique(get) === "planar" ? null : "used by technique planar only");
 export const SHADOWS = [
-  f("technique", "select", "Technique", { def: "map", options: ["map", "planar", "none"] }),
-  f("map_size", "select", "Map size", { def: 2048, options: [64, 128, 256, 512, 1024, 2048, 4096, 8192] }),
-  f("filter", "select", "Filter", { def: "hard", options: ["hard", "pcf"] }),
-  f("pcf_radius", "num", "PCF radius (texels)", { def: 1, min: 0.25, max: 16, step: 0.25 }),
-  f("bias", "optnum", "Depth bias", { def: null, auto: "automatic" }),
-  f("plane.point", "vec3", "Planar: plane point", { def: [0, 0, 0] }),
-  f("plane.normal", "vec3", "Planar: plane normal", { def: [0, 1, 0] }),
+  f("technique", "select", "Technique", { def: "map", options: ["map", "planar", "none"], short: "shadows" }),
+  f("map_size", "select", "Map size", { def: 2048, options: [64, 128, 256, 512, 1024, 2048, 4096, 8192], when: mapOnly }),
+  f("filter", "select", "Filter", { def: "hard", options: ["hard", "pcf"], when: mapOnly }),
+  f("pcf_radius", "num", "PCF radius (texels)", { def: 1, min: 0.25, max: 16, step: 0.25,
+    when: (get) => mapOnly(get) || ((get("shadows.filter") ?? "hard") === "pcf" ? null : "used by filter pcf only") }),
+  f("bias", "optnum", "Depth bias", { def: null, auto: "automatic", when: mapOnly }),
+  f("plane.point", "vec3", "Planar: plane point", { def: [0, 0, 0], when: planarOnly }),
+  f("plane.normal", "vec3", "Planar: plane normal", { def: [0, 1, 0], when: planarOnly }),
 ];
 
 export const OUTPUT = [
@@ -120,7 +129,7 @@ export const OUTPUT = [
   f("samples", "select", "Samples (MSAA)", { def: 1, options: [1, 2, 4, 8] }),
   f("encoding", "select", "Encoding", { def: "linear", options: ["linear", "srgb"] }),
   f("alpha", "bool", "Transparent background", { def: false }),
-  f("layer", "select", "Layer", { def: "combined",
+  f("layer", "select", "Layer", { def: "combined", short: "layer",
     options: ["combined", "ambient", "diffuse", "specular", "shadow", "normal", "depth", "uv"] }),
   f("compression", "select", "Compression", { def: "fast", options: ["fast", "small"] }),
 ];

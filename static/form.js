@@ -1,24 +1,11 @@
 // Builds the controls from the field description, binds each to a path in the scene,
-// and shows 422 errors at the control their `loc` names.
+// disables those that do not apply, and shows 422 errors in plain words at the control their `loc` names.
 import * as F from "./fields.js";
+import { getPath, setPath } from "./paths.js";
+import { el, section } from "./dom.js";
+import { describe, groupErrors } from "./errors.js";
+import { shadowSection } from "./shadows.js";
 
-// ---- paths: "objects.0.material.shininess" ----
-const parts = (path) => path.split(".").map((p) => (/^\d+$/.test(p) ? Number(p) : p));
-export function getPath(obj, path) {
-  let o = obj;
-  for (const p of parts(path)) { if (o == null || typeof o !== "object") return undefined; o = o[p]; }
-  return o;
-}
-export function setPath(obj, path, value) {
-  const ps = parts(path);
-  let o = obj;
-  ps.slice(0, -1).forEach((p, i) => {
-    if (o[p] == null || typeof o[p] !== "object") o[p] = typeof ps[i + 1] === "number" ? [] : {};
-    o = o[p];
-  });
-  const last = ps[ps.length - 1];
-  if (value === undefined) { if (Array.isArray(o)) o[last] = null; else delete o[last]; } else o[last] = value;
-}
 const idOf = (path) => "c-" + path.replace(/[^\w]+/g, "-");
 
 // A box's text as the value sent: a number when it reads as one, else the text itself,
@@ -38,22 +25,15 @@ const clamp01 = (x) => Math.min(1, Math.max(0, Number(x) || 0));
 const toHex = (c) => "#" + (Array.isArray(c) ? c : [c, c, c]).map((x) => Math.round(clamp01(x) * 255).toString(16).padStart(2, "0")).join("");
 const fromHex = (h) => [1, 3, 5].map((i) => Math.round((parseInt(h.slice(i, i + 2), 16) / 255) * 1000) / 1000);
 
-function el(tag, attrs = {}, ...children) {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (k === "class") e.className = v; else if (k.startsWith("on")) e.addEventListener(k.slice(2), v);
-    else if (v !== undefined && v !== null && v !== false) e.setAttribute(k, v === true ? "" : v);
-  }
-  for (const c of children) if (c != null) e.append(c);
-  return e;
-}
-export { el };
+
+export { getPath, setPath, el };
 
 export class Form {
   constructor(root, { getScene, onChange, onStructure }) {
     this.pendingImage = new Set();
     this.root = root; this.getScene = getScene; this.onChange = onChange; this.onStructure = onStructure;
     this.updaters = [];
+    this.fields = new Map();  // path → {d, row, update}
   }
 
   // ---- one control row for one field ----
@@ -61,7 +41,8 @@ export class Form {
     const path = base ? `${base}.${d.key}` : d.key;
     const id = idOf(path);
     const current = () => { const v = getPath(this.getScene(), path); return v === undefined ? d.def : v; };
-    const set = (v) => { setPath(this.getScene(), path, v); this.onChange(path); };
+    // live: the value comes from a drag (a slider, a colour picker), so previews stream while it moves.
+    const set = (v, live = false) => { setPath(this.getScene(), path, v); this.onChange(path, { live }); };
     const err = el("p", { class: "err", id: id + "-err", "data-err-for": path, hidden: true });
     const row = el("div", { class: `row kind-${d.kind}`, "data-path": path });
     const label = el("label", { for: id }, d.label);
@@ -69,7 +50,7 @@ export class Form {
     if (d.kind === "num" || d.kind === "int" || d.kind === "coef") {
       const slider = el("input", { type: "range", min: d.min, max: d.max, step: d.step, "aria-label": d.label + " slider", id: id + "-range", tabindex: 0 });
       const box = el("input", { type: d.kind === "coef" ? "text" : "number", id, step: d.step, "data-path": path, "aria-describedby": err.id, inputmode: "decimal" });
-      slider.addEventListener("input", () => { const v = Number(slider.value); box.value = fmt(v); set(v); });
+      slider.addEventListener("input", () => { const v = Number(slider.value); box.value = fmt(v); set(v, true); });
       box.addEventListener("input", () => { const v = d.kind === "coef" ? parseList(box.value) : parseNumber(box.value); if (typeof v === "number") slider.value = v; set(v); });
       update = () => { const v = current(); if (document.activeElement !== box) box.value = Array.isArray(v) ? v.map(fmt).join(", ") : fmt(v); slider.value = Array.isArray(v) ? v.reduce((a, b) => a + Number(b), 0) / v.length : Number(v); };
       row.append(label, el("div", { class: "pair" }, slider, box));
@@ -97,7 +78,7 @@ export class Form {
         parts.push(el("span", { class: "check" }, auto, el("label", { for: id + "-auto" }, d.auto)));
         auto.addEventListener("change", () => set(auto.checked ? undefined : [1, 1, 1]));
       }
-      pick.addEventListener("input", () => { const c = fromHex(pick.value); box.value = c.join(", "); set(c); });
+      pick.addEventListener("input", () => { const c = fromHex(pick.value); box.value = c.join(", "); set(c, true); });
       box.addEventListener("input", () => { const v = parseList(box.value); if (Array.isArray(v) || typeof v === "number") pick.value = toHex(v); set(v); });
       update = () => {
         const v = current();
@@ -128,10 +109,28 @@ export class Form {
       update = () => {};
       row.append(label, input);
     }
+    if (d.hint) row.append(el("p", { class: "hint", id: id + "-hint" }, d.hint));
+    if (d.when) row.append(el("p", { class: "why", id: id + "-why", hidden: true }));
     row.append(err);
     this.updaters.push(update);
+    this.fields.set(path, { d, row, update });
     update();
     return row;
+  }
+
+  // Disable the controls that mean nothing for the scene as it stands, saying why; refresh the notes.
+  refresh() {
+    const get = (p) => getPath(this.getScene(), p);
+    for (const { d, row, update } of this.fields.values()) {
+      if (!d.when) continue;
+      const why = d.when(get);
+      row.classList.toggle("na", !!why);
+      const note = row.querySelector(".why");
+      note.hidden = !why; note.textContent = why ? `Off: ${why}.` : "";
+      for (const input of row.querySelectorAll("input, select")) input.disabled = !!why;
+      if (!why) update();  // restores the disabled state an "automatic" box sets itself
+    }
+    if (this.shadows) this.shadows.refresh();
   }
 
   group(title, base, fields, key = base || title, extra = []) {
@@ -146,18 +145,21 @@ export class Form {
     const focusId = document.activeElement && this.root.contains(document.activeElement) ? document.activeElement.id : null;
     this.updaters = [];
     const s = this.getScene();
+    this.fields = new Map();
+    this.shadows = shadowSection(this, F.SHADOWS);
     const out = [
       this.group("Scene", "", F.SCENE, "scene"),
+      this.shadows.section,
       this.group("Camera", "camera", F.CAMERA),
       this.lights(s),
       this.objects(s),
-      this.group("Shadows", "shadows", F.SHADOWS),
       this.group("Output", "output", F.OUTPUT),
     ];
     this.root.replaceChildren(...out);
     for (const d of this.root.querySelectorAll("details")) {
-      if (first ? ["scene", "lights", "objects", "objects.0", "objects.0.material"].includes(d.dataset.key) : open.has(d.dataset.key)) d.open = true;
+      if (first ? ["scene", "shadows", "lights", "objects", "objects.0", "objects.0.material"].includes(d.dataset.key) : open.has(d.dataset.key)) d.open = true;
     }
+    this.refresh();
     if (focusId) document.getElementById(focusId)?.focus();
   }
 
@@ -169,7 +171,7 @@ export class Form {
       const type = l && l.type in F.LIGHT_TYPES ? l.type : null;
       const typeSel = el("select", { id: idOf(`lights.${i}.type`), "data-path": `lights.${i}.type` },
         ...Object.keys(F.LIGHT_TYPES).map((t) => el("option", { value: t, selected: t === type }, t)));
-      typeSel.addEventListener("change", () => { s.lights[i] = convertLight(l, typeSel.value); this.onStructure(); });
+      typeSel.addEventListener("change", () => { s.lights[i] = convertLight(l, typeSel.value, s); this.onStructure(); });
       const remove = el("button", { type: "button", class: "small", onclick: () => { s.lights.splice(i, 1); this.onStructure(); } }, `Remove light ${i + 1}`);
       const head = el("div", { class: "row", "data-path": `lights.${i}` }, el("label", { for: typeSel.id }, "Type"), typeSel,
         el("p", { class: "err", "data-err-for": `lights.${i}`, hidden: true }));
@@ -180,7 +182,7 @@ export class Form {
       ...Object.keys(F.LIGHT_TYPES).map((t) => el("option", { value: t }, t)));
     const add = el("button", { type: "button", id: "add-light", onclick: () => {
       if (!Array.isArray(s.lights)) s.lights = [];
-      s.lights.push(convertLight({}, addType.value)); this.onStructure();
+      s.lights.push(convertLight({}, addType.value, s)); this.onStructure();
     } }, "Add light");
     const note = lights ? null : el("p", { class: "note" }, "No `lights` field: the default white directional key light is used. Adding a light replaces it.");
     const err = el("p", { class: "err", "data-err-for": "lights", hidden: true });
@@ -268,48 +270,81 @@ export class Form {
     for (const i of this.root.querySelectorAll("[aria-invalid]")) i.removeAttribute("aria-invalid");
   }
 
-  // Returns the errors no control could take (shown by the caller).
+  // The field whose row shows errors for `path` (an array): the longest prefix with a control.
+  fieldFor(path) {
+    for (let p = path; p.length; p = p.slice(0, -1)) {
+      const key = p.join(".");
+      const f = this.fields.get(key);
+      if (f) return { ...f, key, rest: path.slice(p.length) };
+      const row = this.root.querySelector(`[data-path="${CSS.escape(key)}"]`);
+      if (row) return { d: null, row: row.closest(".row, .add") || row, key, rest: path.slice(p.length) };
+    }
+    return null;
+  }
+
+  // Where a control sits, for a message read away from it: "Object 1 (sphere) › Material".
+  context(row) {
+    const names = [];
+    for (let d = row.closest("details"); d; d = d.parentElement.closest("details")) {
+      const t = d.querySelector(":scope > summary").textContent;
+      if (!/^(Lights|Objects) \(/.test(t)) names.unshift(t);
+    }
+    return names.join(" › ");
+  }
+
+  // Show a 422's errors at their controls, in plain words. Returns one line per error group,
+  // {text, placed}: text names the control with its context, for the summary near the image.
   showErrors(detail) {
     this.clearErrors();
-    const unplaced = [];
-    const s = this.getScene();
-    for (const e of detail) {
-      const path = locToPath(e.loc || [], s);
-      let target = null;
-      for (let p = path; p.length; p = p.slice(0, -1)) {
-        const key = p.join(".");
-        const row = this.root.querySelector(`[data-path="${CSS.escape(key)}"]`);
-        if (row) { target = row.closest(".row, .add") || row; break; }
-      }
-      const err = target && target.querySelector(".err");
-      if (!err) { unplaced.push(e); continue; }
+    const out = [];
+    for (const g of groupErrors(detail, this.getScene())) {
+      const f = this.fieldFor(g.path);
+      const err = f && f.row.querySelector(".err");
+      const what = describe(g.errors, f && f.d ? f.d.kind : null);
+      const comp = componentName(f && f.d, [...g.errors.map((e) => e.component), ...(f ? f.rest : [])].find((c) => typeof c === "number"));
+      if (!err) { out.push({ text: `${g.key || "scene"}: ${what}`, placed: false }); continue; }
+      const label = (f.d ? f.d.label : f.row.querySelector("label, .lbl")?.textContent || g.key) + (comp ? ` ${comp}` : "");
+      const line = `${label}: ${what}`;
       err.hidden = false;
-      err.textContent = (err.textContent ? err.textContent + "; " : "") + `${path.join(".") || "scene"}: ${e.msg}`;
-      for (const input of target.querySelectorAll("input, select")) input.setAttribute("aria-invalid", "true");
-      for (let d = target.closest("details"); d; d = d.parentElement.closest("details")) d.open = true;
+      err.textContent = err.textContent ? `${err.textContent}\n${line}` : line;
+      for (const input of f.row.querySelectorAll("input, select")) input.setAttribute("aria-invalid", "true");
+      for (let d = f.row.closest("details"); d; d = d.parentElement.closest("details")) d.open = true;
+      const where = this.context(f.row);
+      out.push({ text: where ? `${where} › ${line}` : line, placed: true });
     }
     const first = this.root.querySelector(".err:not([hidden])");
-    if (first) first.scrollIntoView({ block: "nearest" });
-    return unplaced;
+    if (first) revealIn(this.root, first);
+    return out;
+  }
+
+  // The names of the fields below `parent` ("objects.0.material"): for "did you mean".
+  namesUnder(parent) {
+    const pre = parent ? parent + "." : "";
+    return [...this.fields.keys()].filter((k) => k.startsWith(pre)).map((k) => k.slice(pre.length).split(".")[0]);
   }
 }
 
-// pydantic puts the union tag (a light's type, an object's shape) into `loc`: drop it.
-export function locToPath(loc, scene) {
-  const out = [];
-  const rest = loc[0] === "body" ? loc.slice(1) : loc;
-  for (let i = 0; i < rest.length; i++) {
-    const p = rest[i];
-    out.push(p);
-    const parent = getPath(scene, out.join("."));
-    if (typeof p === "number" && parent && typeof parent === "object" && (rest[i + 1] === parent.type || rest[i + 1] === parent.shape)) i++;
+// Scroll `target` into view inside the controls alone where they scroll on their own (a desktop),
+// so that the page, and the image on it, stay where they are; else the page, to the middle.
+function revealIn(root, target) {
+  if (root.scrollHeight > root.clientHeight && getComputedStyle(root).overflowY !== "visible") {
+    const r = target.getBoundingClientRect(), box = root.getBoundingClientRect();
+    if (r.top < box.top || r.bottom > box.bottom) root.scrollTop += r.top - box.top - box.height / 3;
+  } else {
+    const r = target.getBoundingClientRect();
+    if (r.top < 0 || r.bottom > innerHeight) target.scrollIntoView({ block: "center" });
   }
-  return out;
 }
 
-function section(title, key, children) {
-  return el("details", { "data-key": key, class: "group" }, el("summary", {}, title), ...children.filter(Boolean));
+// The name of a vector's element: r, g, b for colours; x, y, z (or the field's own) for vectors.
+function componentName(d, i) {
+  if (d == null || typeof i !== "number") return "";
+  if (d.labels) return d.labels[i] || "";
+  if (["color", "optcolor", "coef"].includes(d.kind)) return ["(r)", "(g)", "(b)"][i] || "";
+  if (d.kind === "vec3" || d.kind === "vec2") return ["x", "y", "z"][i] || "";
+  return "";
 }
+
 
 function readDataUri(file, done) {
   if (!file) return;
@@ -319,10 +354,13 @@ function readDataUri(file, done) {
 }
 
 const COMMON_LIGHT = ["color", "intensity", "ambient", "specular", "cast_shadows"];
-function convertLight(old, type) {
+// A light of another type keeping what the types share. A new spot aims at the floor under the
+// camera's target, so that its cone, and how the cutoff widens it, lands in view.
+function convertLight(old, type, scene) {
   const keep = Object.fromEntries(Object.entries(old || {}).filter(([k]) => COMMON_LIGHT.includes(k)));
   const pos = old && Array.isArray(old.position) && old.position.length === 3 ? old.position : [2, 4, 3];
-  const dir = old && old.direction ? old.direction : type === "spot" ? [-pos[0], -pos[1], -pos[2]] : [1, -1, -1];
+  const aim = aimPoint(scene);
+  const dir = old && old.direction ? old.direction : type === "spot" ? aim.map((a, i) => Math.round((a - pos[i]) * 1000) / 1000) : [1, -1, -1];
   if (type === "point") return { type, position: pos, ...keep };
   if (type === "directional") return { type, direction: dir, ...keep };
   return { type, position: pos, direction: dir, cutoff: 30, ...keep };
@@ -337,4 +375,13 @@ function convertShape(old, shape) {
       faces: [[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]], uvs: [[0.5, 1], [0, 0], [1, 0], [0.5, 0]], ...keep };
   }
   return { shape, ...keep };
+}
+
+// The camera's target, lowered onto the top of the lowest plane object beneath it (the floor).
+function aimPoint(scene) {
+  const t = getPath(scene, "camera.target");
+  const target = Array.isArray(t) && t.length === 3 ? t.map(Number) : [0, 0, 0];
+  const floors = (Array.isArray(scene.objects) ? scene.objects : []).filter((o) => o && o.shape === "plane")
+    .map((o) => Number(getPath(o, "transform.translate.1"))).filter((y) => Number.isFinite(y) && y <= target[1]);
+  return floors.length ? [target[0], Math.min(...floors), target[2]] : target;
 }

@@ -1,76 +1,152 @@
-// The playground: live rendering, the JSON panel, camera dragging, presets, the strip and compare.
+// The playground: live rendering, the JSON panel, camera dragging, presets with their lessons and
+// labels, the strip and compare.
 import { Form, getPath, setPath, el } from "./form.js";
 import { SWEEPS } from "./fields.js";
+import { LiveRenderer } from "./live.js";
+import { add, cross, mul, norm, sub } from "./geometry.js";
+import { placeLabels, sweepCaption } from "./labels.js";
+import { describe, didYouMean, groupErrors } from "./errors.js";
 
 const $ = (id) => document.getElementById(id);
+// The scene a first visit shows: the camera above the floor so that the floor, a shadow on it and a
+// spotlight's cone (a light turned into a spot aims at the floor) are in view.
 const DEFAULT_SCENE = {
   width: 384, height: 384, background: [0.06, 0.06, 0.09], ambient: 0.2,
-  lights: [{ type: "point", position: [3, 4, 5] }],
+  camera: { position: [0, 2.4, 6.4], target: [0, -0.4, 0] },
+  lights: [{ type: "point", position: [3, 4, 3] }],
   objects: [
     { shape: "sphere", material: { color: [0.9, 0.35, 0.25], specular: 0.6, shininess: 32 } },
-    { shape: "plane", size: [8, 8], transform: { translate: [0, -1, 0] }, material: { color: [0.8, 0.8, 0.8] } },
+    { shape: "plane", size: [20, 20], transform: { translate: [0, -1, 0] }, material: { color: [0.8, 0.8, 0.8] } },
   ],
 };
+const INTRO = $("preset-description").textContent;
 
 let scene = readHash() || structuredClone(DEFAULT_SCENE);
+let homeCamera = structuredClone(scene.camera ?? null);  // what "Reset the camera" restores
+let labelSpec = null;                                    // the chosen preset's value labels
 const getScene = () => scene;
 const form = new Form($("controls"), {
   getScene,
-  onChange: () => { showJson(); scheduleRender(); },
-  onStructure: () => { form.build(); showJson(); scheduleRender(); },
+  onChange: (path, { live } = {}) => { changed(); if (live) renderer.live(); else renderer.edit(); },
+  onStructure: () => { form.build(); changed(); renderer.edit(0); },
 });
+$("controls").addEventListener("submit", (e) => e.preventDefault());
 
-// ---------- live rendering: debounced, the request in flight aborted ----------
-let timer = null, inflight = null, imageUrl = null, renders = 0;
-function scheduleRender(delay = 120) { clearTimeout(timer); timer = setTimeout(renderNow, delay); }
+// Every change of the scene: the JSON, the controls that depend on others, stale results, the URL.
+function changed() {
+  showJson();
+  form.sync();
+  form.refresh();
+  markStale();
+  forgetSharedScene();
+}
 
-async function renderNow() {
-  if (inflight) inflight.abort();
-  const ctl = new AbortController();
-  inflight = ctl;
-  const body = JSON.stringify(scene);
-  const view = $("view");
-  view.dataset.state = "loading";
-  $("status").textContent = "Rendering…";
-  const t0 = performance.now();
-  try {
-    const r = await fetch("/render", { method: "POST", headers: { "Content-Type": "application/json" }, body, signal: ctl.signal });
-    if (r.status === 422) { const j = await r.json(); if (inflight !== ctl) return; showFailure(j.detail); return; }
-    if (!r.ok) { const t = await r.text(); if (inflight !== ctl) return; showFailure(null, `HTTP ${r.status}: ${t}`); return; }
-    const blob = await r.blob();
-    if (inflight !== ctl) return;
-    const ms = performance.now() - t0;
-    form.clearErrors();
-    $("general-error").hidden = true;
-    if (imageUrl) URL.revokeObjectURL(imageUrl);
-    imageUrl = URL.createObjectURL(blob);
-    await new Promise((ok, fail) => { view.onload = ok; view.onerror = fail; view.src = imageUrl; });
+// ---------- the main view: previews while dragging, the full frame on release ----------
+const view = $("view");
+let frames = 0, renders = 0, shownSeq = 0, shownUrl = null, downloadUrl = null, shownSize = [384, 384];
+const renderer = new LiveRenderer({
+  getScene,
+  show: showFrame,
+  fail: showFailure,
+  busy: (on, kind) => { if (on) view.dataset.busy = kind; else delete view.dataset.busy; },
+});
+// A pointer down on a slider or the image is a drag: previews stream until it comes up.
+document.addEventListener("pointerdown", (e) => { if (e.target.matches?.('input[type="range"]')) renderer.hold(); });
+window.addEventListener("pointerup", () => renderer.release());
+window.addEventListener("pointercancel", () => renderer.release());
+
+async function showFrame(res) {
+  if (res.seq < shownSeq) return;  // an older answer than the one on screen
+  const url = URL.createObjectURL(res.blob);
+  view.src = url;
+  try { await view.decode(); } catch {
+    if (view.src === url) showFailure({ text: "The image could not be decoded." });
+    URL.revokeObjectURL(url);
+    return;
+  }
+  if (res.seq < shownSeq) return;
+  shownSeq = res.seq;
+  const prevShown = shownUrl;
+  shownUrl = url;
+  if (res.kind === "full") {
+    const old = downloadUrl;
+    downloadUrl = url;
+    if (old && old !== prevShown) URL.revokeObjectURL(old);
+  }
+  if (prevShown && prevShown !== downloadUrl) URL.revokeObjectURL(prevShown);
+  shownSize = res.size;
+  frames += 1;
+  view.dataset.frames = String(frames);
+  form.clearErrors();
+  $("general-error").hidden = true;
+  const [w, h] = res.size;
+  if (res.kind === "full") {
     renders += 1;
     view.dataset.renders = String(renders);
     view.dataset.state = "ok";
     const fmt = getPath(scene, "output.format") || "png";
-    $("download").href = imageUrl;
+    $("download").href = url;
     $("download").download = `shaded.${fmt === "jpeg" ? "jpg" : fmt}`;
-    $("status").textContent = `Rendered ${view.naturalWidth}×${view.naturalHeight} in ${ms.toFixed(0)} ms (round trip)`;
-    showTiming(r.headers.get("Server-Timing"), r.headers.get("X-Render-Features"));
-  } catch (e) {
-    if (e.name === "AbortError") return;
-    if (inflight === ctl) showFailure(null, `Request failed: ${e.message}`);
-  } finally {
-    if (inflight === ctl) inflight = null;
+    $("status").textContent = `Rendered ${w}×${h} in ${res.ms.toFixed(0)} ms (round trip).`;
+    showTiming(res.response.headers.get("Server-Timing"), res.response.headers.get("X-Render-Features"));
+  } else {
+    view.dataset.state = "preview";
+    $("status").textContent = `Preview at ${view.naturalWidth}×${view.naturalHeight} (a quarter of the pixels) in ${res.ms.toFixed(0)} ms; the full ${w}×${h} follows when you let go.`;
   }
+  fitView();
+  drawLabels();
 }
 
-function showFailure(detail, text) {
-  $("view").dataset.state = "error";
-  let msgs = text ? [text] : [];
-  if (detail) {
-    const unplaced = form.showErrors(detail);
-    msgs = unplaced.map((e) => `${(e.loc || []).join(".")}: ${e.msg}`);
-    $("status").textContent = `The scene is invalid (422): ${detail.length} error${detail.length > 1 ? "s" : ""}, shown at the controls.`;
-  } else $("status").textContent = text;
-  $("general-error").hidden = msgs.length === 0;
-  $("general-error").textContent = msgs.join("\n");
+function showFailure(res) {
+  view.dataset.state = "error";
+  const box = $("general-error");
+  if (res.detail) {
+    const lines = form.showErrors(res.detail);
+    $("status").textContent = `The scene is not valid (${lines.length} problem${lines.length === 1 ? "" : "s"}); the image is the last valid one.`;
+    box.replaceChildren(...lines.map((l) => el("p", {}, l.text)));
+    box.hidden = false;
+    return;
+  }
+  $("status").textContent = "The image is the last one rendered.";
+  box.replaceChildren(el("p", {}, res.response ? httpProblem(res.response.status, res.text) : res.text));
+  box.hidden = false;
+}
+
+// A non-422 answer in a sentence: the service's own `detail` when it sent one.
+function httpProblem(status, text) {
+  let detail = text;
+  try { const j = JSON.parse(text); if (typeof j.detail === "string") detail = j.detail; } catch { /* not JSON: the text itself */ }
+  const what = { 413: "The scene is too large to send", 429: "Too many requests", 503: "The server is busy", 504: "The render took too long" }[status];
+  return `${what || `The server answered ${status}`}: ${String(detail).slice(0, 300)}`;
+}
+
+// The image's size on the page: its own pixels, smaller where the column (or, on a phone, the part
+// of the screen it is pinned to) has less room. Previews are drawn at the full frame's size.
+const phone = matchMedia("(max-width: 860px)");
+function fitView() {
+  const [w, h] = shownSize;
+  const beside = $("labels-beside");
+  const besideW = beside.hidden ? 0 : beside.offsetWidth + 8;
+  const room = (phone.matches ? $("viewer").clientWidth : $("top").clientWidth) - besideW - 2;
+  const tall = phone.matches ? 0.4 * innerHeight : Math.max(240, innerHeight - 160);
+  const k = Math.min(1, Math.max(16, room) / w, tall / h);
+  const [cssW, cssH] = [`${Math.round(w * k)}px`, `${Math.round(h * k)}px`];
+  if (view.style.width !== cssW) view.style.width = cssW;
+  if (view.style.height !== cssH) view.style.height = cssH;
+  $("labels-below").style.width = cssW;
+  $("labels-beside").style.height = cssH;
+}
+window.addEventListener("resize", fitView);
+
+function drawLabels() {
+  const { below, beside } = placeLabels(scene, labelSpec);
+  const put = (box, items, prop) => {
+    box.replaceChildren(...items.map((l) => { const s = el("span", {}, l.text); s.style[prop] = `${(100 * l.at).toFixed(2)}%`; return s; }));
+    box.hidden = items.length === 0;
+  };
+  put($("labels-below"), below, "left");
+  put($("labels-beside"), beside, "top");
+  fitView();
 }
 
 function parseServerTiming(h) {
@@ -103,23 +179,26 @@ function prettyJson(v) {
     (m, inner) => (inner.length < 80 ? `[${inner.split(/,\s*/).join(", ")}]` : m));
 }
 let jsonTimer = null;
-jsonBox.addEventListener("input", () => {
-  clearTimeout(jsonTimer);
-  jsonTimer = setTimeout(() => {
-    let parsed;
-    try { parsed = JSON.parse(jsonBox.value); } catch (e) {
-      $("json-error").hidden = false; $("json-error").textContent = `Not valid JSON: ${e.message}`; return;
-    }
-    if (!parsed || typeof parsed !== "object" || Array.isArray(parsed)) {
-      $("json-error").hidden = false; $("json-error").textContent = "The scene must be a JSON object."; return;
-    }
-    $("json-error").hidden = true;
-    scene = parsed;
-    form.build();
-    scheduleRender(0);
-  }, 250);
-});
-jsonBox.addEventListener("blur", showJson);
+function readJson() {
+  jsonTimer = null;
+  let parsed;
+  try { parsed = JSON.parse(jsonBox.value); } catch (e) {
+    $("json-error").hidden = false; $("json-error").textContent = `Not valid JSON: ${e.message}`; return;
+  }
+  if (!parsed || typeof parsed !== "object" || Array.isArray(parsed)) {
+    $("json-error").hidden = false; $("json-error").textContent = "The scene must be a JSON object."; return;
+  }
+  $("json-error").hidden = true;
+  scene = parsed;
+  form.build();
+  form.refresh();
+  markStale();
+  forgetSharedScene();
+  renderer.edit(0);
+}
+jsonBox.addEventListener("input", () => { clearTimeout(jsonTimer); jsonTimer = setTimeout(readJson, 250); });
+// Leaving the box takes the edit at once, so a click right after typing does not lose it.
+jsonBox.addEventListener("blur", () => { if (jsonTimer) { clearTimeout(jsonTimer); readJson(); } showJson(); });
 
 function curlCommand() {
   const body = JSON.stringify(scene).replace(/'/g, "'\\''");
@@ -142,14 +221,17 @@ function readHash() {
   try { const s = JSON.parse(decodeURIComponent(m[1])); return s && typeof s === "object" ? s : null; }
   catch { return null; }
 }
-window.addEventListener("hashchange", () => { const s = readHash(); if (s) { scene = s; form.build(); showJson(); scheduleRender(0); } });
+// A shared link's scene stays in the address only until the scene changes: a reload then shows
+// what the user chose, not the old link.
+function forgetSharedScene() {
+  if (location.hash.startsWith("#scene=")) history.replaceState(null, "", location.pathname + location.search);
+}
+window.addEventListener("hashchange", () => {
+  const s = readHash();
+  if (s) { scene = s; homeCamera = structuredClone(s.camera ?? null); form.build(); showJson(); renderer.edit(0); }
+});
 
 // ---------- camera: drag to orbit, shift-drag (or right button) to pan, wheel to zoom; keys too ----------
-const sub = (a, b) => a.map((x, i) => x - b[i]);
-const add = (a, b) => a.map((x, i) => x + b[i]);
-const mul = (a, k) => a.map((x) => x * k);
-const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-const norm = (a) => { const l = Math.hypot(...a) || 1; return a.map((x) => x / l); };
 const round = (a) => a.map((x) => Math.round(x * 1000) / 1000);
 function cam() {
   scene.camera = scene.camera && typeof scene.camera === "object" ? scene.camera : {};
@@ -184,13 +266,18 @@ function pan(dx, dy) {
   c.position = round(add(pos, move)); c.target = round(add(tgt, move));
   cameraMoved();
 }
-function cameraMoved() { form.sync(); showJson(); scheduleRender(30); }
+function cameraMoved() { changed(); renderer.live(); }
+$("reset-camera").addEventListener("click", () => {
+  if (homeCamera) scene.camera = structuredClone(homeCamera); else delete scene.camera;
+  changed(); renderer.edit(0);
+});
 
 const stage = $("stage");
 let drag = null;
 stage.addEventListener("pointerdown", (e) => {
   drag = { x: e.clientX, y: e.clientY, pan: e.shiftKey || e.button === 2 };
   stage.setPointerCapture(e.pointerId);
+  renderer.hold();
   e.preventDefault();
 });
 stage.addEventListener("pointermove", (e) => {
@@ -222,51 +309,136 @@ async function loadPresetList() {
 $("preset").addEventListener("change", async () => {
   const name = $("preset").value;
   const info = presets.find((p) => p.name === name);
-  $("preset-description").textContent = info ? info.description : "";
+  $("lesson-title").textContent = info ? info.title : "Your scene";
+  $("preset-description").textContent = info ? info.description : INTRO;
   if (!name) return;
   const r = await fetch(`/presets/${encodeURIComponent(name)}`);
-  if (!r.ok) { showFailure(null, `Preset ${name}: HTTP ${r.status}`); return; }
+  if (!r.ok) { showFailure({ text: `The preset ${name} could not be loaded (HTTP ${r.status}).` }); return; }
   scene = await r.json();
+  homeCamera = structuredClone(scene.camera ?? null);
+  labelSpec = info && info.labels ? info.labels : null;
   form.pendingImage.clear();
-  if (info && info.sweep) { $("sweep-path").value = info.sweep.path; $("sweep-values").value = info.sweep.values.join(", "); }
-  form.build(); showJson(); scheduleRender(0);
+  resetSweep(info && info.sweep);
+  clearResults();
+  forgetSharedScene();
+  form.build(); showJson(); renderer.full();
+  drawLabels();
+  // A preset that compares states shows them at once: the strip renders its sweep.
+  if (info && info.sweep) runStrip();
 });
 
 // ---------- side by side: one parameter swept over a few values ----------
+const DEFAULT_SWEEP = { path: $("sweep-path").value, values: $("sweep-values").value.split(/,\s*/) };
+function resetSweep(sweep) {
+  const s = sweep || DEFAULT_SWEEP;
+  $("sweep-preset").value = "";
+  $("sweep-path").value = s.path;
+  $("sweep-values").value = s.values.join(", ");
+}
+function clearResults() {
+  if (stripCtl) stripCtl.abort();
+  if (compareCtl) compareCtl.abort();
+  $("strip").replaceChildren(); $("strip-status").textContent = ""; $("strip-status").classList.remove("err");
+  $("compare").replaceChildren(); delete $("compare").dataset.state;
+  $("compare-status").textContent = "Renders the scene on the GPU path and with the exact float64 reference, and shows both, their difference and the error figures.";
+  for (const id of ["strip-panel", "compare-panel"]) $(id).classList.remove("stale");
+}
+// Results of an earlier scene say so once the scene changes.
+function markStale() {
+  if ($("strip").childElementCount) $("strip-panel").classList.add("stale");
+  if ($("compare").childElementCount) $("compare-panel").classList.add("stale");
+}
+
 $("sweep-preset").append(...SWEEPS.map((s, i) => el("option", { value: String(i) }, s.label)));
 $("sweep-preset").addEventListener("change", () => {
   const s = SWEEPS[Number($("sweep-preset").value)];
   if (s) { $("sweep-path").value = s.path; $("sweep-values").value = s.values.join(", "); }
 });
+
+// The short name of the field at `path` for captions ("k_d"), from the controls' descriptions.
+function shortName(path) {
+  const f = form.fields.get(path);
+  return f ? f.d.short || f.d.label : path;
+}
+
+// Why a sweep path cannot be set in this scene (an index past the end of a list), or null.
+function pathProblem(path) {
+  let o = scene;
+  const ps = path.split(".");
+  if (!path || ps.some((p) => p === "")) return "Enter a parameter path such as objects.0.material.diffuse.";
+  for (let i = 0; i < ps.length - 1; i++) {
+    const p = ps[i];
+    if (Array.isArray(o)) {
+      if (!/^\d+$/.test(p)) return `${ps.slice(0, i).join(".")} is a list: follow it with a number (0 to ${o.length - 1}).`;
+      if (Number(p) >= o.length) return `${ps.slice(0, i + 1).join(".")} does not exist: the scene's ${ps[i - 1] || "list"} are numbered 0 to ${o.length - 1}.`;
+    }
+    o = o && typeof o === "object" ? o[/^\d+$/.test(p) ? Number(p) : p] : undefined;
+    if (o == null) break;
+  }
+  return null;
+}
+
+// A 422 that names a field the sweep path invented: "names no field", with a suggestion.
+function unknownFieldMessage(path, groups) {
+  const g = groups.find((x) => x.errors.some((e) => e.type === "extra_forbidden"));
+  if (!g) return null;
+  const bad = g.path[g.path.length - 1];
+  const parent = g.path.slice(0, -1).join(".");
+  const guess = didYouMean(bad, [...new Set(form.namesUnder(parent))]);
+  return `The sweep path ${path} names no field: “${bad}” is not a field of ${parent || "the scene"}${guess ? ` (did you mean “${guess}”?)` : ""}.`;
+}
+
 let stripCtl = null;
-$("strip-run").addEventListener("click", async () => {
+$("strip-run").addEventListener("click", () => runStrip());
+async function runStrip() {
   if (stripCtl) stripCtl.abort();
   const ctl = (stripCtl = new AbortController());
   const path = $("sweep-path").value.trim();
   const values = $("sweep-values").value.split(",").map((s) => s.trim()).filter(Boolean)
     .map((s) => (Number.isFinite(Number(s)) ? Number(s) : s));
   const strip = $("strip");
+  const status = $("strip-status");
   strip.replaceChildren();
-  $("strip-status").textContent = `Rendering ${values.length} images…`;
-  const w = Number(scene.width) || 512, h = Number(scene.height) || 512;
+  $("strip-panel").classList.remove("stale");
+  $("strip-panel").open = true;
+  status.classList.remove("err");
+  const problem = pathProblem(path) || (values.length ? null : "Enter the values to compare, separated by commas.");
+  if (problem) { status.classList.add("err"); status.textContent = problem; return; }
+  const name = shortName(path);
+  status.textContent = `Rendering ${values.length} images…`;
+  const base = structuredClone(scene);
+  const w = Number(base.width) || 512, h = Number(base.height) || 512;
   const k = Math.min(1, 320 / Math.max(w, h));
+  let shown = 0;
   for (const v of values) {
-    const s = structuredClone(scene);
+    const s = structuredClone(base);
     s.width = Math.max(1, Math.round(w * k)); s.height = Math.max(1, Math.round(h * k));
     setPath(s, path, v);
     // The shading sweep sets every object's own mode, as the lecture's figure does.
     if (path === "shading" && Array.isArray(s.objects)) s.objects.forEach((o) => { if (o && typeof o === "object") o.shading = v; });
-    const fig = el("figure", {}, el("figcaption", {}, `${path} = ${JSON.stringify(v)}`));
+    const caption = sweepCaption(path, v, name);
+    const fig = el("figure", { "data-value": JSON.stringify(v) }, el("figcaption", {}, caption));
     strip.append(fig);
     try {
       const r = await fetch("/render", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(s), signal: ctl.signal });
-      if (!r.ok) { const t = await r.text(); fig.append(el("p", { class: "err" }, `HTTP ${r.status}: ${t}`)); continue; }
+      if (r.status === 422) {
+        const groups = groupErrors((await r.json()).detail, s);
+        const unknown = unknownFieldMessage(path, groups);
+        if (unknown) { strip.replaceChildren(); status.classList.add("err"); status.textContent = unknown; return; }
+        const f = form.fields.get(path);
+        const mine = groups.find((g) => g.key === path);
+        fig.append(el("p", { class: "err" }, mine ? `${caption}: ${describe(mine.errors, f && f.d.kind)}`
+          : `${caption} makes the scene invalid: ${groups.map((g) => `${g.key}: ${describe(g.errors, null)}`).join("; ")}`));
+        continue;
+      }
+      if (!r.ok) { fig.append(el("p", { class: "err" }, httpProblem(r.status, await r.text()))); continue; }
       const url = URL.createObjectURL(await r.blob());
-      fig.prepend(el("img", { src: url, alt: `The scene with ${path} = ${JSON.stringify(v)}` }));
-    } catch (e) { if (e.name === "AbortError") return; fig.append(el("p", { class: "err" }, e.message)); }
+      fig.prepend(el("img", { src: url, alt: `The scene with ${caption}` }));
+      shown += 1;
+    } catch (e) { if (e.name === "AbortError") return; fig.append(el("p", { class: "err" }, `Request failed: ${e.message}`)); }
   }
-  $("strip-status").textContent = `${values.length} images, ${path} swept.`;
-});
+  if (stripCtl === ctl) status.textContent = `${shown} of ${values.length} images: ${name} = ${values.join(", ")}.`;
+}
 
 // ---------- compare against the reference renderer ----------
 // The heatmap's colour ramp (renderer/reference/heatmap.py): the largest channel error in 1/255
@@ -283,25 +455,65 @@ function heatLegend() {
     v === 16 ? "16+" : String(v)))),
   el("p", { class: "note" }, "largest channel error per pixel, in 1/255 steps (log scale)"));
 }
+// Reference rays per pixel for each multisample count (app/routes/compare.py: a k×k grid).
+const REFERENCE_RAYS = { 1: 1, 2: 4, 4: 4, 8: 9 };
+const thousands = (n) => Number(n).toLocaleString("en");
+
+// A reference-size refusal in plain words, and the size that fits: {text, fit: [w, h] | null}.
+function tooBigForReference(e, s) {
+  const w = Number(s.width) || 512, h = Number(s.height) || 512;
+  const spp = REFERENCE_RAYS[getPath(s, "output.samples") ?? 1] || 1;
+  const limit = Number((String(e.msg).match(/at most (\d+) rays/) || [])[1]);
+  if (!Array.isArray(e.loc) || !e.loc.includes("width") || !limit) {
+    const m = String(e.msg);
+    return { text: `Too big for the exact reference: ${m.charAt(0).toLowerCase()}${m.slice(1)}.`, fit: null };
+  }
+  const k = Math.sqrt(limit / (w * h * spp));
+  const fit = [Math.max(1, Math.floor(w * k)), Math.max(1, Math.floor(h * k))];
+  return { fit, text: `Too big for the exact reference: it traces at most ${thousands(limit)} rays, and this scene needs ${w} × ${h} pixels × ${spp} ray${spp > 1 ? "s" : ""} per pixel = ${thousands(w * h * spp)}. The image above is unaffected.` };
+}
+
 let compareCtl = null;
-$("compare-run").addEventListener("click", async () => {
+$("compare-run").addEventListener("click", () => runCompare(scene));
+async function runCompare(sc, shrunkFrom = null) {
   if (compareCtl) compareCtl.abort();
   const ctl = (compareCtl = new AbortController());
   const out = $("compare");
+  const panel = $("compare-panel");
+  panel.open = true;
+  panel.classList.remove("stale");
   out.replaceChildren();
   out.dataset.state = "loading";
   $("compare-run").setAttribute("aria-busy", "true");
-  $("compare-status").textContent = "Comparing (the float64 reference renderer is slow on large images)…";
-  const done = (state, text) => {
+  const status = $("compare-status");
+  status.classList.remove("err");
+  status.textContent = "Comparing (the float64 reference renderer is slow on large images)…";
+  panel.scrollIntoView({ block: "nearest" });
+  const done = (state, text, ...extra) => {
     if (compareCtl !== ctl) return;
-    out.dataset.state = state; $("compare-run").removeAttribute("aria-busy"); $("compare-status").textContent = text;
+    out.dataset.state = state; $("compare-run").removeAttribute("aria-busy");
+    status.classList.toggle("err", state === "error");
+    status.replaceChildren(text, ...extra);
   };
   let r, c;
   try {
-    r = await fetch("/render/compare", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(scene), signal: ctl.signal });
+    r = await fetch("/render/compare", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(sc), signal: ctl.signal });
     if (r.status === 404) { done("error", "This server has no POST /render/compare (404): the reference renderer is not part of this version of the service."); return; }
-    if (r.status === 422) { const j = await r.json(); showFailure(j.detail); done("error", "The scene is invalid (422): see the controls."); return; }
-    if (!r.ok) { done("error", `HTTP ${r.status}: ${await r.text()}`); return; }
+    if (r.status === 422) {
+      const detail = (await r.json()).detail;
+      const big = Array.isArray(detail) && detail.find((e) => e.type === "reference_too_large");
+      if (big) {
+        const { text, fit } = tooBigForReference(big, sc);
+        const shrink = fit && el("button", { type: "button", id: "compare-shrink", onclick: () => runCompare({ ...structuredClone(sc), width: fit[0], height: fit[1] }, [sc.width, sc.height]) },
+          `Compare a smaller copy (${fit[0]} × ${fit[1]})`);
+        done("error", text, ...(shrink ? [" ", shrink] : []));
+        return;
+      }
+      const lines = groupErrors(detail, sc).map((g) => `${g.key || "scene"}: ${describe(g.errors, null)}`);
+      done("error", `The scene is not valid, so there is nothing to compare: ${lines.join("; ")}.`);
+      return;
+    }
+    if (!r.ok) { done("error", httpProblem(r.status, await r.text())); return; }
     c = await r.json();
   } catch (e) { if (e.name !== "AbortError") done("error", `Request failed: ${e.message}`); return; }
   if (compareCtl !== ctl) return;
@@ -328,11 +540,12 @@ $("compare-run").addEventListener("click", async () => {
       c.metrics.shadow_state_wrong == null ? "." : `; the shadow state differs on ${pct(c.metrics.shadow_state_wrong)} of pixels.`),
     el("thead", {}, el("tr", {}, ...["pixels", "RMSE", "PSNR (dB)", "max", "> 1/255", "> 8/255"].map((h) => el("th", { scope: "col" }, h)))),
     el("tbody", {}, rowOf("all", c.metrics.all), rowOf("interior", c.metrics.interior))));
-  done("ok", `Compared. Features: ${c.features.join(", ")}`);
-});
+  const size = shrunkFrom ? `Compared at ${sc.width} × ${sc.height} (the scene is ${shrunkFrom[0]} × ${shrunkFrom[1]}, too big for the reference). ` : "";
+  done("ok", `${size}Compared. Features: ${c.features.join(", ")}`);
+}
 
 // ---------- start ----------
 form.build();
 showJson();
-scheduleRender(0);
+renderer.full();
 loadPresetList().catch((e) => { $("preset-description").textContent = `Presets unavailable: ${e.message}`; });

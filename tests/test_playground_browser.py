@@ -6,80 +6,37 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
-from playwright.sync_api import expect, sync_playwright
+from playwright.sync_api import expect
 
-from serving import ROOT, uvicorn_server
+from playground_page import (ARTIFACTS, chromium, image_pixels, open_playground, open_section, playground_server,
+                             renders, wait_next_render)
 
 pytestmark = pytest.mark.browser
-
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-        "--disable-sync", "--no-first-run"]
-ARTIFACTS = ROOT / "test-artifacts"
 
 
 @pytest.fixture(scope="module")
 def server():
-    with uvicorn_server(stdout=subprocess.DEVNULL) as url:
+    with playground_server() as url:
         yield url
 
 
 @pytest.fixture(scope="module")
 def browser():
-    assert Path(CHROMIUM).exists(), f"{CHROMIUM} is missing: `make test` installs it (apt-get install chromium)"
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+    with chromium() as b:
         yield b
-        b.close()
-
-
-def image_pixels(page) -> list[int]:
-    """The shown image's RGBA bytes, read back through a canvas."""
-    return page.evaluate("""() => {
-        const img = document.getElementById('view');
-        const c = document.createElement('canvas');
-        c.width = img.naturalWidth; c.height = img.naturalHeight;
-        const g = c.getContext('2d'); g.drawImage(img, 0, 0);
-        return Array.from(g.getImageData(0, 0, c.width, c.height).data);
-    }""")
-
-
-def renders(page) -> int:
-    return int(page.get_attribute("#view", "data-renders"))
-
-
-def wait_next_render(page, before: int) -> None:
-    page.wait_for_function(
-        f"() => Number(document.getElementById('view').dataset.renders) > {before}"
-        " && document.getElementById('view').dataset.state === 'ok'", timeout=60000)
 
 
 def test_playground_in_chromium(server, browser):
-    page = browser.new_page(viewport={"width": 1400, "height": 1000})
-    problems: list[str] = []
     # The browser logs every error status; the 422 this test provokes is expected, anything else
-    # is a problem.
-    expected = {("/render", "422")}
+    # (a content-policy violation included) is a problem.
+    page, problems = open_playground(browser, server, width=1400, height=1000, expected={("/render", "422")})
 
-    def on_console(m):
-        status = re.search(r"status of (\d+)", m.text)
-        path = m.location.get("url", "").removeprefix(server)
-        if m.type == "error" and not (status and (path, status.group(1)) in expected):
-            problems.append(f"{m.text} ({path})")
-
-    page.on("console", on_console)
-    page.on("pageerror", lambda e: problems.append(str(e)))
-    page.goto(server + "/")
-
-    # The first image.
-    page.wait_for_selector('#view[data-state="ok"]', timeout=60000)
+    # The first image; the server's timings and features folded away under Diagnostics.
     first = image_pixels(page)
     assert len(first) == 384 * 384 * 4 and max(first) > 0
+    page.click("#diagnostics > summary")
     assert "draw" in page.inner_text("#timing")
     assert "use_specular" in page.inner_text("#features")
 
@@ -119,7 +76,7 @@ def test_playground_in_chromium(server, browser):
     page.fill("#c-objects-1-material-shininess", "-5")
     err = page.locator('[data-err-for="objects.1.material.shininess"]')
     expect(err).to_be_visible(timeout=30000)
-    expect(err).to_contain_text("greater than or equal to 0")
+    expect(err).to_have_text("Shininess k: must be at least 0")
     assert page.get_attribute("#c-objects-1-material-shininess", "aria-invalid") == "true"
     assert page.get_attribute("#view", "data-state") == "error"
 
@@ -130,6 +87,7 @@ def test_playground_in_chromium(server, browser):
     expect(err).to_be_hidden()
 
     # Dragging the image orbits the camera: the JSON and the camera controls follow.
+    page.locator("#stage").scroll_into_view_if_needed()  # filling the JSON box scrolled the page down to it
     box = page.locator("#stage").bounding_box()
     n = renders(page)
     page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
@@ -187,19 +145,8 @@ def strip_images(page, count: int) -> list[list[int]]:
     })""")
 
 
-def open_section(page, key: str) -> None:
-    d = page.locator(f'details[data-key="{key}"]')
-    if d.get_attribute("open") is None:
-        d.locator(":scope > summary").click()
-
-
 def test_texture_bump_and_shadow_controls(server, browser, tmp_path):
-    page = browser.new_page(viewport={"width": 1400, "height": 1100})
-    problems: list[str] = []
-    page.on("console", lambda m: problems.append(m.text) if m.type == "error" else None)
-    page.on("pageerror", lambda e: problems.append(str(e)))
-    page.goto(server + "/")
-    page.wait_for_selector('#view[data-state="ok"]', timeout=60000)
+    page, problems = open_playground(browser, server, width=1400, height=1100)
     n = renders(page)
     page.select_option("#preset", "still-life")
     wait_next_render(page, n)
@@ -254,8 +201,10 @@ def test_texture_bump_and_shadow_controls(server, browser, tmp_path):
     n = renders(page)
     page.select_option("#c-shadows-map_size", "512")
     page.fill("#c-shadows-pcf_radius", "3")
-    page.fill("#c-shadows-plane-point-1", "-1")
+    # The plane is planar's alone: its boxes open once the technique is planar.
+    assert page.is_disabled("#c-shadows-plane-point-1")
     page.select_option("#c-shadows-technique", "planar")
+    page.fill("#c-shadows-plane-point-1", "-1")
     wait_next_render(page, n)
     sh = sent()["shadows"]
     assert sh["map_size"] == 512 and sh["pcf_radius"] == 3 and sh["technique"] == "planar"

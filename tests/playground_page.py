@@ -1,0 +1,103 @@
+"""The playground's browser tests share these: Debian's Chromium through Playwright, the page under a
+strict content policy, and readers of what the page shows."""
+from __future__ import annotations
+
+import contextlib
+import re
+import subprocess
+from pathlib import Path
+
+from playwright.sync_api import sync_playwright
+
+from serving import ROOT, uvicorn_server
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+        "--disable-sync", "--no-first-run"]
+ARTIFACTS = ROOT / "test-artifacts"
+
+# The policy the playground must work under: no inline script, no inline style attribute; images
+# from the service, blob: (rendered frames) and data: (compare's images, the empty icon).
+STRICT_POLICY = ("default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; "
+                 "connect-src 'self'; object-src 'none'; base-uri 'none'; frame-ancestors 'none'")
+
+
+@contextlib.contextmanager
+def playground_server():
+    with uvicorn_server(stdout=subprocess.DEVNULL) as url:
+        yield url
+
+
+@contextlib.contextmanager
+def chromium():
+    assert Path(CHROMIUM).exists(), f"{CHROMIUM} is missing: `make test` installs it (apt-get install chromium)"
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+class Problems(list):
+    """Console errors, page errors and content-policy violations of one page. A 422 the test
+    provokes on purpose is expected: name its path in `expected`."""
+
+    def __init__(self, page, server: str, expected: set[tuple[str, str]] = frozenset()):
+        super().__init__()
+        self.expected = set(expected)
+
+        def on_console(m):
+            status = re.search(r"status of (\d+)", m.text)
+            path = m.location.get("url", "").removeprefix(server)
+            if m.type == "error" and not (status and (path, status.group(1)) in self.expected):
+                self.append(f"{m.text} ({path})")
+        page.on("console", on_console)
+        page.on("pageerror", lambda e: self.append(str(e)))
+
+
+def open_playground(browser, server: str, *, width=1440, height=900, policy=STRICT_POLICY, expected=frozenset()):
+    """A page at `/` under `policy` (sent as the page's Content-Security-Policy), with its first image
+    shown; returns (page, problems). Violations of the policy are collected as problems."""
+    page = browser.new_page(viewport={"width": width, "height": height})
+    problems = Problems(page, server, expected)
+
+    def with_policy(route):
+        r = route.fetch()
+        route.fulfill(response=r, headers={**r.headers, "content-security-policy": policy})
+    if policy:
+        page.route(server + "/", with_policy)
+    page.add_init_script("""document.addEventListener('securitypolicyviolation', (e) =>
+        console.error('content policy violation: ' + e.violatedDirective + ' ' + e.blockedURI));""")
+    page.goto(server + "/")
+    page.wait_for_selector('#view[data-state="ok"]', timeout=60000)
+    return page, problems
+
+
+def image_pixels(page, selector: str = "#view") -> list[int]:
+    """The shown image's RGBA bytes at its own size, read back through a canvas."""
+    return page.evaluate("""(sel) => {
+        const img = document.querySelector(sel);
+        const c = document.createElement('canvas');
+        c.width = img.naturalWidth; c.height = img.naturalHeight;
+        const g = c.getContext('2d'); g.drawImage(img, 0, 0);
+        return Array.from(g.getImageData(0, 0, c.width, c.height).data);
+    }""", selector)
+
+
+def renders(page) -> int:
+    """Full-size frames shown so far (previews are not counted)."""
+    return int(page.get_attribute("#view", "data-renders"))
+
+
+def wait_next_render(page, before: int) -> None:
+    """Until a full-size frame after the `before`-th is on screen."""
+    page.wait_for_function(
+        f"() => Number(document.getElementById('view').dataset.renders) > {before}"
+        " && document.getElementById('view').dataset.state === 'ok'", timeout=60000)
+
+
+def open_section(page, key: str) -> None:
+    d = page.locator(f'details[data-key="{key}"]')
+    if d.get_attribute("open") is None:
+        d.locator(":scope > summary").click()
