@@ -1,5 +1,5 @@
-"""The playground's browser tests share these: Debian's Chromium through Playwright, the page under a
-strict content policy, and readers of what the page shows."""
+"""The playground's browser tests share these: Debian's Chromium through Playwright, a page whose
+console errors and content-policy violations are collected, and readers of what the page shows."""
 from __future__ import annotations
 
 import contextlib
@@ -15,11 +15,6 @@ CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
         "--disable-sync", "--no-first-run"]
 ARTIFACTS = ROOT / "test-artifacts"
-
-# The policy the playground must work under: no inline script, no inline style attribute; images
-# from the service, blob: (rendered frames) and data: (compare's images, the empty icon).
-STRICT_POLICY = ("default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; "
-                 "connect-src 'self'; object-src 'none'; base-uri 'none'; frame-ancestors 'none'")
 
 
 @contextlib.contextmanager
@@ -56,17 +51,12 @@ class Problems(list):
         page.on("pageerror", lambda e: self.append(str(e)))
 
 
-def open_playground(browser, server: str, *, width=1440, height=900, policy=STRICT_POLICY, expected=frozenset()):
-    """A page at `/` under `policy` (sent as the page's Content-Security-Policy), with its first image
-    shown; returns (page, problems). Violations of the policy are collected as problems."""
+def open_playground(browser, server: str, *, width=1440, height=900, expected=frozenset()):
+    """A page at `/` with its first image shown; returns (page, problems). The page runs under the
+    content policy the service sends with it (app/routes/playground.py: no inline script, handler
+    or style attribute); a violation is a problem."""
     page = browser.new_page(viewport={"width": width, "height": height})
     problems = Problems(page, server, expected)
-
-    def with_policy(route):
-        r = route.fetch()
-        route.fulfill(response=r, headers={**r.headers, "content-security-policy": policy})
-    if policy:
-        page.route(server + "/", with_policy)
     page.add_init_script("""document.addEventListener('securitypolicyviolation', (e) =>
         console.error('content policy violation: ' + e.violatedDirective + ' ' + e.blockedURI));""")
     page.goto(server + "/")

@@ -1,7 +1,7 @@
 """The playground as a place to learn, in Chromium against a real server: frames while a slider or
 the image is dragged, shadows that can be found, errors in plain words, presets that show what they
 describe, and a layout that keeps the image in view on a desktop and on a phone. Every page runs
-under a strict content policy (tests/playground_page.py). Screenshots go to test-artifacts/."""
+under the service's content policy, and a violation fails the test. Screenshots go to test-artifacts/."""
 from __future__ import annotations
 
 import json
