@@ -7,9 +7,9 @@ on a field without one.
 from __future__ import annotations
 
 import functools
-from typing import Literal
+from typing import Literal, Optional
 
-from pydantic import Field
+from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from renderer.limits import Limits
@@ -90,6 +90,24 @@ class Settings(BaseSettings):
     max_mesh_file_parts: int = Field(
         4096, ge=1, description="Most parts of a GLB file: nodes, and primitives of its meshes as they are and as its "
                                 "nodes place them.")
+
+    # The renderer's runtime bounds: admission by estimated cost, cache budgets (bytes per worker process).
+    # The budgets' sum (704 MiB) leaves room for a frame's own working set beside them on a 24 GB
+    # box and in a pod limited to 3 GiB running two workers (a worker starts at about 250 MB).
+    max_render_cost_s: Optional[float] = Field(
+        None, gt=0, description="Most estimated render seconds (renderer/cost.py: llvmpipe on 2 cores) a scene "
+                                "may need; 422 naming the largest term above. Absent: half of render_timeout_s.")
+    geometry_cache_bytes: int = Field(256 << 20, ge=0, description="Bytes of tessellations and their GPU buffers kept per worker.")
+    texture_cache_bytes: int = Field(128 << 20, ge=0, description="Bytes of texture images kept on the GPU per worker.")
+    program_cache_bytes: int = Field(128 << 20, ge=0, description="Bytes of shader programs kept per worker (4 MiB each, estimated).")
+    framebuffer_cache_bytes: int = Field(64 << 20, ge=0, description="Bytes of colour and depth targets kept per worker.")
+    shadow_cache_bytes: int = Field(128 << 20, ge=0, description="Bytes of shadow buffers and planar masks kept per worker.")
+
+    @model_validator(mode="after")
+    def _derived(self) -> "Settings":
+        if self.max_render_cost_s is None:
+            self.max_render_cost_s = self.render_timeout_s / 2
+        return self
 
     def limits(self) -> Limits:
         return Limits(**{f: getattr(self, f) for f in Limits.__dataclass_fields__ if hasattr(self, f)})

@@ -57,7 +57,8 @@ class LRU:
             self._sizes[key] = size = int(self._size_of(value))
             self.bytes += size
             self._pinned.add(key)
-            self._evict()
+            if self.max_bytes is None or size <= self.max_bytes:
+                self._evict()       # one that will not be kept pushes nothing out for its frame
             return value
         self.hits += 1
         self._items.move_to_end(key)

@@ -74,6 +74,8 @@ class Scene(StrictModel):
             if texels > lim.max_shadow_texels:
                 raise ValueError(f"the shadow buffers of the casting lights need {texels} texels at map_size "
                                  f"{sh.map_size}, over the limit of {lim.max_shadow_texels}")
+        from ..cost import check_cost  # imported here: renderer.cost imports the scene model
+        check_cost(self, lim.max_render_cost_s)
         return self
 
     @model_validator(mode="wrap")
