@@ -97,14 +97,21 @@ def _serve(args) -> int:
     if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
         # Before the workers start, so that every one of them writes its metrics where /metrics sums them.
         os.environ["PROMETHEUS_MULTIPROC_DIR"] = tempfile.mkdtemp(prefix="shaded-metrics-")
-    server.prepare(s)       # before the workers, which inherit the raised open-file limit
     # The guarded protocol (app/server.py): a connection cap, a request-head timeout, quiet refusals.
-    uvicorn.run("app.main:app", host=args.host or s.host, port=args.port or s.port, workers=workers,
-                log_config=log_config(s.log_format, args.log_level or s.log_level), access_log=False,
-                http=server.PROTOCOL, timeout_keep_alive=s.keep_alive_timeout_s,
-                limit_max_requests=s.max_requests_per_worker or None,
-                limit_max_requests_jitter=s.max_requests_per_worker // 10)
-    return 0
+    config = uvicorn.Config("app.main:app", host=args.host or s.host, port=args.port or s.port, workers=workers,
+                            log_config=log_config(s.log_format, args.log_level or s.log_level), access_log=False,
+                            http=server.PROTOCOL, timeout_keep_alive=s.keep_alive_timeout_s,
+                            limit_max_requests=s.max_requests_per_worker or None,
+                            limit_max_requests_jitter=s.max_requests_per_worker // 10)
+    # uvicorn's process supervisor even for one worker: it restarts a worker that exits, one that
+    # recycled itself after hung render threads piled up (app/recycle.py) or served its requests.
+    from uvicorn.config import STARTUP_FAILURE
+    from uvicorn.supervisors import Multiprocess
+
+    server.prepare(s)       # after Config, which set up logging; before the workers, which inherit the limit
+    supervisor = Multiprocess(config, sockets=[config.bind_socket()])
+    supervisor.run()
+    return STARTUP_FAILURE if any(p.exitcode == STARTUP_FAILURE for p in supervisor.processes) else 0
 
 
 def _report(args) -> int:

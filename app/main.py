@@ -38,7 +38,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def lifespan(app: FastAPI):
         set_limits(settings.limits())
         app.state.queue = RenderQueue(settings.queue_size, settings.render_timeout_s, settings.hang_timeout_s,
-                                      settings.max_renders_per_context)
+                                      settings.max_renders_per_context, max_abandoned=settings.max_abandoned_threads)
         app.state.result_cache = ResultCache(settings.result_cache_bytes)
         app.state.body_budget = BodyBudget(settings.body_buffer_bytes)
         app.state.validator = Validator(settings.validation_workers, settings.validation_queue_size,

@@ -17,6 +17,7 @@ from renderer.supervisor import RenderSupervisor
 from renderer.worker import QueueFull, RenderThreadStopped
 
 from . import metrics
+from .recycle import recycle_worker, supervised
 
 __all__ = ["RenderQueue", "QueueFull", "RenderTimeout", "RenderThreadStopped", "RenderFailed"]
 
@@ -33,10 +34,15 @@ class RenderFailed(RuntimeError):
 
 class RenderQueue:
     def __init__(self, queue_size: int, timeout_s: float, hang_timeout_s: float = 60.0,
-                 max_renders: int = 0, renderer_factory: Callable[[], Renderer] = Renderer):
+                 max_renders: int = 0, renderer_factory: Callable[[], Renderer] = Renderer,
+                 max_abandoned: int = 0):
         self.timeout_s = timeout_s
+        # Too many hung threads alive at once: the worker exits for its supervisor to replace (app/recycle.py).
+        def exhausted(reason: str) -> None:
+            recycle_worker(reason, grace_s=timeout_s + hang_timeout_s)
         self.supervisor = RenderSupervisor(queue_size, hang_timeout_s, max_renders, renderer_factory,
-                                           on_event=self._on_event)
+                                           on_event=self._on_event, max_abandoned=max_abandoned,
+                                           on_exhausted=exhausted if supervised() else None)
         self.observer = metrics.RendererObserver()
         dev = self.supervisor.thread.renderer.device
         self.device_tag = f"{dev.renderer} | {dev.version}"
@@ -44,7 +50,7 @@ class RenderQueue:
     @staticmethod
     def _on_event(kind: str, detail: str) -> None:
         metrics.THREAD_EVENTS.labels(kind).inc()
-        level = logging.INFO if kind in ("recovered", "recycled") else logging.ERROR
+        level = logging.INFO if kind in ("recovered", "recycled", "released") else logging.ERROR
         log.log(level, f"render thread {kind}: {detail}", extra={"event": kind})
 
     async def call(self, fn, timeout_s: Optional[float] = None):

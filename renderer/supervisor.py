@@ -12,8 +12,13 @@ watchdog thread checks it every `check_interval_s`:
   starts first; the old one finishes what it had queued, then releases its
   context, so nothing is dropped.
 
-A hung thread cannot be killed in Python; abandoned threads are counted
-(`abandoned`) so that the process can be recycled once too many pile up.
+A hung thread cannot be killed in Python: it is left to finish on its own,
+and when it does it releases its context. `abandoned` counts the abandoned
+threads still alive (still holding a context), so it falls again as they
+finish; `abandoned_total` counts every one. Once `max_abandoned` are alive
+at the same time, `on_exhausted(reason)` is called (once): the service
+recycles the worker process then, the only way to free a context whose
+thread never returns.
 """
 from __future__ import annotations
 
@@ -35,7 +40,8 @@ _PROBE = {"width": 1, "height": 1, "objects": [{"shape": "box"}]}
 class RenderSupervisor:
     def __init__(self, queue_size: int, hang_timeout_s: float, max_renders: int = 0,
                  renderer_factory: Callable[[], Renderer] = Renderer, check_interval_s: float = 0.05,
-                 restart_backoff_s: float = 0.5, on_event: Optional[Callable[[str, str], None]] = None):
+                 restart_backoff_s: float = 0.5, on_event: Optional[Callable[[str, str], None]] = None,
+                 max_abandoned: int = 0, on_exhausted: Optional[Callable[[str], None]] = None):
         self.queue_size = queue_size
         self.hang_timeout_s = hang_timeout_s
         self.max_renders = max_renders
@@ -46,7 +52,12 @@ class RenderSupervisor:
         self._lock = threading.Lock()
         self._stopping = threading.Event()
         self.replacements: "collections.Counter[str]" = collections.Counter()
-        self.abandoned = 0
+        self.max_abandoned = max_abandoned
+        self._on_exhausted = on_exhausted
+        self.exhausted: Optional[str] = None          # why on_exhausted was called, once it was
+        self._abandoned: list[RenderThread] = []       # abandoned threads not yet seen to end
+        self._abandoned_lock = threading.Lock()        # the watchdog and the retiring thread both add
+        self.abandoned_total = 0
         self.last_fault: Optional[str] = None
         self._thread: Optional[RenderThread] = self._start()
         self._probe_scene = Scene.model_validate(_PROBE)
@@ -69,6 +80,12 @@ class RenderSupervisor:
         """Why the renderer is not healthy now (or was last), None if it never failed."""
         t = self._thread
         return (self._fault(t) if t is not None else None) or self.last_fault
+
+    @property
+    def abandoned(self) -> int:
+        """Abandoned render threads still alive, each holding its GL context until it returns."""
+        with self._abandoned_lock:
+            return sum(1 for t in self._abandoned if t.alive)
 
     @property
     def depth(self) -> int:
@@ -109,6 +126,7 @@ class RenderSupervisor:
 
     def _watch(self) -> None:
         while not self._stopping.wait(self.check_interval_s):
+            self._reap()
             t = self._thread
             if t is None:
                 continue
@@ -117,6 +135,36 @@ class RenderSupervisor:
                 self._replace(t, reason)
             elif self.max_renders and t.renders >= self.max_renders:
                 self._recycle(t)
+
+    def _abandon(self, t: RenderThread, reason: str) -> None:
+        t.abandon(reason)
+        if t.alive:
+            with self._abandoned_lock:
+                self._abandoned.append(t)
+                self.abandoned_total += 1
+            self._check_exhausted()
+
+    def _reap(self) -> None:
+        """Forget abandoned threads that have ended: their contexts are released."""
+        with self._abandoned_lock:
+            ended = [t for t in self._abandoned if not t.alive]
+            for t in ended:
+                self._abandoned.remove(t)
+            left = len(self._abandoned)
+        if ended and self.exhausted is not None and self._on_exhausted is None and left < self.max_abandoned:
+            self.exhausted = None        # below the limit again, where nothing recycles the process
+        for _ in ended:
+            self._on_event("released", f"an abandoned render thread finished and released its context "
+                                       f"({left} still running)")
+
+    def _check_exhausted(self) -> None:
+        alive = self.abandoned
+        if self.max_abandoned and alive >= self.max_abandoned and self.exhausted is None:
+            self.exhausted = (f"{alive} abandoned render threads are still running, holding their GL contexts "
+                              f"(limit {self.max_abandoned})")
+            self._on_event("exhausted", self.exhausted)
+            if self._on_exhausted is not None:
+                self._on_exhausted(self.exhausted)
 
     def _fresh_thread(self) -> Optional[RenderThread]:
         """A new render thread whose context has rendered the probe frame; None on failure."""
@@ -131,7 +179,7 @@ class RenderSupervisor:
         except Exception as exc:  # the probe failed: this context is no better
             self.last_fault = f"the new GL context failed its probe render: {exc}"
             self._on_event("restart_failed", self.last_fault)
-            t.abandon(self.last_fault)
+            self._abandon(t, self.last_fault)
             return None
         return t
 
@@ -139,8 +187,7 @@ class RenderSupervisor:
         self.last_fault = reason
         with self._lock:
             self._thread = None
-        old.abandon(f"the render thread was replaced: {reason}")
-        self.abandoned += 1 if old.alive else 0
+        self._abandon(old, f"the render thread was replaced: {reason}")
         kind = "hang" if "hung" in reason else "context_lost" if "context" in reason else "died"
         self.replacements[kind] += 1
         self._on_event(kind, reason)
@@ -165,5 +212,4 @@ class RenderSupervisor:
 
     def _retire(self, old: RenderThread) -> None:
         if not old.stop(timeout=self.hang_timeout_s):
-            old.abandon("the retired render thread did not finish its queue in time")
-            self.abandoned += 1
+            self._abandon(old, "the retired render thread did not finish its queue in time")

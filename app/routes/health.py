@@ -7,6 +7,7 @@ from fastapi.responses import JSONResponse
 from renderer.scene import Scene
 
 from ..deps import QueueDep, SettingsDep
+from ..recycle import supervised
 from ..render_queue import QueueFull, RenderFailed, RenderThreadStopped, RenderTimeout
 
 router = APIRouter(tags=["operations"])
@@ -15,13 +16,23 @@ _PROBE = Scene.model_validate({"width": 1, "height": 1, "objects": [{"shape": "b
 _NOT_READY = {503: {"description": "The renderer is restarting or its GL context does not render."}}
 
 
-@router.get("/healthz", summary="Liveness: the process answers and has not piled up hung render threads",
-            responses={503: {"description": "Too many hung render threads: restart this process."}})
+@router.get("/healthz", summary="Liveness: the process answers and is not holding too many hung render threads",
+            responses={503: {"description": "Too many hung render threads are still running: under `shaded serve` "
+                                            "the worker is recycling itself; elsewhere, restart this process."}})
 async def healthz(queue: QueueDep, settings: SettingsDep):
-    abandoned = queue.supervisor.abandoned
+    """200 while fewer than `max_abandoned_threads` abandoned render threads are alive.
+
+    The count falls as hung threads finish and release their contexts, so a
+    503 turns green again once they have; under `shaded serve` the worker
+    recycles itself when the limit is reached (app/recycle.py).
+    """
+    sup = queue.supervisor
+    abandoned = sup.abandoned
     if abandoned >= settings.max_abandoned_threads:
-        return JSONResponse({"status": "unhealthy", "reason": f"{abandoned} render threads hung and were "
-                             "abandoned; restart this process"}, status_code=503)
+        action = "this worker is restarting" if sup.exhausted and supervised() else "restart this process"
+        return JSONResponse({"status": "unhealthy", "abandoned": abandoned,
+                             "reason": f"{abandoned} hung render threads are still running and hold their GL "
+                                       f"contexts; {action}"}, status_code=503)
     return {"status": "ok"}
 
 
