@@ -3,8 +3,11 @@
 The GPU render goes through the render queue like /render; the reference
 runs in a small bounded thread pool (numpy releases the GIL in its inner
 loops), so the event loop never waits on either. Scenes over the
-reference's bounds get a 422 naming the field; a full reference pool, or
-a reference render past its time limit, a 503 that says which.
+reference's bounds get a 422 naming the field, as do scenes whose meshes
+the reference prices past its time limit once their hierarchies are built
+(overlapping triangles defeat them); a full reference pool, or a reference
+render past its time limit (checked within its inner loops), a 503 that
+says which.
 """
 from __future__ import annotations
 
@@ -17,7 +20,7 @@ import time
 from fastapi import APIRouter, HTTPException, Request
 
 from renderer.encode import encode_image
-from renderer.reference import ReferenceTimeout, render_reference
+from renderer.reference import ReferenceTimeout, ReferenceTooCostly, render_reference
 from renderer.reference.heatmap import difference_image
 from renderer.reference.metrics import compare
 from renderer.reference.shadows import casting_lights
@@ -112,6 +115,10 @@ async def render_compare(request: Request, queue: QueueDep, settings: SettingsDe
     async def reference():
         try:
             ref = await pool.run(render_reference, scene, k, deadline)
+        except ReferenceTooCostly as exc:
+            # Priced from the meshes' hierarchies before tracing (renderer/reference/deadline.py).
+            raise HTTPException(422, [{"type": "reference_too_costly", "loc": ["body", "objects", exc.index],
+                                       "msg": str(exc)}]) from None
         except ReferenceTimeout:
             raise HTTPException(503, f"the reference render passed its time limit of {settings.reference_timeout_s:g} s; "
                                      "compare a smaller scene") from None

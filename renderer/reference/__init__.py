@@ -6,6 +6,7 @@
 It shares only the scene model with the GL path; see docs/accuracy.md
 for what it computes and the decisions it makes.
 """
+from .deadline import ReferenceTooCostly
 from .render import ReferenceImage, ReferenceTimeout, render_reference
 
-__all__ = ["ReferenceImage", "ReferenceTimeout", "render_reference"]
+__all__ = ["ReferenceImage", "ReferenceTimeout", "ReferenceTooCostly", "render_reference"]

@@ -15,9 +15,16 @@ import dataclasses
 
 import numpy as np
 
+from . import deadline
 from .shapes import Surface
 
 LEAF = 16
+# What tracing costs here, for admission (`TriangleMesh.trace_seconds`): numpy on two cores of the
+# machine renderer/cost.py names. One traversal step (a node's box test on its subset of rays)
+# takes about 40 µs: 2.5 s for 4,096 rays over a 500 k-triangle grid, whose 62 k nodes they all
+# reach; one ray-triangle test in a leaf 0.2 µs (4,096 rays × 20 k identical triangles: 16 s).
+NODE_S = 4e-5
+TEST_S = 2e-7
 
 
 def _unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -39,6 +46,7 @@ class _Node:
 
 
 def _build(centroids, tri_lo, tri_hi, idx) -> _Node:
+    deadline.check()
     lo, hi = tri_lo[idx].min(0), tri_hi[idx].max(0)
     if len(idx) <= LEAF:
         return _Node(lo, hi, tris=idx)
@@ -48,6 +56,12 @@ def _build(centroids, tri_lo, tri_hi, idx) -> _Node:
     half = len(order) // 2
     return _Node(lo, hi, kids=(_build(centroids, tri_lo, tri_hi, order[:half]),
                                _build(centroids, tri_lo, tri_hi, order[half:])))
+
+
+def _area(node: _Node) -> float:
+    """Surface area of a node's box (a flat box keeps its two faces)."""
+    dx, dy, dz = np.maximum(node.hi - node.lo, 0.0)
+    return float(2.0 * (dx * dy + dy * dz + dz * dx))
 
 
 def _box_enter(o, inv, lo, hi, t_max):
@@ -93,6 +107,31 @@ class TriangleMesh:
 
     def bounds(self) -> np.ndarray:
         return np.stack([self.v.min(0), self.v.max(0)])
+
+    def trace_seconds(self, rays: int, batches: int) -> float:
+        """Estimated seconds to trace `rays` rays in `batches` traversals (chunks × passes).
+
+        Each traversal may step through every node once (the steps take whole ray
+        subsets); each ray tests the triangles of the leaves it enters, whose
+        expected number is the surface-area heuristic's: the sum over leaves of
+        their size times the chance a ray through the root box enters theirs
+        (their surface area over the root's). Overlapping triangles defeat the
+        hierarchy: 300 k identical ones give 300 k tests per ray.
+        """
+        if self._root is None:
+            return 0.0
+        nodes, tests = 0, 0.0
+        root_area = _area(self._root)
+        stack = [self._root]
+        while stack:
+            node = stack.pop()
+            nodes += 1
+            if node.kids is not None:
+                stack.extend(node.kids)
+            else:
+                share = _area(node) / root_area if root_area > 0 else 1.0
+                tests += min(share, 1.0) * len(node.tris)
+        return batches * nodes * NODE_S + rays * tests * TEST_S
 
     def triangle_uv_derivatives(self, tri: np.ndarray, repeat=(1.0, 1.0)):
         """Object-space P_s, P_t (k, 3) of triangles `tri` along (s, t) = offset + repeat ⊙ uv.
@@ -155,6 +194,7 @@ class TriangleMesh:
         limit = t_max.copy()
         stack = [(self._root, np.arange(n))]
         while stack:
+            deadline.check()      # a node's test takes milliseconds; a degenerate hierarchy has many
             node, rays = stack.pop()
             enter = _box_enter(o[rays], inv[rays], node.lo, node.hi, np.minimum(limit[rays], best[rays]))
             rays = rays[np.isfinite(enter)]

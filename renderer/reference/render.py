@@ -3,8 +3,9 @@
 One ray per pixel centre (or a k×k stratified grid per pixel with
 `supersample=k`, to compare with multisampled renders: the samples'
 encoded colours are averaged, as a multisample resolve averages stored
-values). Rays are cast in chunks so memory stays bounded and a deadline
-can stop a render between chunks.
+values). Rays are cast in chunks so memory stays bounded; the deadline is
+checked inside the loops over objects, casters and the meshes' hierarchy
+nodes (`reference.deadline`).
 """
 from __future__ import annotations
 
@@ -14,7 +15,9 @@ import time
 import numpy as np
 
 from ..scene import Scene
+from . import deadline as clock
 from .camera import RayCamera, unit
+from .deadline import ReferenceTimeout, ReferenceTooCostly
 from .objects import PreparedObject, prepare, scene_scale
 from .shadows import casting_lights
 from .stages import fragment_stage
@@ -23,10 +26,6 @@ CHUNK = 1 << 16
 # Pixels whose centre lies this close (in pixels) to a jump of a nearest-filtered image or a
 # discontinuous procedural texture count as texture edges.
 TEXTURE_JUMP_PX = 0.05
-
-
-class ReferenceTimeout(RuntimeError):
-    """The reference render passed its deadline."""
 
 
 @dataclasses.dataclass
@@ -152,16 +151,42 @@ def _near_texture_jump(sampler, uv, dx, dy) -> np.ndarray:
     return out
 
 
+def _admit(scene: Scene, objs: list[PreparedObject], k: int) -> None:
+    """Raise ReferenceTooCostly when tracing the meshes would outlast the deadline (none: admit)."""
+    left = clock.left()
+    if left is None:
+        return
+    pixels = scene.height * scene.width
+    chunks = -(-pixels // CHUNK) * k * k
+    shadow_passes = len(casting_lights(scene))
+    costs = []
+    for o in objs:
+        if o.is_mesh:
+            passes = 1 + (shadow_passes if o.obj.cast_shadows else 0)
+            costs.append((o.shape.trace_seconds(pixels * k * k * passes, chunks * passes), o.index))
+    total = sum(c for c, _ in costs)
+    if costs and total > left:
+        seconds, index = max(costs)
+        raise ReferenceTooCostly(
+            f"the reference renderer would need about {total:.3g} s to trace this scene's meshes, more than the "
+            f"{left:.3g} s its time limit leaves; objects[{index}] alone ≈ {seconds:.3g} s (its triangles overlap "
+            f"or are many for {pixels * k * k} rays: compare fewer or smaller triangles, or fewer pixels)",
+            index, total, left)
+
+
 def render_reference(scene: Scene, supersample: int = 1, deadline: float | None = None) -> ReferenceImage:
-    """Render `scene` exactly. deadline: a time.monotonic() value past which it raises ReferenceTimeout."""
+    """Render `scene` exactly. deadline: a time.monotonic() value past which it raises ReferenceTimeout
+    (checked inside the inner loops, `reference.deadline`)."""
+    with clock.scope(deadline):
+        return _render(scene, supersample)
+
+
+def _render(scene: Scene, supersample: int) -> ReferenceImage:
     t_start = time.perf_counter()
-
-    def check():
-        if deadline is not None and time.monotonic() > deadline:
-            raise ReferenceTimeout("the reference render passed its time limit")
-
+    check = clock.check
     cam = RayCamera.from_scene(scene)
     objs = prepare(scene)
+    _admit(scene, objs, max(int(supersample), 1))
     caster = _Caster(objs)
     casters = [o for o in objs if o.obj.cast_shadows]
     scale = scene_scale(objs, cam.eye)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..scene import DirectionalLight, Scene
+from . import deadline
 
 _OFFSET = 1e-7     # shadow-ray start offset along the geometric normal, relative to the scene size
 
@@ -52,6 +53,7 @@ def occluded(casters, o: np.ndarray, d: np.ndarray, t_max: np.ndarray) -> np.nda
     """Whether rays o + t·d, 0 < t < t_max, meet any caster. casters: prepared objects."""
     hit = np.zeros(len(o), dtype=bool)
     for obj in casters:
+        deadline.check()
         todo = np.nonzero(~hit)[0]
         if len(todo) == 0:
             break
