@@ -124,3 +124,88 @@ def test_an_orbit_drag_streams_frames_then_the_full_image(server, browser):
     assert shown[-1]["w"] == 384
     assert problems == [], problems
     page.close()
+
+
+def darker(a: list[int], b: list[int], by: int = 40) -> int:
+    """Pixels of RGBA bytes `b` darker than in `a` by more than `by` (summed over r, g, b)."""
+    return sum(1 for i in range(0, len(a), 4) if (a[i] + a[i + 1] + a[i + 2]) - (b[i] + b[i + 1] + b[i + 2]) > by)
+
+
+def sent(page) -> dict:
+    return json.loads(page.input_value("#json"))
+
+
+def test_shadows_can_be_found(server, browser):
+    page, problems = open_playground(browser, server, **DESKTOP)
+    plain = image_pixels(page)
+    switch = page.locator("#shadows-on")
+    notes = page.locator("#shadow-notes")
+    # The default scene: the technique is set, no light casts, and the group near the top says so.
+    expect(switch).not_to_be_checked()
+    expect(notes).to_contain_text("No light casts shadows")
+
+    # "Shadows on" makes the light cast: a shadow on the default floor.
+    n = renders(page)
+    switch.check()
+    wait_next_render(page, n)
+    assert sent(page)["lights"][0]["cast_shadows"] is True
+    expect(page.locator("#shadows-cast")).to_have_text("Cast by Light 1 (point).")
+    expect(notes).to_be_empty()
+    assert darker(plain, image_pixels(page)) > 3000
+
+    # planar: the default receiver plane y = 0 meets no surface; the page says so and offers the floor.
+    n = renders(page)
+    page.select_option("#c-shadows-technique", "planar")
+    wait_next_render(page, n)
+    warn = notes.locator(".note-warn")
+    expect(warn).to_contain_text("receiver plane y = 0")
+    expect(warn).to_contain_text("Object 2 (plane) is at y = −1")
+    assert darker(plain, image_pixels(page)) < 50  # indeed no shadow
+    # Under planar the shadow buffer's controls are off, the plane's on.
+    for box in ("#c-shadows-map_size", "#c-shadows-filter", "#c-shadows-pcf_radius", "#c-shadows-bias"):
+        assert page.is_disabled(box), box
+    expect(page.locator('[data-path="shadows.map_size"] .why')).to_have_text("Off: used by technique map (the shadow buffer) only.")
+    assert page.is_enabled("#c-shadows-plane-point-1")
+    shot(page, "shadows-planar-warning")
+    n = renders(page)
+    warn.get_by_role("button", name="Put the receiver plane on Object 2 (y = −1)").click()
+    wait_next_render(page, n)
+    assert sent(page)["shadows"]["plane"] == {"point": [0, -1, 0], "normal": [0, 1, 0]}
+    expect(warn).to_have_count(0)
+    assert darker(plain, image_pixels(page)) > 3000
+
+    # Back to the shadow buffer: the plane's boxes are off again.
+    page.select_option("#c-shadows-technique", "map")
+    assert page.is_disabled("#c-shadows-plane-point-1") and page.is_enabled("#c-shadows-map_size")
+    # Off again: no light casts.
+    n = renders(page)
+    switch.uncheck()
+    wait_next_render(page, n)
+    assert "cast_shadows" not in sent(page)["lights"][0]
+    assert darker(plain, image_pixels(page)) < 50
+    assert problems == [], problems
+    page.close()
+
+
+def test_a_wide_spot_cutoff_changes_the_default_view(server, browser):
+    page, problems = open_playground(browser, server, **DESKTOP)
+    open_section(page, "lights.0")
+    n = renders(page)
+    page.select_option("#c-lights-0-type", "spot")
+    wait_next_render(page, n)
+    light = sent(page)["lights"][0]
+    # The spot keeps the light's place and aims at the floor under the camera's target.
+    assert light["type"] == "spot" and light["position"] == [3, 4, 3] and light["direction"] == [-3, -5, -3]
+    images = {}
+    for cutoff in (30, 45, 60):
+        n = renders(page)
+        page.fill("#c-lights-0-cutoff", str(cutoff))
+        wait_next_render(page, n)
+        images[cutoff] = image_pixels(page)
+    # Each wider cone lights more of the floor in view.
+    assert darker(images[45], images[30]) > 3000 and darker(images[60], images[45]) > 800, \
+        (darker(images[45], images[30]), darker(images[60], images[45]))
+    expect(page.locator('[data-path="lights.0.cutoff"] .hint')).to_contain_text("half-angle")
+    shot(page, "spot-cutoff-60")
+    assert problems == [], problems
+    page.close()
