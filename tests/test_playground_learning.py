@@ -209,3 +209,67 @@ def test_a_wide_spot_cutoff_changes_the_default_view(server, browser):
     shot(page, "spot-cutoff-60")
     assert problems == [], problems
     page.close()
+
+
+def in_viewport(page, selector: str) -> bool:
+    box = page.locator(selector).bounding_box()
+    size = page.viewport_size
+    return box is not None and box["y"] >= 0 and box["y"] + box["height"] <= size["height"] and box["x"] >= 0
+
+
+def test_errors_in_plain_words(server, browser):
+    page, problems = open_playground(browser, server, **DESKTOP, expected={("/render", "422"), ("/render/compare", "422")})
+
+    # A word in a number's box: the control says what it takes, in its own name.
+    page.fill("#c-objects-0-material-diffuse", "abc")
+    err = page.locator('[data-err-for="objects.0.material.diffuse"]')
+    expect(err).to_have_text("k_d (diffuse): enter a number, or three numbers r, g, b", timeout=30000)
+    summary = page.locator("#general-error")
+    expect(summary).to_have_text("Object 1 (sphere) › Material › k_d (diffuse): enter a number, or three numbers r, g, b")
+    assert in_viewport(page, "#general-error")  # beside the image, where the eye is
+    assert page.get_attribute("#c-objects-0-material-diffuse", "aria-invalid") == "true"
+    for text in (err.inner_text(), summary.inner_text(), page.inner_text("#status")):
+        assert "function-" not in text and "constrained-" not in text and "Input should" not in text, text
+    n = renders(page)
+    page.fill("#c-objects-0-material-diffuse", "0.5")
+    wait_next_render(page, n)
+    expect(err).to_be_hidden()
+    expect(summary).to_be_hidden()
+
+    # A typo in a sweep path: which name is unknown, and what was probably meant.
+    page.fill("#sweep-path", "objects.0.material.difuse")
+    page.fill("#sweep-values", "0, 0.5")
+    page.click("#strip-run")
+    status = page.locator("#strip-status")
+    expect(status).to_have_text("The sweep path objects.0.material.difuse names no field: “difuse” is not a field of "
+                                "objects.0.material (did you mean “diffuse”?).", timeout=30000)
+    expect(page.locator("#strip figure")).to_have_count(0)
+    page.fill("#sweep-path", "objects.5.material.diffuse")
+    page.click("#strip-run")
+    expect(status).to_have_text("objects.5 does not exist: the scene's objects are numbered 0 to 1.")
+    # A value the field does not take: said under that image, the others shown.
+    page.fill("#sweep-path", "objects.0.material.diffuse")
+    page.fill("#sweep-values", "0.2, abc")
+    page.click("#strip-run")
+    expect(page.locator("#strip img")).to_have_count(1, timeout=30000)
+    expect(page.locator("#strip figure").nth(1).locator(".err")).to_have_text("k_d = abc: enter a number, or three numbers r, g, b")
+    assert "{" not in page.inner_text("#strip")  # no raw JSON anywhere
+
+    # Compare on a scene too big for the reference: said in the compare panel, in view, with the
+    # size that fits; the main image, which rendered, stays as it is.
+    n = renders(page)
+    page.select_option("#preset", "still-life")
+    wait_next_render(page, n)
+    page.click("#compare-run")
+    cstatus = page.locator("#compare-status")
+    expect(cstatus).to_contain_text("Too big for the exact reference", timeout=30000)
+    expect(cstatus).to_contain_text("640 × 420 pixels × 4 rays per pixel = 1,075,200")
+    assert in_viewport(page, "#compare-status")
+    assert page.get_attribute("#view", "data-state") == "ok"
+    expect(page.locator('[data-err-for="width"]')).to_be_hidden()
+    shrink = page.locator("#compare-shrink")
+    w, h = (int(x) for x in shrink.inner_text().split("(")[1].rstrip(")").split(" × "))
+    assert w * h * 4 <= 1_048_576 and w >= 600 and abs(w / h - 640 / 420) < 0.01
+    shot(page, "compare-too-big")
+    assert problems == [], problems
+    page.close()
