@@ -273,3 +273,78 @@ def test_errors_in_plain_words(server, browser):
     shot(page, "compare-too-big")
     assert problems == [], problems
     page.close()
+
+
+# The value labels each preset writes under (and beside) its image, left to right and top to bottom.
+LABELLED = {
+    "diffuse-coefficients": ([f"k_d = {v}" for v in ("0", "0.2", "0.4", "0.6", "0.8", "1")], []),
+    "ambient-coefficients": ([f"k_a = {v}" for v in ("0", "0.1", "0.3", "0.5", "0.7")], []),
+    "specular-coefficients": ([f"exponent {v}" for v in (3, 6, 9, 25, 200)], ["k_s = 0.25", "k_s = 0.5", "k_s = 0.75"]),
+    "ambient-vs-diffuse": (["k_a = 1, k_d = 0", "k_a = 0, k_d = 1", "k_a = 0.5, k_d = 0.8"], []),
+    "flat-gouraud-phong": (["flat", "gouraud", "phong"], []),
+    "phong-vs-blinn": (["exponent 10", "exponent 40", "exponent 160"], []),
+    "texture-tiling": (["repeat 1", "repeat 0.5", "repeat 2"], []),
+    "bump-mapping": (["smooth", "value-noise height", "dimple image, repeated"], []),
+}
+
+
+def label_texts(page, side: str) -> list[tuple[str, float]]:
+    """(text, centre as a fraction of the image's width or height) of each label on one side."""
+    return page.evaluate("""(side) => {
+        const img = document.getElementById('view').getBoundingClientRect();
+        return [...document.querySelectorAll(`#labels-${side} span`)].map((s) => {
+            const r = s.getBoundingClientRect();
+            return [s.textContent, side === 'below' ? (r.left + r.width / 2 - img.left) / img.width
+                                                     : (r.top + r.height / 2 - img.top) / img.height];
+        });
+    }""", side)
+
+
+def choose_preset(page, name: str) -> None:
+    n = renders(page)
+    page.select_option("#preset", name)
+    wait_next_render(page, n)
+
+
+def test_presets_show_what_they_describe(server, browser):
+    page, problems = open_playground(browser, server, **DESKTOP)
+    listed = {p["name"]: p for p in page.evaluate("fetch('/presets').then((r) => r.json())")}
+    for name, (below, beside) in LABELLED.items():
+        choose_preset(page, name)
+        expect(page.locator("#lesson-title")).to_have_text(listed[name]["title"])
+        expect(page.locator("#preset-description")).to_have_text(listed[name]["description"])
+        got = label_texts(page, "below")
+        assert [t for t, _ in got] == below, (name, got)
+        assert [t for t, _ in label_texts(page, "beside")] == beside, name
+        # Each label sits under its object: the objects of these figures are spaced evenly.
+        at = [x for _, x in got]
+        gaps = [b - a for a, b in zip(at, at[1:])]
+        assert all(abs(g - gaps[0]) < 0.01 for g in gaps) and 0 < at[0] < at[-1] < 1, (name, at)
+        shot(page, f"preset-{name}")
+
+    # The labels follow the scene: a new k_d for the third sphere relabels it.
+    choose_preset(page, "diffuse-coefficients")
+    open_section(page, "objects.2")
+    open_section(page, "objects.2.material")
+    n = renders(page)
+    page.fill("#c-objects-2-material-diffuse", "0.45")
+    wait_next_render(page, n)
+    assert label_texts(page, "below")[2][0] == "k_d = 0.45"
+
+    # A comparison preset shows both states at once, side by side, each labelled.
+    choose_preset(page, "phong-vs-blinn")
+    expect(page.locator("#strip img")).to_have_count(2, timeout=60000)
+    choose_preset(page, "planar-vs-shadow-map")
+    expect(page.locator("#strip img")).to_have_count(2, timeout=60000)
+    expect(page.locator("#strip figcaption")).to_have_text(["shadows = planar", "shadows = map"])
+    boxes = [page.locator("#strip img").nth(i).bounding_box() for i in range(2)]
+    assert abs(boxes[0]["y"] - boxes[1]["y"]) < 1 and boxes[1]["x"] > boxes[0]["x"] + boxes[0]["width"]
+    assert page.input_value("#sweep-path") == "shadows.technique" and page.input_value("#sweep-values") == "planar, map"
+    page.locator("#strip-panel").screenshot(path=str(ARTIFACTS / "preset-planar-vs-shadow-map-strip.png"))
+    # A preset without a sweep puts the sweep fields back and clears the strip.
+    choose_preset(page, "spotlight-cone")
+    assert page.input_value("#sweep-path") == "shading" and page.input_value("#sweep-values") == "flat, gouraud, phong"
+    expect(page.locator("#strip figure")).to_have_count(0)
+    expect(page.locator("#labels-below")).to_be_hidden()
+    assert problems == [], problems
+    page.close()

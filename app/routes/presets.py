@@ -1,7 +1,10 @@
 """GET /presets and GET /presets/{name}: the example scenes in `app/presets/*.json`.
 
 Each preset file holds `title`, `description`, optional `sweep` (a parameter
-path and values the playground's strip shows side by side) and `scene`. The
+path and values the playground's strip shows side by side), optional `labels`
+(the value labels the playground writes under and beside the image: for each
+side, a template filled from each object such as "k_d = {material.diffuse}",
+or one text per object) and `scene`. The
 scenes are served as written: a deployment whose limits are smaller than a
 preset answers its render with the usual 422 (the test suite validates every
 preset against the specification's default limits).
@@ -32,10 +35,12 @@ def load_presets() -> dict[str, dict[str, Any]]:
 
 @router.get("/presets", summary="The list of example scenes")
 async def list_presets() -> list[dict]:
-    """Each preset's `name`, `title`, `description` and, where it has one, the `sweep` the
-    playground's strip shows (`path` into the scene and the `values` to show side by side)."""
+    """Each preset's `name`, `title`, `description` and, where it has them, the `sweep` the
+    playground's strip shows (`path` into the scene and the `values` to show side by side) and
+    the value `labels` of its image (`below` and `beside`: a template such as
+    "k_d = {material.diffuse}" filled from each object, or one text per object)."""
     return [{"name": name, "title": p["title"], "description": p["description"],
-             **({"sweep": p["sweep"]} if "sweep" in p else {})}
+             **{k: p[k] for k in ("sweep", "labels") if k in p}}
             for name, p in load_presets().items()]
 
 
