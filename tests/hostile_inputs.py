@@ -154,6 +154,14 @@ def obj_polygons(megabytes: int = 8) -> bytes:
     return b"v 0 0 0\nv 1 0 0\nv 0 1 0\n" + unit * (megabytes * 2**20 // len(unit))
 
 
+def obj_grid(megabytes: float, seed: int) -> bytes:
+    """A valid OBJ of about `megabytes`: a strip of triangles, its coordinates set by `seed`."""
+    n = int(megabytes * 2**20) // 34
+    lines = [b"v %d %d %d" % (i, i % 7 + seed, seed) for i in range(n)]
+    lines += [b"f %d %d %d" % (i + 1, i + 2, i + 3) for i in range(n - 2)]
+    return b"\n".join(lines) + b"\n"
+
+
 def ply_ascii_lines(lines: int = 2_000_000) -> bytes:
     """A valid one-triangle ASCII PLY followed by millions of short lines its header never declared."""
     head = (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
@@ -259,7 +267,7 @@ def corpus(max_body_bytes: int):
                                             "\"vertices\": [" + "[0, 0, 0], " * (10**6 - 1) + "[0, NaN, 0]]}]}"
                                             ).encode(), j, 422, "vertices[999999] must hold finite numbers",
          MESH_LOC + ("vertices",)),
-    ] + [a.case() for a in scene_attacks() if a.status == 422]
+    ] + [a.case() for a in scene_attacks() if a.status == 422 and a.env is None]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -275,6 +283,7 @@ class Attack:
     loc: Optional[tuple]          # the `loc` prefix the 422 names
     max_seconds: float = 1.0      # the answer's time
     max_growth_mb: float = 150.0  # the server's peak RSS over its baseline
+    env: Optional[dict] = None    # settings the server needs for it (the in-process corpus leaves it out)
 
     def case(self) -> tuple:
         """As a `corpus` case."""
@@ -322,6 +331,12 @@ def scene_attacks() -> list[Attack]:
                422, ("`texture`",), MESH_LOC),
         Attack("PLY naming a texture file", lambda: _json(_mesh(ply_texture_file(), "ply")), 422,
                ("`texture`",), MESH_LOC),
+        # The third file passes the scene's budget, and none is parsed.
+        Attack("3 distinct 6 MB OBJ files over a 16 MiB scene budget",
+               lambda: _json({"width": 8, "height": 8, "objects": [_mesh(obj_grid(6, i), "obj")["objects"][0]
+                                                                   for i in range(3)]}),
+               422, ("bytes per scene",), ("body", "objects", 2, "mesh", "data"),
+               env={"SHADED_MAX_SCENE_MESH_BYTES": str(16 << 20)}),
         Attack("inline vertices holding true", lambda: inline_mesh([[0, 0, 0], [1, True, 0], [0, 1, 0]]), 422,
                ("vertices[1] must hold numbers",), MESH_LOC + ("vertices",)),
         Attack("inline vertices holding numeric strings", lambda: inline_mesh([[0, 0, 0], [1, 0, 0], ["0", "1", "0"]]),
