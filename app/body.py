@@ -209,9 +209,10 @@ def clean_errors(exc: ValidationError) -> list[dict]:
     return out
 
 
-def validate_scene(data: Any) -> Scene:
+def validate_scene(data: Any, model: type = Scene):
+    """data validated as a Scene, or as `model` (a request model around one, app/probe_models.py)."""
     try:
-        return Scene.model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
         raise RequestValidationError(clean_errors(exc)) from None
     except RecursionError:

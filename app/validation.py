@@ -32,7 +32,7 @@ import pickle
 import signal
 import time
 import traceback
-from typing import Optional
+from typing import Any, Optional
 
 from fastapi.exceptions import RequestValidationError
 
@@ -60,6 +60,7 @@ class Validated:
     scene: Scene
     etag: Optional[str]      # the scene's ETag under the salt asked for, or None
     ms: float                # wall time of parsing and validation, hops included
+    request: Any = None      # the body as the request model asked for (its `scene` is `scene`), or None
 
 
 class ValidationBusy(RuntimeError):
@@ -74,15 +75,19 @@ class ValidatorFailed(RuntimeError):
     """A worker died or raised something that is not a validation error (500, logged)."""
 
 
-def validate_body(raw: bytes | bytearray, etag_salt: Optional[str]) -> tuple:
-    """(ok, Scene, ETag or None) or (invalid, errors) or (failed, traceback text): thread or worker."""
+def validate_body(raw: bytes | bytearray, etag_salt: Optional[str], model: Optional[type] = None) -> tuple:
+    """(ok, Scene, ETag or None) or (invalid, errors) or (failed, traceback text): thread or worker.
+
+    model: a request model with a `scene` field, to validate the body as (its instance in place of
+    the Scene; the ETag is its scene's)."""
     try:
-        scene = validate_scene(parse_json(raw))
+        value = validate_scene(parse_json(raw), model or Scene)
     except RequestValidationError as exc:
         return _INVALID, list(exc.errors())
     except Exception:  # a fault of the validator, never the client's: the parent logs it, 500
         return _FAILED, traceback.format_exc()
-    return _OK, scene, (scene_etag(scene, etag_salt) if etag_salt is not None else None)
+    scene = value if model is None else value.scene
+    return _OK, value, (scene_etag(scene, etag_salt) if etag_salt is not None else None)
 
 
 def _outcome(result: tuple) -> tuple[Scene, Optional[str]]:
@@ -109,11 +114,11 @@ def _worker_main(conn, limits: Limits) -> None:
     start = _rss_bytes()
     for done in range(1, MAX_TASKS_PER_WORKER + 1):
         try:
-            salt = conn.recv()
+            salt, model = conn.recv()
             raw = conn.recv_bytes()
         except EOFError:
             return
-        result = validate_body(raw, salt)
+        result = validate_body(raw, salt, model)
         del raw
         reply = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
         del result
@@ -137,9 +142,9 @@ class _Worker:
         self.process.start()
         child.close()
 
-    def exchange(self, raw: bytes | bytearray, salt: Optional[str]) -> tuple[tuple, bool]:
+    def exchange(self, raw: bytes | bytearray, salt: Optional[str], model: Optional[type]) -> tuple[tuple, bool]:
         """Send one body and wait for its result (in an I/O thread): (result, retire)."""
-        self.conn.send(salt)
+        self.conn.send((salt, model))
         self.conn.send_bytes(raw)
         reply = self.conn.recv_bytes()
         return pickle.loads(memoryview(reply)[:-1]), reply[-1:] == b"R"
@@ -194,8 +199,8 @@ class ValidationPool:
         if not self._closed:
             self._replace()
 
-    async def run(self, raw: bytes | bytearray, salt: Optional[str]) -> tuple:
-        """validate_body(raw, salt) in a worker; one time limit for the wait and the work."""
+    async def run(self, raw: bytes | bytearray, salt: Optional[str], model: Optional[type] = None) -> tuple:
+        """validate_body(raw, salt, model) in a worker; one time limit for the wait and the work."""
         self.start()
         if self._waiting >= self.queue_size and self._idle.empty():
             raise ValidationBusy(f"{self.queue_size} large scenes are already waiting to be validated")
@@ -209,7 +214,7 @@ class ValidationPool:
             raise late from None
         finally:
             self._waiting -= 1
-        fut = loop.run_in_executor(self._io, worker.exchange, raw, salt)
+        fut = loop.run_in_executor(self._io, worker.exchange, raw, salt, model)
         try:
             result, retire = await asyncio.wait_for(fut, max(deadline - loop.time(), 0.0))
         except TimeoutError:
@@ -246,10 +251,12 @@ class Validator:
         self.scan_pool = concurrent.futures.ThreadPoolExecutor(2, thread_name_prefix="shaded-scan")
         self.pool = ValidationPool(workers, queue_size, timeout_s, limits)
 
-    async def validate(self, raw: bytes | bytearray, etag_salt: Optional[str] = None) -> Validated:
+    async def validate(self, raw: bytes | bytearray, etag_salt: Optional[str] = None,
+                       model: Optional[type] = None) -> Validated:
+        """The body's scene; with `model` (a request model with a `scene` field), the body validated as one."""
         t0 = time.perf_counter()
         if len(raw) <= INLINE_BYTES:
-            job = asyncio.get_running_loop().run_in_executor(self._threads, validate_body, raw, etag_salt)
+            job = asyncio.get_running_loop().run_in_executor(self._threads, validate_body, raw, etag_salt, model)
             try:
                 result = await asyncio.wait_for(job, self.timeout_s)
             except TimeoutError:
@@ -257,9 +264,10 @@ class Validator:
                 # shape scan and the model's budgets), the client is not kept waiting for it.
                 raise ValidationTimeout(f"validating the scene passed its time limit of {self.timeout_s:g} s") from None
         else:
-            result = await self.pool.run(raw, etag_salt)
-        scene, etag = _outcome(result)
-        return Validated(scene, etag, (time.perf_counter() - t0) * 1e3)
+            result = await self.pool.run(raw, etag_salt, model)
+        value, etag = _outcome(result)
+        scene = value if model is None else value.scene
+        return Validated(scene, etag, (time.perf_counter() - t0) * 1e3, None if model is None else value)
 
     def close(self) -> None:
         self.pool.close()

@@ -75,15 +75,39 @@ def _too_big(scene: Scene, settings, k: int) -> None:
             "type": "reference_too_large", "loc": ["body", "width"],
             "msg": f"the reference renderer traces at most {settings.reference_max_rays} rays; this scene needs "
                    f"{scene.width}×{scene.height} pixels × {k * k} samples = {rays} (make it smaller)"}])
+    too_many_triangles(scene, settings)
+
+
+def too_many_triangles(scene: Scene, settings, loc: tuple = ("body",)) -> None:
+    """422 when the scene's meshes pass reference_max_triangles; loc: where the scene is in the body."""
     tris = 0
     for i, obj in enumerate(scene.objects):
         if obj.shape == "mesh":
             tris += obj.triangle_count()
             if tris > settings.reference_max_triangles:
                 raise HTTPException(422, [{
-                    "type": "reference_too_large", "loc": ["body", "objects", i],
+                    "type": "reference_too_large", "loc": [*loc, "objects", i],
                     "msg": f"the reference renderer traces at most {settings.reference_max_triangles} mesh "
                            f"triangles; this scene has {tris} by this object"}])
+
+
+async def run_reference(settings, hint: str, loc: tuple, fn, *args):
+    """fn(*args) in the bounded reference pool, its refusals as HTTP errors: 422 when the meshes are priced
+    past the time limit (loc: where the scene is in the body), 503 past the time limit (`hint` says what
+    to do) or when the pool is full."""
+    try:
+        out = await reference_pool(settings).run(fn, *args)
+    except ReferenceTooCostly as exc:
+        # Priced from the meshes' hierarchies before tracing (renderer/reference/deadline.py).
+        raise HTTPException(422, [{"type": "reference_too_costly", "loc": [*loc, "objects", exc.index],
+                                   "msg": str(exc)}]) from None
+    except ReferenceTimeout:
+        raise HTTPException(503, f"the reference render passed its time limit of {settings.reference_timeout_s:g} s; "
+                                 f"{hint}") from None
+    if out is None:
+        raise HTTPException(503, "the reference renderer is busy (its queue is full)",
+                            headers={"Retry-After": str(settings.retry_after_s)})
+    return out
 
 
 def _data_uri(pixels) -> str:
@@ -110,22 +134,9 @@ async def render_compare(request: Request, queue: QueueDep, settings: SettingsDe
     k = SUPERSAMPLE[scene.output.samples]
     _too_big(scene, settings, k)
     deadline = time.monotonic() + settings.reference_timeout_s
-    pool = reference_pool(settings)
 
     async def reference():
-        try:
-            ref = await pool.run(render_reference, scene, k, deadline)
-        except ReferenceTooCostly as exc:
-            # Priced from the meshes' hierarchies before tracing (renderer/reference/deadline.py).
-            raise HTTPException(422, [{"type": "reference_too_costly", "loc": ["body", "objects", exc.index],
-                                       "msg": str(exc)}]) from None
-        except ReferenceTimeout:
-            raise HTTPException(503, f"the reference render passed its time limit of {settings.reference_timeout_s:g} s; "
-                                     "compare a smaller scene") from None
-        if ref is None:
-            raise HTTPException(503, "the reference renderer is busy (its queue is full)",
-                                headers={"Retry-After": str(settings.retry_after_s)})
-        return ref
+        return await run_reference(settings, "compare a smaller scene", ("body",), render_reference, scene, k, deadline)
 
     async def gpu():
         frame, _ = await render_scene(queue, settings, scene)

@@ -53,8 +53,10 @@ def server_timing(stages: dict[str, float]) -> str:
     return ", ".join(f"{k};dur={v:.3f}" for k, v in stages.items())
 
 
-async def validated_request(request: Request, settings, etag_salt: Optional[str] = None) -> Validated:
-    """The request's scene (and its ETag under `etag_salt`), read and validated off the event loop."""
+async def validated_request(request: Request, settings, etag_salt: Optional[str] = None,
+                            model: Optional[type] = None) -> Validated:
+    """The request's scene (and its ETag under `etag_salt`), read and validated off the event loop;
+    with `model`, the body is that request model around a scene (`Validated.request`)."""
     require_json(request)
     state = request.app.state
     validator = state.validator
@@ -64,7 +66,7 @@ async def validated_request(request: Request, settings, etag_salt: Optional[str]
     body = await read_body(request, settings.max_body_bytes, settings.body_read_timeout_s, state.body_budget,
                            get_limits(), settings.retry_after_s, validator.scan_pool)
     try:
-        return await validator.validate(body.data, etag_salt)
+        return await validator.validate(body.data, etag_salt, model)
     except ValidationBusy as exc:
         metrics.REJECTED.labels("validation").inc()
         raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None

@@ -78,12 +78,16 @@ class RayCamera:
         order = np.argsort(np.hypot(off[:, 0] - 0.5, off[:, 1] - 0.5), kind="stable")
         return off[order]
 
-    def rays(self, offset=(0.5, 0.5)) -> tuple[np.ndarray, np.ndarray]:
+    def rays(self, offset=(0.5, 0.5), pixels: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(origins (h·w, 3), unit directions (h·w, 3)) through the pixels at `offset` in each pixel.
 
-        Rows are row-major with row 0 at the top of the image.
+        Rows are row-major with row 0 at the top of the image. pixels: (n, 2) (column, row)
+        pairs to cast only those n rays instead, each the same as the whole image's.
         """
-        rows, cols = np.mgrid[0:self.height, 0:self.width]
+        if pixels is None:
+            rows, cols = np.mgrid[0:self.height, 0:self.width]
+        else:
+            cols, rows = np.asarray(pixels, dtype=np.int64).T
         x = 2.0 * (cols.ravel() + offset[0]) / self.width - 1.0
         y = 1.0 - 2.0 * (rows.ravel() + offset[1]) / self.height
         sx = (x * self.half_h * self.aspect)[:, None]

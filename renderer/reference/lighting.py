@@ -60,29 +60,45 @@ def light_vector(light, P: np.ndarray, N: np.ndarray) -> tuple[np.ndarray, np.nd
     return L, d
 
 
-def falloff(light, L: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """f_att · f_spot, shape (n,)."""
+def attenuation(light, d: np.ndarray) -> np.ndarray:
+    """f_att = 1 / (c + l·d + q·d²), shape (n,); 1 for a directional light."""
     if isinstance(light, DirectionalLight):
-        return np.ones(len(L))
+        return np.ones(len(d))
     c, l, q = light.attenuation
     with np.errstate(over="ignore"):
         denom = c + l * d + q * d * d
-    att = np.where(denom > 1.0 / _HUGE, 1.0 / np.maximum(denom, 1.0 / _HUGE), _HUGE)
+    return np.where(denom > 1.0 / _HUGE, 1.0 / np.maximum(denom, 1.0 / _HUGE), _HUGE)
+
+
+def spot_factor(light, L: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """f_spot, shape (n,): (cos β)^ε inside the cone, smoothed over the penumbra; 1 for other lights."""
+    if not isinstance(light, SpotLight):
+        return np.ones(len(L))
+    D = _unit(light.direction)
+    cosb = np.where(d > 0, -(L @ D), 1.0)
+    cos_cut = math.cos(math.radians(light.cutoff))
+    inside = cosb >= cos_cut
+    f = np.where(inside, spec_pow(cosb, light.exponent), 0.0)
+    if light.penumbra > 0:
+        f = f * smoothstep(cos_cut, math.cos(math.radians(light.cutoff * (1 - light.penumbra))), cosb)
+    return f
+
+
+def falloff(light, L: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """f_att · f_spot, shape (n,)."""
     if isinstance(light, SpotLight):
-        D = _unit(light.direction)
-        cosb = np.where(d > 0, -(L @ D), 1.0)
-        cos_cut = math.cos(math.radians(light.cutoff))
-        inside = cosb >= cos_cut
-        f = np.where(inside, spec_pow(cosb, light.exponent), 0.0)
-        if light.penumbra > 0:
-            f = f * smoothstep(cos_cut, math.cos(math.radians(light.cutoff * (1 - light.penumbra))), cosb)
-        att = att * f
-    return att
+        return attenuation(light, d) * spot_factor(light, L, d)
+    return attenuation(light, d)
 
 
 def direct_terms(scene: Scene, P: np.ndarray, N: np.ndarray, V: np.ndarray, shininess: float,
-                 with_specular: bool = True) -> LightTerms:
-    """Each light's direct terms at points P with unit shading normals N and view vectors V, all (n, 3)."""
+                 with_specular: bool = True, detail: list | None = None) -> LightTerms:
+    """Each light's direct terms at points P with unit shading normals N and view vectors V, all (n, 3).
+
+    detail: a list that receives, per light, the factors of its terms (what explains a pixel,
+    renderer/reference/probe.py): {"L" (n, 3), "distance" (n,) (inf: directional),
+    "attenuation" (n,), "spot" (n,), "n_dot_l" (n,), "n_dot_h" or "r_dot_v" (n,) (unclamped)}.
+    """
     diff, spec = [], []
     blinn = scene.lighting == "blinn_phong"
     for light in scene.lights:
@@ -95,7 +111,7 @@ def direct_terms(scene: Scene, P: np.ndarray, N: np.ndarray, V: np.ndarray, shin
         Is = np.minimum(np.asarray(light.specular_intensity(), dtype=np.float64), _HUGE)
         with np.errstate(over="ignore"):
             diff.append(np.minimum((scale * np.maximum(ndl, 0.0))[:, None] * Id, _HUGE))
-        if with_specular:
+        if with_specular or detail is not None:
             if blinn:
                 H = L + V
                 hn = np.linalg.norm(H, axis=1, keepdims=True)
@@ -104,10 +120,15 @@ def direct_terms(scene: Scene, P: np.ndarray, N: np.ndarray, V: np.ndarray, shin
             else:
                 R = 2.0 * ndl[:, None] * N - L
                 c = np.einsum("ij,ij->i", R, V)
+        if with_specular:
             with np.errstate(over="ignore"):
                 spec.append(np.minimum((scale * spec_pow(c, shininess))[:, None] * Is, _HUGE))
         else:
             spec.append(np.zeros_like(P))
+        if detail is not None:
+            detail.append({"L": L, "distance": d, "attenuation": attenuation(light, d),
+                           "spot": spot_factor(light, L, d), "n_dot_l": ndl,
+                           ("n_dot_h" if blinn else "r_dot_v"): c})
     return LightTerms(diff, spec)
 
 

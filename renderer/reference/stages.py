@@ -31,11 +31,43 @@ from .textures import bump_normal
 
 
 @dataclasses.dataclass
+class Breakdown:
+    """What `fragment_stage` computed on the way to its colours, to explain them (renderer/reference/probe.py).
+
+    uv (n, 2); view (n, 3): V at the hit; front (n,): the side seen is the front;
+    ambient (3,): emission + k_a ⊙ (I_a + Σ A_i); texture (n, 3) T or None, st (n, 2) or None;
+    replace: a `replace` texture; with_specular: the specular term is evaluated;
+    terms: the lights' direct terms before k_d, k_s and visibility, each (n, 3), or at the
+    Gouraud corners (n, 3, 3), or None where the layer evaluates none;
+    lights: per light the factors of `direct_terms(detail=...)` at the evaluation points,
+    each (n, …), or (n, 3, …) at the corners; points, views, normals: where the equation was
+    evaluated, each (n, 3) for the hit or the flat centroid or (n, 3, 3) for the Gouraud corners
+    (None there when no lit term is evaluated); weights: the corners' barycentric weights (n, 3), None elsewhere.
+    """
+    uv: np.ndarray
+    view: np.ndarray
+    front: np.ndarray
+    ambient: np.ndarray
+    texture: np.ndarray | None
+    st: np.ndarray | None
+    replace: bool
+    with_specular: bool
+    terms: LightTerms | None
+    lights: list | None
+    points: np.ndarray | None
+    views: np.ndarray | None
+    normals: np.ndarray | None
+    weights: np.ndarray | None
+
+
+@dataclasses.dataclass
 class Fragments:
-    """Per-hit outputs: color (n, 3) before the clamp, normal (n, 3) shading normal, vis (n, lights)."""
+    """Per-hit outputs: color (n, 3) before the clamp, normal (n, 3) shading normal, vis (n, lights);
+    breakdown: what the colour was made of, when asked for (`fragment_stage(explain=True)`)."""
     color: np.ndarray
     normal: np.ndarray
     vis: np.ndarray
+    breakdown: Breakdown | None = None
 
 
 def _flip(n: np.ndarray, front: np.ndarray) -> np.ndarray:
@@ -55,8 +87,11 @@ def _bumped(prep: PreparedObject, m, uv, ps_obj, pt_obj, footprint=None):
 
 
 def vertex_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, tri: np.ndarray, front: np.ndarray,
-                 with_specular: bool):
+                 with_specular: bool, detail: dict | None = None):
     """Gouraud corners of triangles `tri` (n,): per-light terms at each corner, each (n, 3, 3).
+
+    detail: a dict that receives the corners' "points", "views" (n, 3, 3) and, per light,
+    "lights" (`direct_terms`' factors, each (n, 3, …)).
 
     The corner normal is the vertex normal (bumped at the corner's own
     texture coordinates with the vertex's P_s, P_t, the area-weighted average
@@ -72,18 +107,23 @@ def vertex_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, tri: np.nda
         N = _bumped(prep, N, mesh.corner_uv[tri].reshape(-1, 2), ps.reshape(-1, 3), pt.reshape(-1, 3))
     N = _flip(N, np.repeat(front, 3))
     V = cam.view_vectors(P)
-    terms = direct_terms(scene, P, N, V, prep.obj.material.shininess, with_specular)
+    factors = None if detail is None else []
+    terms = direct_terms(scene, P, N, V, prep.obj.material.shininess, with_specular, factors)
     shape = (n, 3, 3)
+    if detail is not None:
+        detail.update(points=P.reshape(shape), views=V.reshape(shape),
+                      lights=[{k: a.reshape((n, 3) + a.shape[1:]) for k, a in f.items()} for f in factors])
     return LightTerms([d.reshape(shape) for d in terms.diffuse], [s.reshape(shape) for s in terms.specular]), N.reshape(shape)
 
 
 def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.ndarray, part: np.ndarray,
                    casters, scale: float, depth_range, footprint: np.ndarray | None = None,
-                   bump_footprint: np.ndarray | None = None) -> Fragments:
+                   bump_footprint: np.ndarray | None = None, explain: bool = False) -> Fragments:
     """Shade the hits P (n, 3) on `prep` (parts `part`).
 
     footprint, bump_footprint: the pixels' footprints (n,) in texels of the colour texture and of
-    the height map, for their mipmap filters (None: level 0).
+    the height map, for their mipmap filters (None: level 0). explain: also return the
+    `Breakdown` of the colours.
     """
     layer = scene.output.layer
     mat = prep.obj.material
@@ -136,16 +176,19 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
     k_s = np.asarray(mat.k_s(), dtype=np.float64)
     diffuse = np.zeros_like(P)
     specular = np.zeros_like(P)
+    terms = factors = None
+    corners = {} if explain else None
     if lit_layer and scene.lights and not replace and layer != "ambient":
         if gouraud:
-            terms, corner_n = vertex_stage(scene, cam, prep, part, front, with_specular)
+            terms, corner_n = vertex_stage(scene, cam, prep, part, front, with_specular, corners)
             for i in range(len(scene.lights)):
                 diffuse += vis[:, i:i + 1] * np.einsum("ij,ijk->ik", bary, terms.diffuse[i])
                 specular += vis[:, i:i + 1] * np.einsum("ij,ijk->ik", bary, terms.specular[i])
             N = unit(np.einsum("ij,ijk->ik", bary, corner_n))
         else:
             V_shade = cam.view_vectors(P_shade)
-            terms = direct_terms(scene, P_shade, N, V_shade, mat.shininess, with_specular)
+            factors = [] if explain else None
+            terms = direct_terms(scene, P_shade, N, V_shade, mat.shininess, with_specular, factors)
             for i in range(len(scene.lights)):
                 diffuse += vis[:, i:i + 1] * terms.diffuse[i]
                 specular += vis[:, i:i + 1] * terms.specular[i]
@@ -185,4 +228,15 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         st = T if T is not None else surf.uv
         f = st - np.floor(st)
         color = np.concatenate([f, np.zeros((len(P), 1))], axis=1)
-    return Fragments(np.asarray(color, dtype=np.float64), N, vis)
+    breakdown = None
+    if explain:
+        if gouraud:     # the corners, where vertex_stage evaluated the equation (none: no lit terms)
+            points, views, factors = corners.get("points"), corners.get("views"), corners.get("lights")
+            normals = corner_n if terms is not None else None
+        else:
+            points, views, normals = P_shade, cam.view_vectors(P_shade), N
+        textured = T is not None and layer != "uv"
+        breakdown = Breakdown(surf.uv, V, front, ambient_term(scene, mat), T if textured else None,
+                              tex.lookup(surf.uv) if textured else None, replace, with_specular, terms, factors,
+                              points, views, normals, bary if gouraud else None)
+    return Fragments(np.asarray(color, dtype=np.float64), N, vis, breakdown)
