@@ -51,6 +51,8 @@ INLINE_BYTES = 1 << 20
 RECYCLE_GROWTH = 256 << 20
 # ... and every worker after this many validations, whatever its memory.
 MAX_TASKS_PER_WORKER = 1000
+# A worker's nice value over the server's (os.nice): 5 gives the server about three times its share.
+WORKER_NICENESS = 5
 
 _OK, _INVALID, _FAILED = "ok", "invalid", "failed"
 
@@ -110,6 +112,9 @@ _libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
 def _worker_main(conn, limits: Limits) -> None:
     """A worker: (salt, raw bytes) in, pickled (result, retire) out, until the pipe closes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)     # the server's Ctrl-C is the server's to handle
+    # Below the server's own priority: when the cores are busy, the event loop and the render
+    # thread get them first, and a validation waits (within its time limit).
+    os.nice(WORKER_NICENESS)
     set_limits(limits)
     start = _rss_bytes()
     for done in range(1, MAX_TASKS_PER_WORKER + 1):

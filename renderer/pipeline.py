@@ -15,7 +15,7 @@ from .camera_setup import setup_camera
 from .encode import srgb_encode
 from .features import Features, derive_features
 from .geometry import box_corners, build_surface, geometry_key
-from .gpu.context import create_context, gl_finish
+from .gpu.context import create_context, gl_finish, gl_read_pixels
 from .gpu.cache import LRU
 from .gpu.programs import PROGRAM_BYTES, build_program
 from .gpu.resources import Framebuffers, GpuGeometry
@@ -50,6 +50,7 @@ class Renderer:
         lim = budgets or get_limits()
         self.ctx, self.device = create_context()
         self._finish, self.finish_kind = gl_finish(self.ctx)
+        self._read_pixels, self.readback_kind = gl_read_pixels(self.ctx)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.programs = LRU(program_capacity, self._release_program, lim.program_cache_bytes,
                             size_of=lambda entry: PROGRAM_BYTES)
@@ -203,7 +204,7 @@ class Renderer:
         # (RGBA would read faster, but dropping alpha afterwards costs more.)
         components = 4 if scene.output.alpha else 3
         raw = np.empty((scene.height, scene.width, components), dtype=np.uint8)
-        src.read_into(raw, components=components, alignment=1)
+        self._read_pixels(src, raw)     # with the GIL released (`gl_read_pixels`)
         pixels = raw[::-1]
         timings["readback"] = (time.perf_counter() - t2) * 1e3
         self.frames += 1

@@ -57,16 +57,54 @@ def gl_finish(ctx: moderngl.Context) -> tuple[Callable[[], None], str]:
     Where it cannot be resolved (another backend), moderngl's finish is
     used and the name says so.
     """
-    if os.environ.get("SHADED_GL_BACKEND", "egl") == "egl":
-        name = ctypes.util.find_library("EGL") or "libEGL.so.1"
-        try:
-            egl = ctypes.CDLL(name)
-        except OSError:
-            egl = None
-        if egl is not None:
-            egl.eglGetProcAddress.restype = ctypes.c_void_p
-            egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
-            address = egl.eglGetProcAddress(b"glFinish")
-            if address:
-                return ctypes.CFUNCTYPE(None)(address), "glFinish through ctypes (GIL released)"
+    address = _egl_proc("glFinish")
+    if address:
+        return ctypes.CFUNCTYPE(None)(address), "glFinish through ctypes (GIL released)"
     return ctx.finish, "moderngl finish (GIL held)"
+
+
+def _egl_proc(name: str) -> int:
+    """The address of a GL function for the current context through eglGetProcAddress (0: none)."""
+    if os.environ.get("SHADED_GL_BACKEND", "egl") != "egl":
+        return 0
+    try:
+        egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so.1")
+    except OSError:
+        return 0
+    egl.eglGetProcAddress.restype = ctypes.c_void_p
+    egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
+    return egl.eglGetProcAddress(name.encode()) or 0
+
+
+_GL_PACK_ALIGNMENT, _GL_PIXEL_PACK_BUFFER, _GL_COLOR_ATTACHMENT0 = 0x0D05, 0x88EB, 0x8CE0
+_GL_RGB, _GL_RGBA, _GL_UNSIGNED_BYTE = 0x1907, 0x1908, 0x1401
+
+
+def gl_read_pixels(ctx: moderngl.Context) -> tuple[Callable[[moderngl.Framebuffer, "np.ndarray"], None], str]:
+    """A readback of a framebuffer's first colour attachment that lets other Python threads run, and its name.
+
+    The function fills a C-contiguous uint8 array of shape (height, width, 3 or 4), row 0 at
+    the bottom. moderngl's read_into keeps the GIL through glReadPixels, which on llvmpipe
+    copies and converts the whole frame (a 4096² RGB frame: 40-300 ms on 2 cores, the event
+    loop waiting all along); through ctypes, as for glFinish, the GIL is released.
+    """
+    procs = [_egl_proc(n) for n in ("glReadPixels", "glPixelStorei", "glReadBuffer", "glBindBuffer")]
+    if not all(procs):
+        return (lambda fbo, out: fbo.read_into(out, components=out.shape[2], alignment=1),
+                "moderngl read_into (GIL held)")
+    c_int, c_uint = ctypes.c_int, ctypes.c_uint
+    read_pixels = ctypes.CFUNCTYPE(None, c_int, c_int, c_int, c_int, c_uint, c_uint, ctypes.c_void_p)(procs[0])
+    pixel_store = ctypes.CFUNCTYPE(None, c_uint, c_int)(procs[1])
+    read_buffer = ctypes.CFUNCTYPE(None, c_uint)(procs[2])
+    bind_buffer = ctypes.CFUNCTYPE(None, c_uint, c_uint)(procs[3])
+
+    def read(fbo: moderngl.Framebuffer, out) -> None:
+        h, w, c = out.shape
+        assert out.flags.c_contiguous and out.dtype.itemsize == 1, "a C-contiguous uint8 array"
+        fbo.use()                                   # moderngl's own binding, so its state stays true
+        read_buffer(_GL_COLOR_ATTACHMENT0)
+        bind_buffer(_GL_PIXEL_PACK_BUFFER, 0)       # into client memory, not a pixel buffer
+        pixel_store(_GL_PACK_ALIGNMENT, 1)
+        read_pixels(0, 0, w, h, _GL_RGBA if c == 4 else _GL_RGB, _GL_UNSIGNED_BYTE, out.ctypes.data)
+
+    return read, "glReadPixels through ctypes (GIL released)"
