@@ -136,7 +136,7 @@ function fitView() {
   $("labels-below").style.width = cssW;
   $("labels-beside").style.height = cssH;
 }
-window.addEventListener("resize", fitView);
+window.addEventListener("resize", () => { fitView(); fitLabels(); });
 
 function drawLabels() {
   const { below, beside } = placeLabels(scene, labelSpec);
@@ -147,6 +147,24 @@ function drawLabels() {
   put($("labels-below"), below, "left");
   put($("labels-beside"), beside, "top");
   fitView();
+  fitLabels();
+}
+
+// Labels below the image get the room between their neighbours, wrapping (and, for a long word,
+// shrinking) where it is narrow (a phone); the row grows to hold them.
+function fitLabels() {
+  const box = $("labels-below");
+  if (box.hidden) return;
+  const spans = [...box.children];
+  const at = spans.map((s) => parseFloat(s.style.left) / 100).sort((a, b) => a - b);
+  const gap = at.length > 1 ? Math.min(...at.slice(1).map((x, i) => x - at[i])) : 1;
+  const room = Math.max(40, gap * view.getBoundingClientRect().width - 12);
+  box.style.fontSize = "";
+  for (const s of spans) s.style.maxWidth = `${Math.round(room)}px`;
+  // A word wider than the room: a smaller type, down to two thirds.
+  const widest = Math.max(...spans.map((s) => s.scrollWidth));
+  if (widest > room) box.style.fontSize = `${Math.max(0.66, room / widest).toFixed(2)}em`;
+  box.style.height = `${Math.max(...spans.map((s) => s.offsetHeight)) + 6}px`;
 }
 
 function parseServerTiming(h) {

@@ -348,3 +348,66 @@ def test_presets_show_what_they_describe(server, browser):
     expect(page.locator("#labels-below")).to_be_hidden()
     assert problems == [], problems
     page.close()
+
+
+def box_of(page, selector: str) -> dict:
+    return page.locator(selector).bounding_box()
+
+
+def test_a_phone_keeps_the_image_in_view_while_editing(server, browser):
+    page, problems = open_playground(browser, server, **PHONE, expected={("/render", "422")})
+    view = box_of(page, "#view")
+    assert view["y"] < 120 and view["y"] + view["height"] < 0.6 * PHONE["height"], view  # the image comes first
+    shot(page, "phone-start")
+    # Scroll down to the material's sliders and drag one: the image stays pinned on screen, and the
+    # slider is not hidden under it.
+    n = renders(page)
+    drag_slider(page, "#c-objects-0-material-diffuse-range", 0.6, steps=12)
+    wait_next_render(page, n)
+    assert page.evaluate("scrollY") > 500
+    view, slider = box_of(page, "#view"), box_of(page, "#c-objects-0-material-diffuse-range")
+    assert view["y"] >= 0 and view["y"] + view["height"] <= PHONE["height"], view
+    assert slider["y"] > view["y"] + view["height"] and slider["y"] + slider["height"] <= PHONE["height"], (view, slider)
+    assert slider["width"] >= 200, slider  # usable on a phone
+    shot(page, "phone-editing")
+    # Typing a bad value: the message shows under the pinned image too.
+    page.fill("#c-objects-0-material-shininess", "-1")
+    expect(page.locator("#general-error")).to_contain_text("Shininess k: must be at least 0", timeout=30000)
+    assert in_viewport(page, "#general-error") and in_viewport(page, "#view")
+    page.fill("#c-objects-0-material-shininess", "32")
+    # A wide preset fits the phone's width.
+    choose_preset(page, "specular-coefficients")
+    view = box_of(page, "#view")
+    assert view["x"] >= 0 and view["x"] + view["width"] + box_of(page, "#labels-beside")["width"] <= PHONE["width"], view
+    assert abs(view["width"] / view["height"] - 800 / 490) < 0.02
+    shot(page, "phone-preset", full_page=False)
+    assert problems == [], problems
+    page.close()
+
+
+def test_a_desktop_gives_the_image_the_space_and_keeps_the_controls(server, browser):
+    page, problems = open_playground(browser, server, **DESKTOP)
+    view = box_of(page, "#view")
+    # The image at its own size at the top of its column, the lesson beside it; diagnostics folded.
+    assert view["width"] == 384 and view["y"] < 80
+    assert box_of(page, "#lesson")["x"] > view["x"] + view["width"]
+    expect(page.locator("#diagnostics")).not_to_have_attribute("open", "")
+    shot(page, "desktop-start")
+    # The strip and compare below: scrolling down to them keeps the controls in view.
+    page.click("#strip-run")
+    expect(page.locator("#strip img")).to_have_count(3, timeout=60000)
+    page.click("#compare-run")
+    expect(page.locator("#compare")).to_have_attribute("data-state", "ok", timeout=120000)
+    page.locator("#compare table.metrics").scroll_into_view_if_needed()
+    assert page.evaluate("scrollY") > 300
+    controls = box_of(page, "#controls")
+    assert controls["y"] <= 1 and controls["y"] + controls["height"] >= DESKTOP["height"] - 2, controls
+    # ... and usable there: a change marks the strip and compare as out of date.
+    n = renders(page)
+    page.fill("#c-objects-0-material-shininess", "8")
+    wait_next_render(page, n)
+    expect(page.locator("#strip-panel")).to_have_class("stale")
+    expect(page.locator("#compare-panel")).to_have_class("stale")
+    shot(page, "desktop-compare")
+    assert problems == [], problems
+    page.close()
