@@ -64,6 +64,7 @@ nav:
       - Textures and bump mapping: textures.md
       - Shadows: shadows.md
   - Accuracy: accuracy.md
+  - Explaining a pixel: probe.md
   - Performance: performance.md
   - Running it:
       - Operations and limits: operations.md

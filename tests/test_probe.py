@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -343,3 +344,37 @@ def test_a_large_probe_body_is_validated_in_a_worker_process(client):
     r = client.post("/render/probe", content=padded.replace("[0, 0]", "[0, 99]").encode(),
                     headers={"content-type": "application/json"})
     assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "pixels", 1]
+
+
+def _same(a, b, path="") -> None:
+    """a equals b, numbers within 1e-12 (another machine's float64 may round its last bit differently)."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys(), path
+        for k in a:
+            _same(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, list):
+        assert isinstance(b, list) and len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            _same(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) or isinstance(b, float):
+        assert abs(a - b) <= 1e-12, (path, a, b)
+    else:
+        assert a == b, (path, a, b)
+
+
+def test_the_documented_example_is_what_the_probe_answers(client):
+    """docs/probe.md's figure and example (scripts/probe_figure.py wrote them) are current."""
+    root = Path(__file__).resolve().parents[1]
+    body = json.loads((root / "docs" / "probe-request.json").read_text())
+    documented = json.loads((root / "docs" / "results" / "probe-example.json").read_text())
+    j = _probe(client, body["scene"], body["pixels"])
+    for p, q in zip(j["pixels"], documented["pixels"]):
+        # The GPU's values are this device's: held to the tolerance, not to the documented bytes.
+        assert np.abs(np.subtract(p.pop("gpu"), p["value"])).max() <= TOLERANCE
+        q.pop("gpu")
+    _same(j, documented)
+    lit, shadowed = j["pixels"]               # what the page's caption says of them
+    assert lit["hit"]["shape"] == "sphere" and [l["visibility"] for l in lit["terms"]["lights"]] == [1, 1]
+    spot, point = shadowed["terms"]["lights"]
+    assert shadowed["hit"]["shape"] == "plane" and spot["visibility"] == 0 and point["visibility"] == 1
+    assert round(spot["n_dot_l"], 2) == 0.75
