@@ -93,7 +93,8 @@ class Settings(BaseSettings):
 
     # The renderer's runtime bounds: admission by estimated cost, cache budgets (bytes per worker process).
     # The budgets' sum (704 MiB) leaves room for a frame's own working set beside them on a 24 GB
-    # box and in a pod limited to 3 GiB running two workers (a worker starts at about 250 MB).
+    # box and in a pod limited to 3 GiB running two workers (a worker starts at about 150 MB, the
+    # supervisor at 55 MB).
     max_render_cost_s: Optional[float] = Field(
         None, gt=0, description="Most estimated render seconds (renderer/cost.py: llvmpipe on 2 cores) a scene "
                                 "may need; 422 naming the largest term above. Absent: half of render_timeout_s.")

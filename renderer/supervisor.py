@@ -12,6 +12,14 @@ watchdog thread checks it every `check_interval_s`:
   starts first; the old one finishes what it had queued, then releases its
   context, so nothing is dropped.
 
+On Mesa llvmpipe every context of a process shares one rasterizer: a
+replacement context draws nothing until a hung frame has drained (a 1×1
+probe waited 7 s behind a 7 s frame), so its probe times out after
+`PROBE_TIMEOUT_S` and it is abandoned too. With the service's default of
+two, a worker whose frame truly hangs therefore recycles itself about ten
+seconds after the hang is detected; a slow frame that ends within that
+time leaves the replacement in service.
+
 A hung thread cannot be killed in Python: it is left to finish on its own,
 and when it does it releases its context. `abandoned` counts the abandoned
 threads still alive (still holding a context), so it falls again as they
@@ -35,6 +43,9 @@ from .worker import QueueFull, RenderThread, RenderThreadStopped
 __all__ = ["RenderSupervisor", "QueueFull", "RenderThreadStopped"]
 
 _PROBE = {"width": 1, "height": 1, "objects": [{"shape": "box"}]}
+# Least time a new context's probe frame is given: it waits for any frame an abandoned thread
+# is still rasterising (one rasterizer per process on llvmpipe).
+PROBE_TIMEOUT_S = 10.0
 
 
 class RenderSupervisor:
@@ -175,9 +186,9 @@ class RenderSupervisor:
             self._on_event("restart_failed", self.last_fault)
             return None
         try:
-            t.submit(self._probe_scene).result(timeout=self.hang_timeout_s)
+            t.submit(self._probe_scene).result(timeout=max(self.hang_timeout_s, PROBE_TIMEOUT_S))
         except Exception as exc:  # the probe failed: this context is no better
-            self.last_fault = f"the new GL context failed its probe render: {exc}"
+            self.last_fault = f"the new GL context failed its probe render: {str(exc) or type(exc).__name__}"
             self._on_event("restart_failed", self.last_fault)
             self._abandon(t, self.last_fault)
             return None
