@@ -10,10 +10,12 @@ const SETTLE_MS = 250;              // a pause this long in a drag brings the fu
 const EDIT_MS = 120;                // typing: wait for a short pause before rendering
 const MIN_PREVIEW_SIDE = 64;        // smaller scenes go out full size: a preview would gain nothing
 
-// The scene to send for a preview: the same scene with a quarter of the pixels.
+// The scene to send for a preview: the same scene with a quarter of the pixels; null where a
+// preview would not show the same scene (a size the server would refuse as typed) or gain nothing.
 export function previewScene(scene) {
-  const w = Number(scene.width) || 512, h = Number(scene.height) || 512;
-  if (Math.min(w, h) < MIN_PREVIEW_SIDE) return null;
+  const side = (v) => (v === undefined ? 512 : Number.isInteger(v) && v > 0 ? v : null);
+  const w = side(scene.width), h = side(scene.height);
+  if (w === null || h === null || Math.min(w, h) < MIN_PREVIEW_SIDE) return null;
   return { ...scene, width: Math.max(1, Math.round(w * PREVIEW_SCALE)), height: Math.max(1, Math.round(h * PREVIEW_SCALE)) };
 }
 
