@@ -519,7 +519,8 @@ async function runCompare(sc, shrunkFrom = null) {
     if (r.status === 404) { done("error", "This server has no POST /render/compare (404): the reference renderer is not part of this version of the service."); return; }
     if (r.status === 422) {
       const detail = (await r.json()).detail;
-      const big = Array.isArray(detail) && detail.find((e) => e.type === "reference_too_large");
+      // The reference's own bounds (rays, mesh triangles, the priced cost of its meshes), not the scene's.
+      const big = Array.isArray(detail) && detail.find((e) => e.type === "reference_too_large" || e.type === "reference_too_costly");
       if (big) {
         const { text, fit } = tooBigForReference(big, sc);
         const shrink = fit && el("button", { type: "button", id: "compare-shrink", onclick: () => runCompare({ ...structuredClone(sc), width: fit[0], height: fit[1] }, [sc.width, sc.height]) },
