@@ -378,3 +378,27 @@ def test_the_documented_example_is_what_the_probe_answers(client):
     spot, point = shadowed["terms"]["lights"]
     assert shadowed["hit"]["shape"] == "plane" and spot["visibility"] == 0 and point["visibility"] == 1
     assert round(spot["n_dot_l"], 2) == 0.75
+
+
+def test_limit_values_answer_in_finite_numbers(client):
+    """A light on the surface with inverse-square falloff and huge coefficients: the equation's limit
+    (saturated), every number of the answer finite, as the reference image bounds its own."""
+    raw = {"width": 9, "height": 9, "camera": {"position": [0, 0, 3]},
+           "lights": [{"type": "point", "position": [0, 0, 1], "attenuation": [0, 0, 1], "intensity": 1e15}],
+           "objects": [{"shape": "sphere", "material": {"diffuse": 1e15, "specular": 1e15, "shininess": 0}}]}
+    r = client.post("/render/probe", json={"scene": raw, "pixels": [[4, 4], [3, 4]]})
+    assert r.status_code == 200, r.text
+    assert "Infinity" not in r.text and "NaN" not in r.text
+
+    def numbers(v):
+        if isinstance(v, dict):
+            return [x for u in v.values() for x in numbers(u)]
+        if isinstance(v, list):
+            return [x for u in v for x in numbers(u)]
+        return [v] if isinstance(v, float) else []
+    answer = r.json()["pixels"]
+    assert all(math.isfinite(x) for x in numbers(answer))
+    on, beside = answer
+    assert on["terms"]["lights"][0]["distance"] == 0 and on["value"] == [255, 255, 255]   # L = N: saturated
+    light = beside["terms"]["lights"][0]          # a sphere's point light on its surface is below the others' horizon
+    assert light["n_dot_l"] < 0 and not any(light["diffuse"]) and not any(light["specular"])

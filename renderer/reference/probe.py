@@ -30,6 +30,7 @@ import numpy as np
 from ..scene import Scene
 from . import deadline as clock
 from .camera import RayCamera, unit
+from .lighting import _HUGE
 from .objects import PreparedObject, prepare, scene_scale
 from .render import _Caster, _footprint, _uv_differentials, srgb_encode
 from .stages import Breakdown, fragment_stage
@@ -66,6 +67,12 @@ def _footprints(obj: PreparedObject, P, p_obj, part, dx_rays, dy_rays) -> list:
             fp = _footprint(diff[0] * sampler.repeat, diff[1] * sampler.repeat, (cols, rows))
         out.append(fp)
     return out
+
+
+def _bounded(k: np.ndarray, term: np.ndarray) -> np.ndarray:
+    """k ⊙ term bounded as `fragment_stage` bounds its sums: no Inf in an answer."""
+    with np.errstate(over="ignore"):
+        return np.minimum(k * term, _HUGE)
 
 
 def _factors(f: dict, j, k=None) -> dict:
@@ -121,8 +128,8 @@ def _explain_hit(scene: Scene, prep: PreparedObject, bd: Breakdown, vis: np.ndar
             "intensity": {"ambient": _vec(light.ambient), "diffuse": _vec(light.diffuse_intensity()),
                           "specular": _vec(light.specular_intensity())},
             "ambient": _vec(k_a * np.asarray(light.ambient, dtype=np.float64) * t if ambient_shown else zero),
-            "diffuse": _vec(vis[j, i] * (k_d * D) * t if diffuse_shown else zero),
-            "specular": _vec(vis[j, i] * (k_s * S) if specular_shown else zero),
+            "diffuse": _vec(vis[j, i] * _bounded(k_d, D) * t if diffuse_shown else zero),
+            "specular": _vec(vis[j, i] * _bounded(k_s, S) if specular_shown else zero),
         })
         lights.append(entry)
 
@@ -138,8 +145,8 @@ def _explain_hit(scene: Scene, prep: PreparedObject, bd: Breakdown, vis: np.ndar
             points = [{"point": _vec(bd.points[j, k]), "normal": _vec(bd.normals[j, k]),
                        "view": _vec(bd.views[j, k]), "weight": float(bd.weights[j, k]),
                        "lights": [{**_factors(bd.lights[i], j, k),
-                                   "diffuse": _vec(k_d * bd.terms.diffuse[i][j, k]),
-                                   "specular": _vec(k_s * bd.terms.specular[i][j, k])}
+                                   "diffuse": _vec(_bounded(k_d, bd.terms.diffuse[i][j, k])),
+                                   "specular": _vec(_bounded(k_s, bd.terms.specular[i][j, k]))}
                                   for i in range(len(scene.lights))]}
                       for k in range(3)]
         shading = {"mode": "gouraud", "evaluated_at": "vertices", "points": points}

@@ -192,8 +192,9 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
             for i in range(len(scene.lights)):
                 diffuse += vis[:, i:i + 1] * terms.diffuse[i]
                 specular += vis[:, i:i + 1] * terms.specular[i]
-        diffuse = np.minimum(k_d * diffuse, 1e300)
-        specular = np.minimum(k_s * specular, 1e300) if with_specular else np.zeros_like(P)
+        with np.errstate(over="ignore"):    # a coefficient up to 10¹⁵ times a saturated term: bounded again
+            diffuse = np.minimum(k_d * diffuse, 1e300)
+            specular = np.minimum(k_s * specular, 1e300) if with_specular else np.zeros_like(P)
     elif gouraud and layer == "normal":
         _, corner_n = vertex_stage(scene, cam, prep, part, front, False)
         N = unit(np.einsum("ij,ijk->ik", bary, corner_n))
