@@ -162,6 +162,7 @@ def test_terms_sum_to_color_and_value_matches_reference_and_gpu(client, case):
 def test_a_shadowed_pixel_keeps_only_ambient_and_emission(client):
     raw = _scene("phong", "phong", "directional", "hard", "none", False)
     raw["lights"] = [DIRECTIONAL]
+    raw["objects"][1]["material"]["emission"] = [0.01, 0.02, 0.0]
     scene = Scene.model_validate(raw)
     ref = render_reference(scene)
     dark = np.argwhere((ref.visibility[..., 0] == 0) & (ref.ids == 1) & interior_mask(ref, ref.pixels))
@@ -173,7 +174,8 @@ def test_a_shadowed_pixel_keeps_only_ambient_and_emission(client):
     assert not any(light["diffuse"]) and not any(light["specular"])
     ka = np.asarray(p["terms"]["material"]["ambient"])
     t = np.asarray(p["terms"]["texture"]["color"])
-    np.testing.assert_allclose(p["color"], t * ka * np.asarray(scene.ambient), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(p["terms"]["emission"], t * [0.01, 0.02, 0.0], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(p["color"], t * ([0.01, 0.02, 0.0] + ka * np.asarray(scene.ambient)), rtol=0, atol=1e-12)
 
 
 def _corners(mesh: dict, transform: np.ndarray, tri: int) -> np.ndarray:
