@@ -121,7 +121,11 @@ def _shadow_layer_scene(scene: Scene) -> Scene:
 
 
 @router.post("/render/compare", openapi_extra=_SCENE_BODY, summary="Compare the GPU render with the exact reference",
-             responses={422: {"description": "Invalid scene, or too big for the reference renderer."},
+             responses={408: {"description": "The client did not send the whole body within the read timeout."},
+                        413: {"description": "The request body is over the limit."},
+                        415: {"description": "The body is not JSON."},
+                        422: {"description": "Invalid scene, too big for the reference renderer, or priced past "
+                                             "its time limit once its meshes' hierarchies are built."},
                         503: {"description": "A queue is full, or the reference passed its time limit."},
                         504: {"description": "The GPU render passed its time limit."}})
 async def render_compare(request: Request, queue: QueueDep, settings: SettingsDep) -> dict:
