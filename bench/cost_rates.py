@@ -118,28 +118,35 @@ def samples(r: Renderer, repeats: int, layers: int = 4) -> float:
 
 
 def compile_program(r: Renderer) -> tuple[float, float]:
-    """(seconds per program, seconds per `#define`): a line through a plain and a full-featured program.
+    """(seconds per program, seconds per `#define`): a line through plain and full-featured programs.
 
-    Each is the first render of a scene with one new main program less its second render.
+    Each point is the slowest of three new programs of its kind (one to three lights), each
+    timed as the first render of its scene less the second.
     """
     from renderer.features import derive_features
     from renderer.shadows import buffered_objects
     points = []
-    for k, (lights, extra) in enumerate((
-            ([{"type": "directional", "direction": [1, -1, -1]}], {}),
-            ([{"type": "point", "position": [0, 3, 3], "cast_shadows": True}] * 2,
-             {"material": {"specular": 0.5}, "texture": {"procedural": {"kind": "checker"}},
-              "bump": {"height": {"procedural": {"kind": "noise"}}}}))):
-        data = {"width": 64, "height": 64, "lights": lights, "shadows": {"filter": "pcf", "map_size": 64},
-                "objects": [{"shape": "torus", "segments": 8 + k, "rings": 3, **extra}]}
-        scene = Scene.model_validate(data)
-        (features,) = derive_features(scene, buffered_objects(scene))
-        t0 = time.perf_counter()
-        r.render(scene)
-        first = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        r.render(scene)
-        points.append((len(features.defines()), first - (time.perf_counter() - t0)))
+    for kind in range(2):
+        worst, defines = 0.0, 0
+        for n in range(1, 4):
+            if kind == 0:
+                lights, extra = [{"type": "directional", "direction": [1, -1, -1]}] * n, {}
+            else:
+                lights = [{"type": "point", "position": [0, 3, 3], "cast_shadows": True}] * n
+                extra = {"material": {"specular": 0.5}, "texture": {"procedural": {"kind": "checker"}},
+                         "bump": {"height": {"procedural": {"kind": "noise"}}}}
+            data = {"width": 64, "height": 64, "lights": lights, "shadows": {"filter": "pcf", "map_size": 64},
+                    "objects": [{"shape": "torus", "segments": 8 + 4 * kind + n, "rings": 3, **extra}]}
+            scene = Scene.model_validate(data)
+            (features,) = derive_features(scene, buffered_objects(scene))
+            t0 = time.perf_counter()
+            r.render(scene)
+            first = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            r.render(scene)
+            worst = max(worst, first - (time.perf_counter() - t0))
+            defines = len(features.defines())
+        points.append((defines, worst))
     (d0, t0), (d1, t1) = points
     per_define = max((t1 - t0) / (d1 - d0), 0.0)
     return max(t0 - per_define * d0, 0.0), per_define

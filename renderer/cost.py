@@ -25,10 +25,11 @@ The estimate is a sum of terms, each a count times a rate:
 * ``programs``: shader programs of the scene's distinct feature sets, each
   compiled on its first use (admission assumes none is cached).
 
-The rates are seconds per unit on Mesa llvmpipe (LLVM 15.0.6, 256 bits)
-with two cores (Debian 12 VM, x86_64), measured by `bench/cost_rates.py`:
-the largest of three runs while the machine served other work too (loads
-of 2.6 to 7 on its two cores), so they err on the slow side; a GPU is far
+The rates are seconds per unit on Mesa 22.3.6 llvmpipe (LLVM 15.0.6, 256
+bits) with two cores (a Debian 12 VM, x86_64, 24 GB), measured by
+`bench/cost_rates.py`: the largest of five runs while the machine served
+other work too (loads of 1.8 to 7.5 on its two cores), so they err on the
+slow side (a quiet run measures a half to a third of them); a GPU is far
 faster. `max_render_cost_s` (renderer.limits) defaults to half the render
 time limit: a scene priced at the limit finishes in time with the CPUs
 shared by two renders.
@@ -66,7 +67,9 @@ SHADOW_TEXEL_S = 6.3e-9           # per shadow texel cleared or covered
 SAMPLE_S = 8.0e-9                 # per fragment per extra MSAA sample
 # Per shader program: compile, link and the first draw's code generation, which grow with the
 # features compiled in (`Features.defines()`): 0.02-0.07 s for a plain program, 0.1-0.15 s with a
-# texture and bump map or shadow maps, 0.2 s with all of them (bench/cost_rates.py `compile_program`).
+# texture and bump map or shadow maps, 0.2 s with all of them, when Mesa's on-disk shader cache
+# does not have it yet (bench/cost_rates.py `compile_program` is noisy for that reason: a program
+# compiled by an earlier process costs a few milliseconds).
 COMPILE_S = 0.02
 COMPILE_DEFINE_S = 0.006
 PIXEL_S = 1.2e-8                  # per output pixel: clear, resolve and readback
