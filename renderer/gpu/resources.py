@@ -15,6 +15,35 @@ from ..geometry import FLAT_ATTRIBUTES, Surface, bounds, flat_arrays, surface_by
 from ..geometry import tangents
 from .cache import LRU
 
+# moderngl keeps Python's GIL inside each GL call, and llvmpipe copies a buffer's data and shades
+# and bins a draw's vertices inside the call itself: one 90 MB upload held the GIL 60 ms, one draw
+# of 7.4 M vertices 141 ms, while the event loop waited. Uploads and draws are split into pieces
+# that take a few milliseconds each, between which other threads run. (Drawing a range of
+# triangles in consecutive slices rasterises the same primitives in the same order.)
+UPLOAD_SLICE_BYTES = 8 << 20
+DRAW_SLICE_VERTICES = 3 * (1 << 17)
+
+
+def upload(ctx: moderngl.Context, data: np.ndarray) -> moderngl.Buffer:
+    """A GL buffer holding contiguous `data`, written in slices of UPLOAD_SLICE_BYTES."""
+    raw = memoryview(np.ascontiguousarray(data)).cast("B")
+    if raw.nbytes <= UPLOAD_SLICE_BYTES:
+        return ctx.buffer(raw)
+    buf = ctx.buffer(reserve=raw.nbytes)
+    for start in range(0, raw.nbytes, UPLOAD_SLICE_BYTES):
+        buf.write(raw[start:start + UPLOAD_SLICE_BYTES], offset=start)
+    return buf
+
+
+def draw_slices(vao: moderngl.VertexArray) -> None:
+    """vao.render(TRIANGLES), in slices of DRAW_SLICE_VERTICES vertices (or indices)."""
+    total = vao.vertices
+    if total <= DRAW_SLICE_VERTICES:
+        vao.render(moderngl.TRIANGLES)
+        return
+    for first in range(0, total, DRAW_SLICE_VERTICES):
+        vao.render(moderngl.TRIANGLES, vertices=min(DRAW_SLICE_VERTICES, total - first), first=first)
+
 
 class GpuGeometry:
     """One tessellation on the GPU, in a smooth (indexed) and a flat (de-indexed) variant.
@@ -64,7 +93,7 @@ class GpuGeometry:
         arrays = self._arrays(variant, missing)
         for name in missing:
             data = np.ascontiguousarray(arrays.pop(name), dtype=np.float32)
-            self._buffers[(variant, name)] = self.ctx.buffer(data)
+            self._buffers[(variant, name)] = upload(self.ctx, data)
             self.uploads += 1
 
     def vertex_array(self, program: moderngl.Program, program_key: tuple, flat: bool) -> moderngl.VertexArray:
@@ -81,7 +110,7 @@ class GpuGeometry:
         index = None
         if not flat:
             if self._index is None:
-                self._index = self.ctx.buffer(np.ascontiguousarray(self.surface.faces, dtype=np.uint32))
+                self._index = upload(self.ctx, np.ascontiguousarray(self.surface.faces, dtype=np.uint32))
                 self.uploads += 1
             index = self._index
         vao = self.ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)

@@ -8,6 +8,7 @@ import numpy as np
 import moderngl
 
 from ..features import Features
+from ..gpu.resources import draw_slices
 from ..gpu.textures import ObjectTextures
 from ..lights_block import ambient_sum
 
@@ -91,7 +92,7 @@ def draw(ctx: moderngl.Context, scene, camera, items: list[DrawItem], lights_bin
         if item.cull_back != culling:
             (ctx.enable if item.cull_back else ctx.disable)(moderngl.CULL_FACE)
             culling = item.cull_back
-        item.vao.render(moderngl.TRIANGLES)
+        draw_slices(item.vao)
     ctx.front_face = "ccw"
     if culling:
         ctx.disable(moderngl.CULL_FACE)
