@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import per_corner
 from .primitives import Surface
 
 # Attributes a bump-mapping program may read, per geometry variant.
@@ -65,5 +66,5 @@ def flat_arrays(s: Surface) -> dict[str, np.ndarray]:
     """De-indexed corner attributes (3m, k): each triangle's tangents and its centroid's uv."""
     pu, pv = triangle_tangents(s.positions, s.uvs, s.faces)
     centroid_uv = s.uvs[s.faces].mean(axis=1)
-    return {"a_face_tangent_u": np.repeat(pu, 3, axis=0), "a_face_tangent_v": np.repeat(pv, 3, axis=0),
-            "a_centroid_uv": np.repeat(centroid_uv, 3, axis=0)}
+    return {"a_face_tangent_u": per_corner(pu), "a_face_tangent_v": per_corner(pv),
+            "a_centroid_uv": per_corner(centroid_uv)}
