@@ -97,10 +97,11 @@ def _serve(args) -> int:
     if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
         # Before the workers start, so that every one of them writes its metrics where /metrics sums them.
         os.environ["PROMETHEUS_MULTIPROC_DIR"] = tempfile.mkdtemp(prefix="shaded-metrics-")
-    # The guarded protocol (app/server.py): a connection cap, a request-head timeout, quiet refusals.
+    # The guarded protocol and loop (app/server.py): a connection cap, a request-head timeout, quiet
+    # refusals, connections accepted a batch at a time.
     config = uvicorn.Config("app.main:app", host=args.host or s.host, port=args.port or s.port, workers=workers,
                             log_config=log_config(s.log_format, args.log_level or s.log_level), access_log=False,
-                            http=server.PROTOCOL, timeout_keep_alive=s.keep_alive_timeout_s,
+                            http=server.PROTOCOL, loop=server.LOOP, timeout_keep_alive=s.keep_alive_timeout_s,
                             limit_max_requests=s.max_requests_per_worker or None,
                             limit_max_requests_jitter=s.max_requests_per_worker // 10)
     # uvicorn's process supervisor even for one worker: it restarts a worker that exits, one that

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import contextlib
+import gc
 
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
@@ -13,6 +14,7 @@ from . import metrics as metrics_registry
 from .body import BodyBudget
 from .encoder import Encoder
 from .middleware import RequestContext
+from .recycle import supervised
 from .render_queue import RenderQueue
 from .result_cache import ResultCache
 from .schema_limits import apply_limits
@@ -44,6 +46,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.validator = Validator(settings.validation_workers, settings.validation_queue_size,
                                         settings.validation_timeout_s, settings.limits())
         app.state.encoder = Encoder(settings.encoder_queue_size, settings.encode_timeout_s)
+        if supervised():
+            app.state.validator.pool.start()    # `shaded serve`: the first large body finds its workers up
+        # The objects made at start-up (≈ 80,000: routes, models, schemas, the renderer) live as long
+        # as the process; frozen, the cyclic collector no longer walks them, and a full collection
+        # stops the event loop for well under a millisecond instead of ≈ 70 ms. (Collected first,
+        # so that only live objects are frozen.)
+        gc.collect()
+        gc.freeze()
         try:
             yield
         finally:

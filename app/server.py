@@ -18,6 +18,7 @@ after which every accept() fails and asyncio logs a traceback for each. Here:
 from __future__ import annotations
 
 import asyncio
+import collections
 import logging
 import resource
 import time
@@ -72,32 +73,77 @@ class _Throttled:
             self._last, self.count = now, 0
 
 
+class _HeadDeadlines:
+    """The connections waiting for a request head, in deadline order, and one sweep that closes the late.
+
+    Every connection waits the same header_timeout_s, so the order of arrival is the order of
+    the deadlines (an OrderedDict; a connection that waits again moves to the end). One timer
+    sweeps them, closing at most SWEEP_MAX per turn of the event loop: a storm of connections
+    opened together is closed over several turns, with other work between, where one timer
+    each would all fall due in the same turn.
+    """
+
+    SWEEP_MAX = 32
+
+    def __init__(self, loop: asyncio.AbstractEventLoop, timeout_s: float):
+        self._loop, self._timeout_s = loop, timeout_s
+        self._due: "collections.OrderedDict[ShadedH11Protocol, float]" = collections.OrderedDict()
+        self._sweep: Optional[asyncio.TimerHandle] = None
+
+    def wait(self, proto: "ShadedH11Protocol") -> None:
+        self._due[proto] = self._loop.time() + self._timeout_s
+        self._due.move_to_end(proto)
+        if self._sweep is None:
+            self._sweep = self._loop.call_at(self._due[next(iter(self._due))], self._run)
+
+    def done(self, proto: "ShadedH11Protocol") -> None:
+        self._due.pop(proto, None)
+
+    def _run(self) -> None:
+        self._sweep = None
+        now, closed = self._loop.time(), 0
+        while self._due and closed < self.SWEEP_MAX:
+            proto, deadline = next(iter(self._due.items()))
+            if deadline > now:
+                break
+            del self._due[proto]
+            proto.head_timed_out()
+            closed += 1
+        if self._due:
+            first = self._due[next(iter(self._due))]
+            # Still late ones: the next turn of the loop; else the next deadline (a little later,
+            # so that one sweep takes the connections that arrived together).
+            self._sweep = (self._loop.call_soon(self._run) if closed == self.SWEEP_MAX
+                           else self._loop.call_at(first + 0.02, self._run))
+
+
 class ShadedH11Protocol(H11Protocol):
     """uvicorn's h11 protocol with a connection cap and a request-head timeout."""
 
     _settings: Optional[Settings] = None
+    _deadlines: Optional[_HeadDeadlines] = None
     _cap = 0
     _refusal = b""
     _refused_log = _Throttled("connections refused at the connection cap")
     _accept_log = _Throttled("accept() failed")
 
     @classmethod
-    def _configure(cls) -> None:
+    def _configure(cls, loop: asyncio.AbstractEventLoop) -> None:
         s = cls._settings = get_settings()
         cls._cap = connection_cap(s)
+        cls._deadlines = _HeadDeadlines(loop, s.header_timeout_s)
         text = b"the server has as many connections as it may; retry shortly\n"
         cls._refusal = (b"HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain; charset=utf-8\r\n"
                         b"Content-Length: %d\r\nRetry-After: %d\r\nConnection: close\r\n\r\n%s"
                         % (len(text), s.retry_after_s, text))
+        _quiet_accept_errors(loop)
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         if ShadedH11Protocol._settings is None:
-            ShadedH11Protocol._configure()
-            _quiet_accept_errors(self.loop)
+            ShadedH11Protocol._configure(self.loop)
         self._refused = False
-        self._head_timer: Optional[asyncio.TimerHandle] = None
-        self._awaited_after = None      # the cycle whose successor the head timer waits for
+        self._awaited_after = None      # the cycle whose successor a head is awaited after; False: none
 
     def connection_made(self, transport) -> None:  # type: ignore[override]
         if len(self.connections) >= self._cap:
@@ -114,15 +160,16 @@ class ShadedH11Protocol(H11Protocol):
     def connection_lost(self, exc) -> None:
         if self._refused:
             return
-        self._stop_head_timer()
+        self._deadlines.done(self)
         super().connection_lost(exc)
 
     def data_received(self, data: bytes) -> None:
         if self._refused:
             return
         super().data_received(data)
-        if self._head_timer is not None and self.cycle is not self._awaited_after:
-            self._stop_head_timer()     # a new request head arrived whole
+        if self._awaited_after is not False and self.cycle is not self._awaited_after:
+            self._awaited_after = False     # a new request head arrived whole
+            self._deadlines.done(self)
 
     def on_response_complete(self) -> None:
         before = self.cycle
@@ -131,17 +178,12 @@ class ShadedH11Protocol(H11Protocol):
             self._await_head()          # no pipelined request is under way: wait for the next head
 
     def _await_head(self) -> None:
-        self._stop_head_timer()
         self._awaited_after = self.cycle
-        self._head_timer = self.loop.call_later(self._settings.header_timeout_s, self._head_timed_out)
+        self._deadlines.wait(self)
 
-    def _stop_head_timer(self) -> None:
-        if self._head_timer is not None:
-            self._head_timer.cancel()
-            self._head_timer = None
-
-    def _head_timed_out(self) -> None:
-        self._head_timer = None
+    def head_timed_out(self) -> None:
+        """No whole request head within header_timeout_s: a partial head gets a 408, then the connection closes."""
+        self._awaited_after = False
         if self.transport.is_closing():
             return
         partial, _ = self.conn.trailing_data
@@ -167,9 +209,29 @@ def _quiet_accept_errors(loop: asyncio.AbstractEventLoop) -> None:
     loop.set_exception_handler(handler)
 
 
-# The protocol class `shaded serve` gives uvicorn (`uvicorn.Config(http=PROTOCOL)`), as a string so that
-# spawned workers import it themselves.
+class ShadedEventLoop(asyncio.SelectorEventLoop):
+    """asyncio's selector loop, accepting at most ACCEPT_BATCH connections per turn of the loop.
+
+    asyncio accepts as many connections per readiness of a listening socket as its listen
+    backlog (uvicorn's 2048), and sets each one up on the loop (transport, protocol: about
+    150 µs here), so a storm of new connections paused everything else for 300-500 ms. Here
+    the kernel still queues the whole backlog, and the loop takes them ACCEPT_BATCH at a
+    time, other work between. (`_accept_connection` is asyncio's, private but stable from
+    3.8 to 3.13: its fifth argument is the batch.)
+    """
+
+    def _accept_connection(self, protocol_factory, sock, sslcontext=None, server=None, backlog=100, *rest):
+        return super()._accept_connection(protocol_factory, sock, sslcontext, server, min(backlog, ACCEPT_BATCH),
+                                          *rest)
+
+
+# Connections set up per turn of the event loop: 32 × 150 µs keeps a storm's pause near 5 ms.
+ACCEPT_BATCH = 32
+
+# What `shaded serve` gives uvicorn (`uvicorn.Config(http=PROTOCOL, loop=LOOP)`), as strings so
+# that spawned workers import them themselves.
 PROTOCOL = "app.server:ShadedH11Protocol"
+LOOP = "app.server:ShadedEventLoop"
 
 
 def prepare(settings: Settings) -> int:

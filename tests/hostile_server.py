@@ -5,11 +5,14 @@
         assert m.result.status == 422 and m.seconds < 1.0
         assert m.rss_growth_mb < 150 and m.worst_healthz_ms < 100
 
-`measure` runs the attack while two threads watch the server: one samples
-the resident memory of the whole process tree (the server and every child
-it starts) every 10 ms, the other asks `/healthz` over and over on a kept
+`measure` runs the attack while a watcher watches the server: one thread
+samples the resident memory of the whole process tree (the server and every
+child it starts) every 10 ms, another asks `/healthz` over and over on a kept
 connection and records the slowest answer. Growth is the peak over the
-baseline taken just before the attack.
+baseline taken just before the attack. The watcher is a process of its own
+(this file run as a script), so that an attack that keeps this process busy
+(building bodies, opening thousands of sockets, many sending threads) cannot
+slow the watching and be taken for the server's latency.
 """
 from __future__ import annotations
 
@@ -42,7 +45,7 @@ class Server:
 
     def rss_mb(self) -> float:
         """Resident memory of the server and all its descendants, in MiB."""
-        return sum(_rss_kb(p) for p in _tree(self.pid)) / 1024.0
+        return _tree_rss_mb(self.pid)
 
     def log(self) -> str:
         return self.log_path.read_text(errors="replace")
@@ -167,27 +170,25 @@ class Measure:
                 "rss_growth_mb": round(self.rss_growth_mb, 1), "worst_healthz_ms": round(self.worst_healthz_ms, 1)}
 
 
-def measure(srv: Server, attack: Callable[[], Any], healthz_timeout: float = 30.0) -> Measure:
-    """Run `attack()` while sampling the server's memory and its /healthz latency."""
-    stop = threading.Event()
-    peak = [srv.rss_mb()]
+def _watch(pid: int, host: str, port: int, healthz_timeout: float, stop: threading.Event) -> dict:
+    """Sample the tree's RSS and /healthz's latency until `stop`: {baseline, peak, lat, errors}."""
+    peak = [_tree_rss_mb(pid)]
     baseline = peak[0]
     lat: list[float] = []
     errors: list = []
 
     def sample_rss():
         while not stop.is_set():
-            peak[0] = max(peak[0], srv.rss_mb())
+            peak[0] = max(peak[0], _tree_rss_mb(pid))
             stop.wait(0.01)
 
     def poll_healthz():
-        u = urllib.parse.urlsplit(srv.url)
         conn = None
         while not stop.is_set():
             t0 = time.perf_counter()
             try:
                 if conn is None:
-                    conn = http.client.HTTPConnection(u.hostname, u.port, timeout=healthz_timeout)
+                    conn = http.client.HTTPConnection(host, port, timeout=healthz_timeout)
                 conn.request("GET", "/healthz")
                 r = conn.getresponse()
                 r.read()
@@ -206,13 +207,43 @@ def measure(srv: Server, attack: Callable[[], Any], healthz_timeout: float = 30.
     threads = [threading.Thread(target=sample_rss, daemon=True), threading.Thread(target=poll_healthz, daemon=True)]
     for t in threads:
         t.start()
-    time.sleep(0.05)
-    t0 = time.perf_counter()
+    stop.wait()
+    for t in threads:
+        t.join(healthz_timeout + 5)
+    return {"baseline": baseline, "peak": peak[0], "lat": lat, "errors": errors}
+
+
+def _tree_rss_mb(pid: int) -> float:
+    return sum(_rss_kb(p) for p in _tree(pid)) / 1024.0
+
+
+def measure(srv: Server, attack: Callable[[], Any], healthz_timeout: float = 30.0) -> Measure:
+    """Run `attack()` while a watcher process samples the server's memory and its /healthz latency."""
+    u = urllib.parse.urlsplit(srv.url)
+    watcher = subprocess.Popen([sys.executable, __file__, str(srv.pid), u.hostname, str(u.port), str(healthz_timeout)],
+                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
-        result = attack()
+        assert watcher.stdout.readline().strip() == "watching", "the watcher did not start"
+        time.sleep(0.05)
+        t0 = time.perf_counter()
+        try:
+            result = attack()
+        finally:
+            seconds = time.perf_counter() - t0
+            watcher.stdin.close()           # the watcher's signal to stop and report
+        import json
+        seen = json.loads(watcher.stdout.read())
     finally:
-        seconds = time.perf_counter() - t0
-        stop.set()
-        for t in threads:
-            t.join(healthz_timeout + 5)
-    return Measure(result, seconds, baseline, peak[0], max(lat, default=0.0), len(lat), errors)
+        watcher.wait(healthz_timeout + 10)
+    lat = seen["lat"]
+    return Measure(result, seconds, seen["baseline"], seen["peak"], max(lat, default=0.0), len(lat), seen["errors"])
+
+
+if __name__ == "__main__":
+    # The watcher: `python hostile_server.py PID HOST PORT HEALTHZ_TIMEOUT`; it reports when stdin closes.
+    import json
+    stop = threading.Event()
+    threading.Thread(target=lambda: (sys.stdin.read(), stop.set()), daemon=True).start()
+    pid_, host_, port_, timeout_ = int(sys.argv[1]), sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
+    print("watching", flush=True)
+    print(json.dumps(_watch(pid_, host_, port_, timeout_, stop)), flush=True)
