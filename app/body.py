@@ -74,6 +74,14 @@ class Body:
         self.data = data
         self._budget, self._reserved = budget, reserved
 
+    def grow(self, chunk: bytes) -> bool:
+        """Append a chunk of a body of unknown length, if the budget holds it too."""
+        if not self._budget.reserve(len(chunk)):
+            return False
+        self._reserved += len(chunk)
+        self.data += chunk
+        return True
+
     def release(self) -> None:
         if self._reserved:
             self._budget.release(self._reserved)
@@ -95,6 +103,7 @@ async def read_body(request: Request, max_bytes: int, timeout_s: Optional[float]
     length = int(declared) if declared is not None and declared.isdigit() else None
     if length is not None and length > max_bytes:
         raise HTTPException(413, f"request body of {declared} bytes is over the limit of {max_bytes} bytes")
+
     def busy() -> HTTPException:
         metrics.REJECTED.labels("bodies").inc()
         return HTTPException(503, "the server holds as many request bodies as it may; retry shortly",
@@ -129,10 +138,8 @@ async def read_body(request: Request, max_bytes: int, timeout_s: Optional[float]
                     raise HTTPException(413, f"request body is over the limit of {max_bytes} bytes",
                                         headers={"Connection": "close"})
                 if length is None:
-                    if not budget.reserve(len(chunk)):
+                    if not body.grow(chunk):
                         raise busy()
-                    body._reserved += len(chunk)
-                    body.data += chunk
                 else:           # the server keeps a body to its Content-Length (h11 does)
                     body.data[size:size + len(chunk)] = chunk
                 size += len(chunk)
@@ -161,7 +168,7 @@ async def read_body(request: Request, max_bytes: int, timeout_s: Optional[float]
 
 def parse_json(raw: bytes | bytearray) -> Any:
     """The JSON value of a body whose shape passed the scan (off the event loop)."""
-    if not raw.strip():
+    if not raw or raw.isspace():      # isspace stops at the first other byte; strip would copy the body
         raise RequestValidationError([{"type": "missing", "loc": ("body",), "msg": "a JSON scene is required",
                                        "input": None}])
     try:

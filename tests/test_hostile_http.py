@@ -89,9 +89,9 @@ def srv():
 @pytest.fixture(scope="module")
 def tight():
     """Small bounds, to reach them cheaply: 300 connections (held for TIGHT_HEADER_S), 1 s to validate,
-    1 s to encode."""
+    1 s to encode, 4 objects."""
     with hostile_server(SHADED_HEADER_TIMEOUT_S=str(TIGHT_HEADER_S), SHADED_MAX_CONNECTIONS="300",
-                        SHADED_VALIDATION_TIMEOUT_S="1", SHADED_ENCODE_TIMEOUT_S="1") as s:
+                        SHADED_VALIDATION_TIMEOUT_S="1", SHADED_ENCODE_TIMEOUT_S="1", SHADED_MAX_OBJECTS="4") as s:
         _warm(s)
         yield s
 
@@ -112,9 +112,9 @@ def mesh_body(faces: int, vertices: int = 997, width: int = 16) -> bytes:
             + b'],"faces":[' + rows + b"]}]}")
 
 
-def padded_scene() -> bytes:
-    """A small valid scene padded with whitespace past INLINE_BYTES: a large body that validates at once."""
-    return b'{"width": 8, "height": 8, "objects": [{"shape": "box"}]}' + b" " * (INLINE_BYTES + 1000)
+def padded_scene(scene: bytes = b'{"width": 8, "height": 8, "objects": [{"shape": "box"}]}') -> bytes:
+    """A small scene padded with whitespace past INLINE_BYTES: a large body that validates at once."""
+    return scene + b" " * (INLINE_BYTES + 1000)
 
 
 def log_growth(srv: Server, since: int) -> str:
@@ -136,8 +136,9 @@ def status_or_reset(url: str) -> object:
 # --- the scanner's bounds cover the model ---------------------------------------------------
 
 def _model_shapes():
-    """(widest model's field count, longest fixed-length list) over every model a Scene holds."""
-    seen, todo, widest, longest = set(), [Scene], 0, 0
+    """Over every model a Scene holds: the widest model's field count, the longest fixed-length
+    tuple, and the fields that take a list of any length (by name)."""
+    seen, todo, widest, longest, open_ended = set(), [Scene], 0, 0, set()
     while todo:
         m = todo.pop()
         if m in seen:
@@ -145,27 +146,65 @@ def _model_shapes():
         seen.add(m)
         widest = max(widest, len(m.model_fields))
 
-        def walk(t):
+        def walk(t, name):
             nonlocal longest
             args = typing.get_args(t)
-            if typing.get_origin(t) is tuple and args and args[-1] is not Ellipsis:
+            origin = typing.get_origin(t)
+            if origin is tuple and args and args[-1] is not Ellipsis:
                 longest = max(longest, len(args))
+            elif origin in (list, tuple) or t is typing.Any:
+                open_ended.add(name)
             if isinstance(t, type) and issubclass(t, BaseModel):
                 todo.append(t)
             for a in args:
-                walk(a)
-        for f in m.model_fields.values():
-            walk(f.annotation)
-    return widest, longest
+                walk(a, name)
+        for name, f in m.model_fields.items():
+            walk(f.annotation, name)
+    return widest, longest, open_ended
 
 
 def test_scanner_bounds_leave_every_scene_alone():
-    widest, longest = _model_shapes()
+    """The body scanner's generic bounds (app/json_bounds.py) are over anything the model accepts, and
+    every list of open length is one the scanner bounds by name or one the model gives a length."""
+    widest, longest, open_ended = _model_shapes()
     assert widest < MAX_MEMBERS and longest < MAX_ITEMS
-    bounds = list_bounds(Limits())
-    assert bounds["faces"][0] == Limits().max_triangles_per_mesh
-    # A matrix is a variable tuple the model checks for 16 numbers; every other list is keyed or fixed.
+    keyed = set(list_bounds(Limits()))
+    # `matrix` is an open tuple the model requires to hold 16 numbers.
+    assert open_ended - keyed == {"matrix"}, open_ended - keyed
     assert 16 < MAX_ITEMS
+
+
+def test_a_validated_scene_pickles_with_its_decoded_data():
+    """What a validation worker sends back: meshes (from a file and inline) and textures, decoded."""
+    import base64
+    import io
+    import pickle
+
+    import numpy as np
+    from PIL import Image
+
+    png = io.BytesIO()
+    Image.new("RGB", (16, 8), (200, 10, 10)).save(png, "PNG")
+    obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n"
+    scene = Scene.model_validate({"objects": [
+        {"shape": "sphere", "texture": {"image": "data:image/png;base64," + base64.b64encode(png.getvalue()).decode()}},
+        {"shape": "mesh", "format": "obj", "data": base64.b64encode(obj).decode()},
+        {"shape": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "faces": [[0, 1, 2]]}]})
+    back = pickle.loads(pickle.dumps(scene, protocol=pickle.HIGHEST_PROTOCOL))
+    assert back.model_dump_json() == scene.model_dump_json()
+    tex, back_tex = scene.objects[0].texture, back.objects[0].texture
+    assert back_tex.digest == tex.digest and np.array_equal(back_tex.pixels, tex.pixels)
+    for a, b in zip(scene.objects[1:], back.objects[1:]):
+        assert b.digest == a.digest
+        assert all((x is None and y is None) or np.array_equal(x, y) for x, y in zip(a.arrays, b.arrays))
+
+
+def test_the_connection_cap_stays_under_the_open_file_limit():
+    from app.server import RESERVED_FDS, connection_cap
+    from app.settings import Settings
+
+    assert connection_cap(Settings(max_connections=8192), 1024) == 1024 - RESERVED_FDS
+    assert connection_cap(Settings(max_connections=100), 1 << 20) == 100
 
 
 # --- off the event loop ---------------------------------------------------------------------
@@ -207,6 +246,18 @@ def test_63_mb_over_limit_body_is_answered_within_a_second(srv, name, body, loc)
     assert tuple(m.result.json()["detail"][0]["loc"]) == loc
     assert m.seconds < 1.0 and m.rss_growth_mb < 150, (m.seconds, m.rss_growth_mb)
     assert m.worst_healthz_ms < HEALTHZ_MS, m.worst_healthz_ms
+
+
+def test_worker_and_thread_validations_answer_alike(tight):
+    """The same invalid scene, small (a thread) and padded past 1 MiB (a worker process): the same 422,
+    under this server's limits (4 objects), which the workers were given."""
+    scene = json.dumps({"width": -1, "objects": [{"shape": "box"}] * 5,
+                        "lights": [{"type": "point", "color": [1, "x", 1]}]}).encode()
+    small = post(tight.url + "/render", scene)
+    large = post(tight.url + "/render", padded_scene(scene))
+    assert small.status == large.status == 422
+    assert small.json() == large.json()
+    assert any("over the limit of 4" in e["msg"] for e in large.json()["detail"]), large.json()
 
 
 def test_validation_past_its_time_limit_replaces_the_worker(tight):
