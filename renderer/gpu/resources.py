@@ -15,13 +15,16 @@ from ..geometry import FLAT_ATTRIBUTES, Surface, bounds, flat_arrays, surface_by
 from ..geometry import tangents
 from .cache import LRU
 
-# moderngl keeps Python's GIL inside each GL call, and llvmpipe copies a buffer's data and shades
-# and bins a draw's vertices inside the call itself: one 90 MB upload held the GIL 60 ms, one draw
-# of 7.4 M vertices 141 ms, while the event loop waited. Uploads and draws are split into pieces
-# that take a few milliseconds each, between which other threads run. (Drawing a range of
-# triangles in consecutive slices rasterises the same primitives in the same order.)
+# moderngl keeps Python's GIL inside each GL call, and llvmpipe zero-fills a new buffer, copies
+# its data and shades and bins a draw's vertices inside the call itself: one 90 MB buffer held the
+# GIL 45-60 ms, one draw of 7.4 M vertices 141 ms, while the event loop waited. So de-indexed
+# corners and indices are kept in pieces of PIECE_VERTICES (a whole number of triangles), each
+# its own buffers and vertex array and one draw call of a few milliseconds, between which other
+# threads run; the smooth variant's vertex attributes, indexed across the whole surface, are
+# written in UPLOAD_SLICE_BYTES slices. Consecutive pieces rasterise the same triangles in the
+# same order as one draw.
+PIECE_VERTICES = 3 * (1 << 17)
 UPLOAD_SLICE_BYTES = 8 << 20
-DRAW_SLICE_VERTICES = 3 * (1 << 17)
 
 
 def upload(ctx: moderngl.Context, data: np.ndarray) -> moderngl.Buffer:
@@ -35,40 +38,51 @@ def upload(ctx: moderngl.Context, data: np.ndarray) -> moderngl.Buffer:
     return buf
 
 
-def draw_slices(vao: moderngl.VertexArray) -> None:
-    """vao.render(TRIANGLES), in slices of DRAW_SLICE_VERTICES vertices (or indices)."""
-    total = vao.vertices
-    if total <= DRAW_SLICE_VERTICES:
-        vao.render(moderngl.TRIANGLES)
-        return
-    for first in range(0, total, DRAW_SLICE_VERTICES):
-        vao.render(moderngl.TRIANGLES, vertices=min(DRAW_SLICE_VERTICES, total - first), first=first)
+def _pieces(ctx: moderngl.Context, data: np.ndarray, rows: int) -> list[moderngl.Buffer]:
+    """Buffers of consecutive `rows`-row pieces of `data` (n, k)."""
+    return [upload(ctx, data[i:i + rows]) for i in range(0, max(len(data), 1), rows)]
+
+
+class VertexArrays:
+    """One geometry's vertex arrays for one program and variant: a piece each, drawn in order."""
+
+    def __init__(self, vaos: list[moderngl.VertexArray]):
+        self.vaos = vaos
+
+    def render(self) -> None:
+        for vao in self.vaos:
+            vao.render(moderngl.TRIANGLES)
+
+    def release(self) -> None:
+        for vao in self.vaos:
+            vao.release()
 
 
 class GpuGeometry:
     """One tessellation on the GPU, in a smooth (indexed) and a flat (de-indexed) variant.
 
     The CPU side keeps only the indexed surface: de-indexed (flat) corners
-    and tangents are made for an upload and dropped once the buffer holds
+    and tangents are made for an upload and dropped once the buffers hold
     them (a flat 4 M-triangle sphere's corners are 0.5 GB in float32), and
     made again only if a later program reads an attribute not uploaded yet.
+    Flat attributes and the index buffer are kept in pieces (PIECE_VERTICES).
     """
 
     def __init__(self, ctx: moderngl.Context, surface: Surface):
         self.ctx = ctx
         self.surface = surface
         self.local_bounds = bounds(surface)               # (2, 3)
-        self._buffers: dict[tuple[str, str], moderngl.Buffer] = {}
-        self._index: moderngl.Buffer | None = None
-        self._vaos: dict[tuple, moderngl.VertexArray] = {}
+        self._buffers: dict[tuple[str, str], list[moderngl.Buffer]] = {}
+        self._index: list[moderngl.Buffer] | None = None
+        self._vaos: dict[tuple, VertexArrays] = {}
         self._surface_bytes = surface_bytes(surface)
         self.uploads = 0
 
     @property
     def nbytes(self) -> int:
         """Bytes held: the surface's arrays and every buffer uploaded from it."""
-        gpu = sum(b.size for b in self._buffers.values()) + (self._index.size if self._index is not None else 0)
-        return self._surface_bytes + gpu
+        held = [b for bufs in self._buffers.values() for b in bufs] + (self._index or [])
+        return self._surface_bytes + sum(b.size for b in held)
 
     def _arrays(self, variant: str, names: list[str]) -> dict[str, np.ndarray]:
         """Transient CPU arrays of the attributes `names` of one variant, each (n or 3m, k)."""
@@ -93,41 +107,49 @@ class GpuGeometry:
         arrays = self._arrays(variant, missing)
         for name in missing:
             data = np.ascontiguousarray(arrays.pop(name), dtype=np.float32)
-            self._buffers[(variant, name)] = upload(self.ctx, data)
+            self._buffers[(variant, name)] = (_pieces(self.ctx, data, PIECE_VERTICES) if variant == "flat"
+                                              else [upload(self.ctx, data)])
             self.uploads += 1
 
-    def vertex_array(self, program: moderngl.Program, program_key: tuple, flat: bool) -> moderngl.VertexArray:
+    def vertex_array(self, program: moderngl.Program, program_key: tuple, flat: bool) -> VertexArrays:
         key = (program_key, flat)
-        vao = self._vaos.get(key)
-        if vao is not None:
-            return vao
+        vaos = self._vaos.get(key)
+        if vaos is not None:
+            return vaos
         variant = "flat" if flat else "smooth"
         names = ["a_position", "a_uv"] + (["a_face_normal", "a_centroid"] if flat else ["a_normal"])
         names += list(tangents.FLAT_ATTRIBUTES if flat else tangents.SMOOTH_ATTRIBUTES)
         read = [n for n in names if isinstance(program.get(n, None), moderngl.Attribute)]
         self._upload(variant, read)
-        content = [(self._buffers[(variant, n)], "2f" if n in tangents.TWO_COMPONENT else "3f", n) for n in read]
-        index = None
-        if not flat:
+
+        def content(piece: int) -> list:
+            return [(self._buffers[(variant, n)][0 if not flat else piece],
+                     "2f" if n in tangents.TWO_COMPONENT else "3f", n) for n in read]
+        if flat:
+            count = -(-3 * len(self.surface.faces) // PIECE_VERTICES)
+            vaos = VertexArrays([self.ctx.vertex_array(program, content(k)) for k in range(max(count, 1))])
+        else:
             if self._index is None:
-                self._index = upload(self.ctx, np.ascontiguousarray(self.surface.faces, dtype=np.uint32))
+                faces = np.ascontiguousarray(self.surface.faces, dtype=np.uint32)
+                self._index = _pieces(self.ctx, faces, PIECE_VERTICES // 3)
                 self.uploads += 1
-            index = self._index
-        vao = self.ctx.vertex_array(program, content, index_buffer=index, index_element_size=4)
-        self._vaos[key] = vao
-        return vao
+            vaos = VertexArrays([self.ctx.vertex_array(program, content(0), index_buffer=index, index_element_size=4)
+                                 for index in self._index])
+        self._vaos[key] = vaos
+        return vaos
 
     def forget_program(self, program_key: tuple) -> None:
         for key in [k for k in self._vaos if k[0] == program_key]:
             self._vaos.pop(key).release()
 
     def release(self) -> None:
-        for vao in self._vaos.values():
-            vao.release()
-        for buf in self._buffers.values():
+        for vaos in self._vaos.values():
+            vaos.release()
+        for bufs in self._buffers.values():
+            for buf in bufs:
+                buf.release()
+        for buf in self._index or []:
             buf.release()
-        if self._index is not None:
-            self._index.release()
         self._vaos.clear()
         self._buffers.clear()
         self._index = None

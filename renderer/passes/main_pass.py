@@ -8,7 +8,7 @@ import numpy as np
 import moderngl
 
 from ..features import Features
-from ..gpu.resources import draw_slices
+from ..gpu.resources import VertexArrays
 from ..gpu.textures import ObjectTextures
 from ..lights_block import ambient_sum
 
@@ -24,7 +24,7 @@ class DrawItem:
     obj: object
     features: Features
     program: moderngl.Program
-    vao: moderngl.VertexArray
+    vao: VertexArrays
     model: np.ndarray
     textures: Optional[ObjectTextures] = None     # texture and bump state, when the program reads any
     closed: bool = False                          # its surface bounds a solid (`Surface.closed`)
@@ -92,7 +92,7 @@ def draw(ctx: moderngl.Context, scene, camera, items: list[DrawItem], lights_bin
         if item.cull_back != culling:
             (ctx.enable if item.cull_back else ctx.disable)(moderngl.CULL_FACE)
             culling = item.cull_back
-        draw_slices(item.vao)
+        item.vao.render()
     ctx.front_face = "ccw"
     if culling:
         ctx.disable(moderngl.CULL_FACE)

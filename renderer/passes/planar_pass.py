@@ -16,7 +16,6 @@ import numpy as np
 
 from .. import shadows
 from ..gpu.cache import LRU
-from ..gpu.resources import draw_slices
 
 PROGRAM_KEY = ("planar_mask",)
 
@@ -66,7 +65,7 @@ def render_masks(stage, scene, items: list, camera, lights: list) -> list[modern
                 program["u_caster_view_proj"].write(f32(camera.view_proj @ proj))
                 for model, vao in casters:
                     program["u_model"].write(f32(model))
-                    draw_slices(vao)
+                    vao.render()
             fbo.color_mask = (True, True, True, True)
             textures.append(tex)
     finally:

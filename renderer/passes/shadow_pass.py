@@ -14,7 +14,6 @@ import moderngl
 
 from .. import shadows
 from ..gpu.cache import LRU
-from ..gpu.resources import draw_slices
 from ..gpu.programs import build_program
 from ..scene import DirectionalLight, PointLight, Scene
 from . import planar_pass
@@ -195,7 +194,7 @@ class ShadowStage:
                         (ctx.enable if back else ctx.disable)(moderngl.CULL_FACE)
                         ctx.front_face = front
                         program["u_model"].write(f32(model))
-                        draw_slices(vao)
+                        vao.render()
                 textures.append(tex)
         finally:
             ctx.polygon_offset = (0.0, 0.0)
