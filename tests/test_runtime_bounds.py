@@ -178,6 +178,30 @@ def test_flat_corner_arrays_are_not_kept_after_their_upload():
         r.release()
 
 
+@pytest.mark.parametrize("shading", ["flat", "phong", "gouraud"])
+def test_geometry_in_pieces_draws_the_pixels_of_one_buffer(monkeypatch, shading):
+    from renderer.gpu import resources
+    scene = Scene.model_validate({
+        "width": 96, "height": 96, "shading": shading,
+        "lights": [{"type": "point", "position": [2, 3, 4], "cast_shadows": True}],
+        "objects": [{"shape": "sphere", "segments": 512, "rings": 300,
+                     "bump": {"height": {"procedural": {"kind": "noise"}}}}, {"shape": "plane"}]})
+    r = Renderer()
+    try:
+        pieces = r.render(scene).pixels.copy()
+        (draws,) = [v for v in next(r.geometry.values())._vaos.values() if len(v.vaos) > 1][:1]
+        assert len(draws.vaos) == -(-3 * 2 * 512 * 300 // resources.PIECE_VERTICES)
+    finally:
+        r.release()
+    monkeypatch.setattr(resources, "PIECE_VERTICES", 1 << 40)
+    monkeypatch.setattr(resources, "UPLOAD_SLICE_BYTES", 1 << 40)
+    r = Renderer()
+    try:
+        assert np.array_equal(r.render(scene).pixels, pieces)
+    finally:
+        r.release()
+
+
 def test_every_cache_is_bounded_and_on_metrics():
     settings = Settings(geometry_cache_bytes=8 * MiB, framebuffer_cache_bytes=MiB)
     with TestClient(create_app(settings)) as client:
