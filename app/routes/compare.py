@@ -28,6 +28,7 @@ from renderer.scene import Output, Scene
 
 from .render import _SCENE_BODY, render_scene, scene_from_request
 from ..deps import QueueDep, SettingsDep
+from ..openapi_responses import BODY_RESPONSES
 
 router = APIRouter(tags=["render"])
 
@@ -121,9 +122,7 @@ def _shadow_layer_scene(scene: Scene) -> Scene:
 
 
 @router.post("/render/compare", openapi_extra=_SCENE_BODY, summary="Compare the GPU render with the exact reference",
-             responses={408: {"description": "The client did not send the whole body within the read timeout."},
-                        413: {"description": "The request body is over the limit."},
-                        415: {"description": "The body is not JSON."},
+             responses={**BODY_RESPONSES,
                         422: {"description": "Invalid scene, too big for the reference renderer, or priced past "
                                              "its time limit once its meshes' hierarchies are built."},
                         503: {"description": "A queue is full, or the reference passed its time limit."},

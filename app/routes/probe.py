@@ -16,6 +16,7 @@ from fastapi import APIRouter, Request
 from renderer.reference.probe import probe
 
 from ..deps import QueueDep, SettingsDep
+from ..openapi_responses import BODY_RESPONSES
 from ..probe_models import GPU_TOLERANCE, ProbeRequest, ProbeResponse
 from .compare import run_reference, too_many_triangles
 from .render import render_scene, validated_request
@@ -38,7 +39,8 @@ _PROBE_BODY = {
 
 @router.post("/render/probe", openapi_extra=_PROBE_BODY, response_model=ProbeResponse,
              response_model_exclude_unset=True, summary="Explain pixels: the lighting equation's terms there",
-             responses={422: {"description": "Invalid scene, more than 64 pixels, a pixel outside the image, a layer "
+             responses={**BODY_RESPONSES,
+                        422: {"description": "Invalid scene, more than 64 pixels, a pixel outside the image, a layer "
                                              "that is not the lighting equation, or too big for the reference."},
                         503: {"description": "A queue is full, or the reference passed its time limit."},
                         504: {"description": "The GPU render passed its time limit."}})

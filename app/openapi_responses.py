@@ -1,0 +1,8 @@
+"""OpenAPI response entries that every route taking a JSON body shares (written once)."""
+from __future__ import annotations
+
+BODY_RESPONSES = {
+    408: {"description": "The client did not send the whole body within the read timeout."},
+    413: {"description": "The request body is over the limit."},
+    415: {"description": "The body is not JSON (`Content-Type: application/json` is required)."},
+}
