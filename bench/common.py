@@ -96,8 +96,8 @@ def variant(scene: dict, name: str) -> dict:
     if name == "no-shadow":
         for light in s.get("lights", []):
             light["cast_shadows"] = False
-    elif name == "1024":
-        s["width"] = s["height"] = 1024
+    elif name in ("1024", "4096"):
+        s["width"] = s["height"] = int(name)
     elif name != "bench":
         raise ValueError(f"unknown variant {name!r}")
     return s

@@ -6,13 +6,19 @@ deflate at level 1 (the `isal` package). On the bench frame that is about
 15× faster than Pillow at zlib level 1 and a little smaller (see
 `bench/floor/encoders.py`); where `isal` is not installed, Pillow at zlib
 level 1 writes them instead. `small` PNGs and every JPEG and WebP go
-through Pillow. Pixels are the same whichever writer runs.
+through Pillow. Pixels are the same whichever writer runs. Frames of a
+million pixels or more are deflated in one stripe of rows per core at once
+(independent deflate streams joined, their Adler-32 checksums combined).
 """
 from __future__ import annotations
 
+import concurrent.futures
 import io
+import os
 import struct
+import threading
 import zlib
+from typing import Optional
 
 import numpy as np
 
@@ -49,19 +55,79 @@ def _chunk(kind: bytes, data: bytes) -> bytes:
     return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(data, zlib.crc32(kind)))
 
 
+# Frames from this many pixels up are deflated in horizontal stripes on every core (see
+# `_deflate_parallel`); smaller ones in one call, where a thread hop costs more than it saves.
+PARALLEL_MIN_PIXELS = 1 << 20
+STRIPES = os.cpu_count() or 1        # one stripe per core
+_pool: Optional[concurrent.futures.ThreadPoolExecutor] = None
+_pool_lock = threading.Lock()
+
+
+def _stripe_pool() -> concurrent.futures.ThreadPoolExecutor:
+    global _pool
+    with _pool_lock:
+        if _pool is None:
+            _pool = concurrent.futures.ThreadPoolExecutor(STRIPES, thread_name_prefix="shaded-deflate")
+        return _pool
+
+
+def _sub_filtered(flat: np.ndarray, c: int) -> np.ndarray:
+    """PNG rows (h, 1 + w·c) with filter type Sub from pixel rows `flat` (h, w·c) of `c` channels."""
+    rows = np.empty((flat.shape[0], 1 + flat.shape[1]), dtype=np.uint8)
+    rows[:, 0] = 1
+    rows[:, 1:1 + c] = flat[:, :c]
+    np.subtract(flat[:, c:], flat[:, :-c], out=rows[:, 1 + c:])   # wraps modulo 256, as PNG wants
+    return rows
+
+
+def _adler32_combine(a: int, b: int, len_b: int) -> int:
+    """Adler-32 of X + Y from adler32(X) = a, adler32(Y) = b and len(Y) (zlib's adler32_combine)."""
+    base = 65521
+    rem = len_b % base
+    s1 = ((a & 0xFFFF) + (b & 0xFFFF) + base - 1) % base
+    s2 = (rem * (a & 0xFFFF) + (a >> 16) + (b >> 16) + base - rem) % base
+    return (s2 << 16) | s1
+
+
+def _deflate_stripe(flat: np.ndarray, c: int, last: bool) -> tuple[bytes, int, int]:
+    """(raw deflate data, adler32, byte count) of one stripe's filtered rows.
+
+    A stripe's stream is independent (no back-reference leaves it) and ends on
+    a byte boundary without the final-block bit (a sync flush), except the
+    last, so the streams concatenate into one valid deflate stream — what
+    parallel gzip tools do. ISA-L releases the GIL while it compresses.
+    """
+    rows = _sub_filtered(flat, c)
+    z = _fast_zlib.compressobj(1, _fast_zlib.DEFLATED, -15)
+    data = z.compress(rows) + z.flush(_fast_zlib.Z_FINISH if last else _fast_zlib.Z_SYNC_FLUSH)
+    return data, _fast_zlib.adler32(rows), rows.nbytes
+
+
+def _deflate_parallel(flat: np.ndarray, c: int) -> bytes:
+    """The zlib stream of the Sub-filtered rows of `flat` (h, w·c), stripes deflated side by side."""
+    pool = _stripe_pool()
+    n = min(STRIPES, flat.shape[0])
+    bounds = np.linspace(0, flat.shape[0], n + 1).astype(int)
+    parts = list(pool.map(lambda i: _deflate_stripe(flat[bounds[i]:bounds[i + 1]], c, i == n - 1), range(n)))
+    adler = 1
+    for _, a, length in parts:
+        adler = _adler32_combine(adler, a, length)
+    # 0x78 0x01: deflate, 32 KiB window, the "fastest" level flag (0x7801 is a multiple of 31).
+    return b"\x78\x01" + b"".join(d for d, _, _ in parts) + struct.pack(">I", adler)
+
+
 def encode_png_fast(pixels: np.ndarray) -> bytes:
     """PNG of uint8 pixels (h, w, 3 or 4), row 0 at the top; any strides (a flipped view needs no copy)."""
     if _fast_zlib is None:
         return _pillow(pixels, "PNG", compress_level=_PNG_LEVEL["fast"])
     h, w, c = pixels.shape
     flat = pixels.reshape(h, w * c)      # a view when each row is contiguous (a flipped readback is)
-    rows = np.empty((h, 1 + w * c), dtype=np.uint8)
-    rows[:, 0] = 1                                            # filter type Sub on every row
-    rows[:, 1:1 + c] = flat[:, :c]
-    np.subtract(flat[:, c:], flat[:, :-c], out=rows[:, 1 + c:])   # wraps modulo 256, as PNG wants
+    if h * w >= PARALLEL_MIN_PIXELS and STRIPES > 1:
+        idat = _deflate_parallel(flat, c)
+    else:
+        idat = _fast_zlib.compress(_sub_filtered(flat, c), 1)
     ihdr = struct.pack(">IIBBBBB", w, h, 8, 6 if c == 4 else 2, 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", ihdr)
-            + _chunk(b"IDAT", _fast_zlib.compress(rows, 1)) + _chunk(b"IEND", b""))
+    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", ihdr) + _chunk(b"IDAT", idat) + _chunk(b"IEND", b""))
 
 
 def _pillow(pixels: np.ndarray, fmt: str, **options) -> bytes:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import io
+import zlib
 
 import numpy as np
 import pytest
@@ -59,3 +60,24 @@ def test_fast_png_of_rgb_of_rgba_view():
     rgba = rng.integers(0, 256, size=(9, 11, 4), dtype=np.uint8)
     view = rgba[::-1, :, :3]
     assert np.array_equal(_decode(encode.encode_png_fast(view)), np.ascontiguousarray(view))
+
+
+@pytest.mark.parametrize("shape", [(1024, 1024, 3), (1031, 1017, 4), (1, 1 << 20, 3), (1 << 20, 1, 3)])
+def test_parallel_stripes_make_one_valid_png(monkeypatch, shape):
+    """Frames over PARALLEL_MIN_PIXELS deflate in stripes; the stream and its checksum are one zlib stream."""
+    monkeypatch.setattr(encode, "STRIPES", 3)
+    rng = np.random.default_rng(sum(shape))
+    px = (rng.integers(0, 4, size=shape) * 60).astype(np.uint8)
+    px[: shape[0] // 2] = 7                     # long runs and noise, so stripes differ in length
+    png = encode.encode_png_fast(px[::-1])
+    assert np.array_equal(_decode(png), px[::-1])
+    idat = png[33 + 8: -12 - 4]                  # after IHDR and the IDAT length/type, before its CRC and IEND
+    raw = zlib.decompress(idat)                  # checks the combined Adler-32
+    assert len(raw) == shape[0] * (1 + shape[1] * shape[2])
+
+
+def test_adler32_combine_matches_zlib():
+    rng = np.random.default_rng(5)
+    for n1, n2 in [(0, 5), (5, 0), (1, 1), (70000, 123457), (65521, 65521)]:
+        a, b = rng.bytes(n1), rng.bytes(n2)
+        assert encode._adler32_combine(zlib.adler32(a), zlib.adler32(b), n2) == zlib.adler32(a + b)

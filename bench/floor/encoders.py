@@ -84,6 +84,15 @@ def candidates() -> dict[str, object]:
         from renderer.scene import Output
         fast = Output(compression="fast")
         out["shaded `compression: fast`"] = lambda px: shaded_encode.encode_image(px, fast)
+
+        def one_stripe(px: np.ndarray) -> bytes:
+            # The same writer with its stripes off: what the parallel deflate saves on large frames.
+            kept, shaded_encode.STRIPES = shaded_encode.STRIPES, 1
+            try:
+                return shaded_encode.encode_image(px, fast)
+            finally:
+                shaded_encode.STRIPES = kept
+        out["shaded `compression: fast`, one stripe"] = one_stripe
     except ImportError:
         out["shaded `compression: fast`"] = "shaded is not importable"
     return out
