@@ -30,6 +30,7 @@ VARIANTS = {
     "bench": "the scene as given",
     "no-shadow": "every light's cast_shadows off",
     "1024": "1024×1024 output",
+    "4096": "4096×4096 output (the largest the default limits allow)",
 }
 
 
