@@ -2,9 +2,11 @@
 
 Frames that encode fast (PNG `fast` and JPEG up to a megapixel) are encoded on
 the render thread right after their readback (app/routes/render.py); every
-other frame goes through the one encoder thread here (Pillow releases the GIL
-while it compresses). An encode is admitted before its scene is rendered, so
-that no frame is drawn that cannot be encoded in time:
+other frame goes to the encoder, a worker process (app/workers.py): Pillow
+keeps the GIL through parts of its work (about 60 ms of a 4096² WebP, the
+event loop waiting all along), and a process can be stopped where a thread
+cannot. An encode is admitted before its scene is rendered, so that no frame
+is drawn that cannot be encoded in time:
 
 - one that alone would pass the time limit is refused with 422 naming
   `output.compression` (or `output.format`);
@@ -12,19 +14,23 @@ that no frame is drawn that cannot be encoded in time:
   or find `queue_size` encodes already admitted, gets 503 with a Retry-After
   of the backlog's estimated seconds.
 
-Past its time limit (waiting included) an encode is answered 504; a running
-encode cannot be stopped, so it keeps its place in the queue until it ends.
+Past its time limit (waiting included) an encode is answered 504 and the
+encoder process is killed and replaced.
 """
 from __future__ import annotations
 
 import asyncio
-import concurrent.futures
 import math
 import threading
 import time
-from typing import Callable
 
+import numpy as np
+
+from renderer.encode import encode_image
+from renderer.limits import Limits
 from renderer.scene import Output
+
+from .workers import PoolBusy, PoolFailed, PoolTimeout, WorkerPool
 
 # Seconds per megapixel of each encoder (format, compression), from bench/encode_rates.py on a
 # detailed 4096² frame (a checkered, noise-textured, shadowed scene) on the 2-core box the README's
@@ -63,6 +69,18 @@ class EncodeTimeout(RuntimeError):
     """An encode passed its time limit (504)."""
 
 
+class EncodeFailed(RuntimeError):
+    """The encoder process died or raised (500, logged)."""
+
+
+def encode_job(header: tuple, payload: bytes) -> bytes:
+    """The encoder's job (app/workers.py): header (shape, rows reversed, output), the frame's bytes in,
+    the image out. The frame travels as the readback's bytes, bottom row first (no copy to flip it)."""
+    shape, reversed_rows, output = header
+    pixels = np.frombuffer(payload, dtype=np.uint8).reshape(shape)
+    return encode_image(pixels[::-1] if reversed_rows else pixels, output)
+
+
 class Ticket:
     """An admitted encode's place in the queue: given to `Encoder.run` once, or dropped unused."""
 
@@ -83,9 +101,9 @@ class Ticket:
 
 
 class Encoder:
-    def __init__(self, queue_size: int, timeout_s: float):
+    def __init__(self, queue_size: int, timeout_s: float, limits: Limits):
         self.queue_size, self.timeout_s = queue_size, timeout_s
-        self._pool = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="shaded-encode")
+        self.pool = WorkerPool("encode", "app.encoder:encode_job", 1, queue_size, timeout_s, limits)
         self._lock = threading.Lock()
         self.admitted = 0
         self.backlog_s = 0.0      # estimated seconds of the admitted encodes
@@ -112,17 +130,27 @@ class Encoder:
             self.admitted -= 1
             self.backlog_s = max(self.backlog_s - cost, 0.0)
 
-    async def run(self, ticket: Ticket, fn: Callable, *args) -> tuple[bytes, float]:
-        """fn(*args) on the encoder thread within the time limit: (bytes, ms). Releases the ticket."""
+    async def run(self, ticket: Ticket, pixels: np.ndarray, output: Output) -> tuple[bytes, float]:
+        """Encode uint8 pixels (h, w, 3 or 4), row 0 at the top, in the encoder process: (bytes, ms).
+
+        The time limit covers the wait and the work; the ticket's place is given back when the
+        encode ends, answered or stopped."""
         t0 = time.perf_counter()
         ticket.submitted = True
-        fut = self._pool.submit(fn, *args)
-        fut.add_done_callback(lambda _: ticket._release())   # when it really ends, not when we stop waiting
+        rows = pixels[::-1]         # a readback is bottom row first: the flipped view is contiguous
+        reversed_rows = rows.flags.c_contiguous
+        frame = rows if reversed_rows else await asyncio.to_thread(np.ascontiguousarray, pixels)
         try:
-            body = await asyncio.wait_for(asyncio.wrap_future(fut), self.timeout_s)
-        except TimeoutError:
+            body = await self.pool.run((pixels.shape, reversed_rows, output), frame.reshape(-1))
+        except PoolTimeout:
             raise EncodeTimeout(f"the encode passed its time limit of {self.timeout_s:g} s") from None
+        except PoolBusy:
+            raise EncoderBusy("the encoder queue is full; retry shortly", max(math.ceil(self.backlog_s), 1)) from None
+        except PoolFailed:
+            raise EncodeFailed("the encoder failed") from None
+        finally:
+            ticket._release()
         return body, (time.perf_counter() - t0) * 1e3
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        self.pool.close()

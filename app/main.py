@@ -45,9 +45,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.body_budget = BodyBudget(settings.body_buffer_bytes)
         app.state.validator = Validator(settings.validation_workers, settings.validation_queue_size,
                                         settings.validation_timeout_s, settings.limits())
-        app.state.encoder = Encoder(settings.encoder_queue_size, settings.encode_timeout_s)
-        if supervised():
-            app.state.validator.pool.start()    # `shaded serve`: the first large body finds its workers up
+        app.state.encoder = Encoder(settings.encoder_queue_size, settings.encode_timeout_s, settings.limits())
+        if supervised():    # `shaded serve`: the first large body or slow encode finds its worker up
+            app.state.validator.pool.start()
+            app.state.encoder.pool.start()
         # The objects made at start-up (≈ 80,000: routes, models, schemas, the renderer) live as long
         # as the process; frozen, the cyclic collector no longer walks them, and a full collection
         # stops the event loop for well under a millisecond instead of ≈ 70 ms. (Collected first,

@@ -17,6 +17,7 @@ from renderer.supervisor import RenderSupervisor
 from renderer.worker import QueueFull, RenderThreadStopped
 
 from . import metrics
+from .priority import lower_rasteriser_threads
 from .recycle import recycle_worker, supervised
 
 __all__ = ["RenderQueue", "QueueFull", "RenderTimeout", "RenderThreadStopped", "RenderFailed"]
@@ -32,6 +33,16 @@ class RenderFailed(RuntimeError):
     """The renderer raised while drawing a valid scene (a GL fault, never the input's fault)."""
 
 
+def _in_background(factory: Callable[[], Renderer]) -> Callable[[], Renderer]:
+    """The factory, then the rasteriser threads its GL context started put below the event loop's
+    priority (app/priority.py)."""
+    def make() -> Renderer:
+        renderer = factory()
+        lower_rasteriser_threads()
+        return renderer
+    return make
+
+
 class RenderQueue:
     def __init__(self, queue_size: int, timeout_s: float, hang_timeout_s: float = 60.0,
                  max_renders: int = 0, renderer_factory: Callable[[], Renderer] = Renderer,
@@ -40,7 +51,8 @@ class RenderQueue:
         # Too many hung threads alive at once: the worker exits for its supervisor to replace (app/recycle.py).
         def exhausted(reason: str) -> None:
             recycle_worker(reason, grace_s=timeout_s + hang_timeout_s)
-        self.supervisor = RenderSupervisor(queue_size, hang_timeout_s, max_renders, renderer_factory,
+        self.supervisor = RenderSupervisor(queue_size, hang_timeout_s, max_renders,
+                                           _in_background(renderer_factory),
                                            on_event=self._on_event, max_abandoned=max_abandoned,
                                            on_exhausted=exhausted if supervised() else None)
         self.observer = metrics.RendererObserver()

@@ -14,7 +14,7 @@ from renderer.scene import Scene
 from .. import metrics
 from ..body import read_body, require_json
 from ..deps import QueueDep, SettingsDep
-from ..encoder import EncoderBusy, EncodeTimeout, EncodeTooSlow
+from ..encoder import EncodeFailed, EncoderBusy, EncodeTimeout, EncodeTooSlow
 from ..render_queue import QueueFull, RenderFailed, RenderThreadStopped, RenderTimeout
 from ..result_cache import CachedImage, etag_matches
 from ..validation import INLINE_BYTES, Validated, ValidationBusy, ValidationTimeout, ValidatorFailed
@@ -169,9 +169,11 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
             raise HTTPException(503, str(exc), headers={"Retry-After": str(exc.retry_after_s)}) from None
         try:
             frame, queue_ms = await render_scene(queue, settings, scene)
-            body, encode_ms = await encoder.run(ticket, encode_image, frame.pixels, scene.output)
+            body, encode_ms = await encoder.run(ticket, frame.pixels, scene.output)
         except EncodeTimeout as exc:
             raise HTTPException(504, str(exc)) from None
+        except EncodeFailed as exc:
+            raise HTTPException(500, str(exc)) from None
         finally:
             ticket.drop()
     metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
