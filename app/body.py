@@ -114,7 +114,10 @@ async def read_body(request: Request, max_bytes: int, timeout_s: Optional[float]
         if not budget.reserve(length):
             raise busy()
         reserved = length
-    body = Body(bytearray(length or 0), budget, reserved)
+    # Grown as the chunks arrive, never allocated whole: bytearray(n) zero-fills n bytes in one call
+    # on the event loop (four 60 MB bodies arriving together: 170 ms), while growing by realloc
+    # moves no bytes once the block is large (glibc remaps it).
+    body = Body(bytearray(), budget, reserved)
     scanner = ShapeScanner(limits)
     loop = asyncio.get_running_loop()
     pending: Optional[asyncio.Future] = None
@@ -140,8 +143,8 @@ async def read_body(request: Request, max_bytes: int, timeout_s: Optional[float]
                 if length is None:
                     if not body.grow(chunk):
                         raise busy()
-                else:           # the server keeps a body to its Content-Length (h11 does)
-                    body.data[size:size + len(chunk)] = chunk
+                else:           # reserved whole already; the server keeps a body to its Content-Length
+                    body.data += chunk
                 size += len(chunk)
                 batch.append(chunk)
                 batched += len(chunk)
