@@ -195,18 +195,6 @@ def buffered_objects(scene: Scene, worlds: Optional[list] = None) -> list[frozen
     return [frozenset(cast[j] for j in occluding_casters(l, casters, receivers)) for l in lights]
 
 
-def outside_box(light, corners: np.ndarray) -> bool:
-    """Whether `light` lies outside the axis-aligned hull of world corners (8, 3).
-
-    A directional light always does. Every buffer's near plane lies in front
-    of its nearest caster (`fit_*`), so no caster is clipped open.
-    """
-    if isinstance(light, DirectionalLight):
-        return True
-    p = np.asarray(light.position, dtype=np.float64)
-    return bool(np.any(p < corners.min(0)) or np.any(p > corners.max(0)))
-
-
 def occluding_casters(light, casters: list, receivers: list) -> list[int]:
     """Indices into `casters` of those that can shadow a receiver from `light`.
 

@@ -1,17 +1,16 @@
 """Back faces of closed surfaces are culled, in the main pass and the depth pass, and no pixel changes.
 
 Each image is compared byte for byte with the same frame drawn with culling
-turned off (`main_pass.cull_back_faces` / `shadows.outside_box` patched).
+turned off (`culling.cull_back_faces` / `culling.outside_box` patched).
 """
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from renderer import shadows
+from renderer import culling
 from renderer.geometry import build_surface
 from renderer.geometry.closure import bounds_a_solid
-from renderer.passes import main_pass
 from renderer.pipeline import Renderer
 from renderer.scene import Scene
 
@@ -92,8 +91,8 @@ def scene(obj, shading="phong", **extra):
 
 
 def without_culling(monkeypatch):
-    monkeypatch.setattr(main_pass, "cull_back_faces", lambda closed, corners, camera: False)
-    monkeypatch.setattr(shadows, "outside_box", lambda light, corners: False)
+    monkeypatch.setattr(culling, "cull_back_faces", lambda closed, corners, camera: False)
+    monkeypatch.setattr(culling, "outside_box", lambda light, corners: False)
 
 
 @pytest.mark.parametrize("bias", [None, 0.02], ids=["automatic-bias", "explicit-bias"])
@@ -118,8 +117,8 @@ def test_the_automatic_bias_keeps_the_back_faces_in_the_depth_pass(renderer, mon
     # offset alone would let light through at a few floor pixels the exact answer shadows.
     obj = {"shape": "torus", "segments": 24, "rings": 12, "transform": {"rotate": [angle, 0, 0]}}
     calls = []
-    outside = shadows.outside_box
-    monkeypatch.setattr(shadows, "outside_box", lambda light, corners: calls.append(1) or outside(light, corners))
+    outside = culling.outside_box
+    monkeypatch.setattr(culling, "outside_box", lambda light, corners: calls.append(1) or outside(light, corners))
     renderer.render(scene(obj))
     assert calls == []
 
@@ -153,7 +152,7 @@ def test_a_light_inside_a_closed_caster_draws_its_back_faces(renderer, monkeypat
                               "shadows": {"technique": "map", "map_size": 256},
                               "objects": [{"shape": "sphere", "transform": {"translate": [0, 0.5, 0]}},
                                           {"shape": "plane", "size": [6, 6], "transform": {"translate": [0, -1, 0]}}]})
-    assert not shadows.outside_box(s.lights[0],
+    assert not culling.outside_box(s.lights[0],
                                    np.array([[x, y, z] for x in (-1, 1) for y in (-.5, 1.5) for z in (-1, 1)]))
     lean = renderer.render(s).pixels.copy()
     # The floor is in the sphere's shadow: ambient only.

@@ -28,7 +28,7 @@ def buffer_sizes(r: Renderer, data: dict) -> set[tuple[int, int]]:
     otherwise keeps only the part of this grid that the casters reach
     (tests/test_shadow_casters.py).
     """
-    cache = r.shadow_stage.depth_targets.cache
+    cache = r.shadow_targets.depth_targets.cache
     cache.clear()
     frame = r.render(Scene.model_validate(data))
     assert "shadow" in frame.timings

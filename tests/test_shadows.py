@@ -377,7 +377,7 @@ def test_shadow_maps_are_reused_and_bounded():
     try:
         scene = Scene.model_validate(public(sphere_scene(LIGHTS["spot"])))
         r.render(scene)
-        cache = r.shadow_stage.depth_targets.cache
+        cache = r.shadow_targets.depth_targets.cache
         misses = cache.misses
         again = r.render(scene)
         assert cache.misses == misses and again.compiles == 0 and again.uploads == 0

@@ -1,8 +1,11 @@
-"""Shader programs, compiled once per feature set and kept in the renderer's bounded LRU (`gpu.cache`)."""
+"""Shader programs, compiled once per feature set and kept in a bounded LRU (`gpu.cache`)."""
 from __future__ import annotations
+
+from typing import Callable
 
 import moderngl
 
+from .cache import LRU
 from .shader_source import compose, explain_compile_error
 
 
@@ -11,6 +14,9 @@ from .shader_source import compose, explain_compile_error
 # 3.5 MB with shadow maps and 3.9 MB for the largest feature sets (textures, bump, PCF); the
 # estimate is the largest, rounded up.
 PROGRAM_BYTES = 4 << 20
+
+DEPTH_PROGRAM_KEY = ("shadow_depth",)
+PLANAR_PROGRAM_KEY = ("planar_mask",)
 
 
 class ShaderCompileError(RuntimeError):
@@ -25,3 +31,41 @@ def build_program(ctx: moderngl.Context, vertex: str, fragment: str, defines: di
     except moderngl.Error as exc:
         msg = explain_compile_error(str(exc), vfiles if "vertex_shader" in str(exc) else ffiles)
         raise ShaderCompileError(f"{vertex}/{fragment} with {sorted(defines)}: {msg}") from exc
+
+
+class Programs:
+    """Every program of one context, by key, in one LRU; counts what it compiles.
+
+    Each entry is (key, program): vertex arrays are made per program key
+    (`GpuGeometry.vertex_array`), and `on_release(key)` lets their owner drop
+    those of an evicted program.
+    """
+
+    def __init__(self, ctx: moderngl.Context, capacity: int, max_bytes: int | None,
+                 on_release: Callable[[tuple], None]):
+        self.ctx = ctx
+        self._on_release = on_release
+        self.cache = LRU(capacity, self._release, max_bytes, size_of=lambda entry: PROGRAM_BYTES)
+        self.compiles = 0
+
+    def _release(self, entry) -> None:
+        key, program = entry
+        self._on_release(key)
+        program.release()
+
+    def _get(self, key: tuple, vertex: str, fragment: str, defines: dict[str, str]) -> tuple[tuple, moderngl.Program]:
+        def make():
+            self.compiles += 1
+            return key, build_program(self.ctx, vertex, fragment, defines)
+        return self.cache.get(key, make)
+
+    def main(self, features) -> tuple[tuple, moderngl.Program]:
+        """The main pass's program of one `Features`."""
+        return self._get(("main",) + features.key(), "main.vert", "main.frag", features.defines())
+
+    def caster(self, planar: bool) -> tuple[tuple, moderngl.Program]:
+        """The depth pass's program, or the planar-mask pass's."""
+        if planar:
+            return self._get(PLANAR_PROGRAM_KEY, "shadow_depth.vert", "shadow_depth.frag",
+                             {"USE_PLANAR_PROJECTION": ""})
+        return self._get(DEPTH_PROGRAM_KEY, "shadow_depth.vert", "shadow_depth.frag", {})

@@ -12,52 +12,35 @@ leave their channel at 1.
 from __future__ import annotations
 
 import moderngl
-import numpy as np
 
 from .. import shadows
-from ..gpu.cache import LRU
-
-PROGRAM_KEY = ("planar_mask",)
-
-
-class MaskTargets:
-    """RGBA8 mask textures with framebuffers per (width, height, slot), in the shadow-target cache."""
-
-    def __init__(self, ctx: moderngl.Context, cache: LRU):
-        self.ctx = ctx
-        self.cache = cache
-
-    def get(self, size: tuple[int, int], slot: int) -> tuple[moderngl.Texture, moderngl.Framebuffer]:
-        def make():
-            tex = self.ctx.texture(size, 4)
-            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            return tex, self.ctx.framebuffer(color_attachments=[tex])
-        return self.cache.get(("mask", size[0], size[1], slot), make)
+from ..frame_plan import FramePlan
+from ..gpu.programs import Programs
+from ..gpu.targets import MaskTargets
+from ..gpu.uniforms import f32
 
 
-def render_masks(stage, scene, items: list, camera, lights: list) -> list[moderngl.Texture]:
-    """The masks of `lights` (in global shadow order), one texture per four lights."""
-    from .shadow_pass import f32
-
-    ctx = stage.ctx
-    eye = camera.eye
+def render_masks(ctx: moderngl.Context, plan: FramePlan, programs: Programs,
+                 masks: MaskTargets) -> list[moderngl.Texture]:
+    """The masks of the plan's shadowed lights (in global shadow order), one texture per four lights."""
+    scene, camera, lights = plan.scene, plan.camera, plan.shadowed_lights
     plane = scene.shadows.plane
-    pi = shadows.plane_vector(plane, eye)
-    key, program = stage.caster_program(planar=True)
-    casters = [(it.model, stage.renderer.geometry_for(it.obj).vertex_array(program, key, flat=False))
-               for it in items if it.obj.cast_shadows and not shadows.planar_receiver(it.obj, plane)]
+    pi = shadows.plane_vector(plane, camera.eye)
+    key, program = programs.caster(planar=True)
+    casters = [(it.model, it.geometry.vertex_array(program, key, flat=False))
+               for it in plan.items if it.obj.cast_shadows and not shadows.planar_receiver(it.obj, plane)]
     program["u_plane"].value = tuple(float(x) for x in pi)
     size = (scene.width, scene.height)
     textures = []
     ctx.disable(moderngl.DEPTH_TEST)
     try:
         for slot in range((len(lights) + 3) // 4):
-            tex, fbo = stage.masks.get(size, slot)
+            tex, fbo = masks.get(size, slot)
             fbo.use()
             fbo.color_mask = (True, True, True, True)
             fbo.clear(1.0, 1.0, 1.0, 1.0)
             for k in range(slot * 4, min(len(lights), slot * 4 + 4)):
-                proj = shadows.planar_projection(pi, shadows.light_vector(lights[k], eye))
+                proj = shadows.planar_projection(pi, shadows.light_vector(lights[k], camera.eye))
                 if proj is None or not casters:
                     continue
                 fbo.color_mask = tuple(c == k % 4 for c in range(4))
