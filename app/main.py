@@ -22,6 +22,9 @@ from .routes import api_docs, compare, health, metrics, playground, presets, pro
 from .settings import Settings, get_settings
 from .validation import Validator
 
+# The cyclic collector's thresholds after start-up (gc.set_threshold; Python's are 700, 10, 10).
+GC_THRESHOLDS = (10_000, 20, 100)
+
 DESCRIPTION = """\
 shaded renders shaded images of 3D scenes: POST a JSON scene (camera, lights,
 materials, shading mode, textures, shadows) to `/render` and get a PNG back.
@@ -52,9 +55,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         # The objects made at start-up (≈ 80,000: routes, models, schemas, the renderer) live as long
         # as the process; frozen, the cyclic collector no longer walks them, and a full collection
         # stops the event loop for well under a millisecond instead of ≈ 70 ms. (Collected first,
-        # so that only live objects are frozen.)
+        # so that only live objects are frozen.) Full collections are also made rarer: 5,000 open
+        # connections are ≈ 100,000 objects that one walks in 30-90 ms, and requests make little
+        # cyclic garbage (their objects go when their last reference does).
         gc.collect()
         gc.freeze()
+        gc.set_threshold(*GC_THRESHOLDS)
         try:
             yield
         finally:

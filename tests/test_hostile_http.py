@@ -11,12 +11,14 @@ import concurrent.futures
 import dataclasses
 import http.client
 import json
+import os
 import platform
 import random
 import resource
 import selectors
 import socket
 import string
+import threading
 import time
 import typing
 import urllib.parse
@@ -123,6 +125,18 @@ def log_growth(srv: Server, since: int) -> str:
         f.seek(since)
         return "".join(line for line in f.read().decode(errors="replace").splitlines(keepends=True)
                        if " shaded.access " not in line)
+
+
+def _below_the_server() -> None:
+    tid = threading.get_native_id()
+    os.setpriority(os.PRIO_PROCESS, tid, os.getpriority(os.PRIO_PROCESS, tid) + 10)
+
+
+def attackers(n: int) -> concurrent.futures.ThreadPoolExecutor:
+    """Threads for the clients of an attack, below the server's priority: on this one box the
+    clients' own work (sending a gigabyte, say) would otherwise compete with the server for the
+    cores at its own priority, and its latency would be theirs as much as its own."""
+    return concurrent.futures.ThreadPoolExecutor(n, initializer=_below_the_server)
 
 
 def status_or_reset(url: str) -> object:
@@ -284,7 +298,7 @@ def test_concurrent_60_mb_bodies_are_refused_beyond_the_body_budget(srv):
     answers = []
 
     def attack():
-        with concurrent.futures.ThreadPoolExecutor(n) as pool:
+        with attackers(n) as pool:
             answers.extend(pool.map(lambda _: post(srv.url + "/render", body, timeout=60), range(n)))
         return Many([a.status for a in answers])
 
@@ -337,7 +351,7 @@ def _open_idle(srv: Server, n: int) -> list[socket.socket]:
         s.setblocking(False)
         return s
 
-    with concurrent.futures.ThreadPoolExecutor(50) as pool:
+    with attackers(50) as pool:
         return list(pool.map(connect, range(n)))
 
 
@@ -470,7 +484,7 @@ def test_40_concurrent_4096_webp_small_are_bounded(srv):
 
     def attack():
         t0 = time.perf_counter()
-        with concurrent.futures.ThreadPoolExecutor(n) as pool:
+        with attackers(n) as pool:
             answers.extend(pool.map(lambda _: post(srv.url + "/render", WEBP_4096, timeout=120), range(n)))
         return Many([a.status for a in answers], time.perf_counter() - t0)
 
