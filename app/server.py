@@ -13,7 +13,13 @@ after which every accept() fails and asyncio logs a traceback for each. Here:
   `body_read_timeout_s`, app/body.py); past it the connection is closed (a
   partial head first gets a 408);
 - refusals and any accept() failure are logged as one line at most every
-  LOG_EVERY_S seconds with their count, never a traceback each.
+  LOG_EVERY_S seconds with their count, never a traceback each;
+- the event loop sets up ACCEPT_BATCH new connections per turn and closes
+  as many late ones (`ShadedEventLoop`, `_HeadDeadlines`), so that a storm
+  of them (5,000 opened at once) does not stop it for hundreds of
+  milliseconds.
+
+`uvicorn app.main:app` serves the same application without these guards.
 """
 from __future__ import annotations
 
