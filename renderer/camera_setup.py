@@ -10,7 +10,9 @@ import math
 
 import numpy as np
 
+from .projections import orthographic, perspective_fov
 from .scene import Camera
+from .vectors import unit
 
 
 @dataclasses.dataclass(frozen=True)
@@ -33,44 +35,17 @@ class CameraSetup:
         return self.projection @ v
 
 
-def _unit(v) -> np.ndarray:
-    v = np.asarray(v, dtype=np.float64)
-    m = np.abs(v).max()
-    v = v / m
-    return v / np.linalg.norm(v)
-
-
 def camera_basis(cam: Camera) -> tuple[np.ndarray, np.ndarray]:
     """(forward, rotation). An `up` parallel to the view uses +z, or +x when the view is along z."""
     eye = np.asarray(cam.position, dtype=np.float64)
-    f = _unit(np.asarray(cam.target, dtype=np.float64) - eye)
-    for up in (_unit(cam.up), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])):
+    f = unit(np.asarray(cam.target, dtype=np.float64) - eye)
+    for up in (unit(cam.up), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])):
         r = np.cross(f, up)
         if np.linalg.norm(r) > 1e-6:
             break
     r = r / np.linalg.norm(r)
     u = np.cross(r, f)
     return f, np.stack([r, u, -f])
-
-
-def _perspective(fov_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
-    t = 1.0 / math.tan(math.radians(fov_deg) / 2.0)
-    m = np.zeros((4, 4))
-    m[0, 0] = t / aspect
-    m[1, 1] = t
-    m[2, 2] = -(far + near) / (far - near)
-    m[2, 3] = -2.0 * far * near / (far - near)
-    m[3, 2] = -1.0
-    return m
-
-
-def _orthographic(height: float, aspect: float, near: float, far: float) -> np.ndarray:
-    m = np.eye(4)
-    m[0, 0] = 2.0 / (height * aspect)
-    m[1, 1] = 2.0 / height
-    m[2, 2] = -2.0 / (far - near)
-    m[2, 3] = -(far + near) / (far - near)
-    return m
 
 
 def _fitted_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward) -> tuple[float, float] | None:
@@ -152,7 +127,8 @@ def setup_camera(cam: Camera, width: int, height: int, world_boxes: list[np.ndar
     near, far = fit_depth_range(cam, aspect, rel, forward, rotation)
     bn, bf = depth_buffer_range(cam, aspect, rel, forward, near, far)
     if cam.projection == "perspective":
-        proj = _perspective(cam.fov, aspect, bn, bf)
+        proj = perspective_fov(cam.fov, aspect, bn, bf)
     else:
-        proj = _orthographic(cam.height, aspect, bn, bf)
+        hw, hh = cam.height * aspect / 2.0, cam.height / 2.0
+        proj = orthographic(-hw, hw, -hh, hh, bn, bf)
     return CameraSetup(eye, rotation, forward, proj, near, far, cam.projection == "orthographic", bn, bf)

@@ -37,7 +37,7 @@ shared by two renders.
 Every count is bounded by the scene limits (objects, lights, triangles,
 shadow texels), and the estimate itself costs a few milliseconds: box
 corners are projected with numpy, the shadow buffers fitted exactly as the
-shadow pass fits them (`renderer.shadows`).
+shadow pass fits them (`renderer.shadows.buffers`).
 """
 from __future__ import annotations
 
@@ -47,7 +47,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import shadows
+from .shadows import buffers, participants
 from .camera_setup import setup_camera
 from .features import derive_features
 from .geometry import box_corners, geometry_key, shape_bounds
@@ -74,7 +74,7 @@ COMPILE_S = 0.02
 COMPILE_DEFINE_S = 0.006
 PIXEL_S = 1.2e-8                  # per output pixel: clear, resolve and readback
 
-# The device's largest texture, which bounds a point light's face (`shadows.fit_point`):
+# The device's largest texture, which bounds a point light's face (`shadows.buffers.fit_point`):
 # llvmpipe's; a smaller one only makes the buffers smaller than priced.
 MAX_TEXTURE_SIZE = 16384
 
@@ -186,8 +186,8 @@ def estimate(scene: Scene) -> Cost:
     if not objs:
         return Cost(tuple(terms))
     worlds = np.stack([o.transform.to_matrix() for o in objs])
-    depth_pass = any(shadows.shadowed_lights(scene))          # a depth or planar-mask pass runs
-    feature_sets = {f.key(): f for f in derive_features(scene, shadows.buffered_objects(scene, list(worlds)))}
+    depth_pass = any(participants.shadowed_lights(scene))          # a depth or planar-mask pass runs
+    feature_sets = {f.key(): f for f in derive_features(scene, participants.buffered_objects(scene, list(worlds)))}
     compile_s = sum(COMPILE_S + COMPILE_DEFINE_S * len(f.defines()) for f in feature_sets.values())
     compile_s += COMPILE_S if depth_pass else 0.0                      # the depth or planar-mask program
     terms.append(Term("programs", compile_s, ("objects",),
@@ -250,7 +250,7 @@ def _shadow_terms(scene: Scene, boxes: np.ndarray, tris: np.ndarray, covered: np
                   eye: np.ndarray) -> list[Term]:
     """boxes (N, 8, 3) world corners; tris (N,); covered, shaded (N,): each object's screen pixels
     and shaded fragments."""
-    dirs, points, spots = shadows.shadowed_lights(scene)
+    dirs, points, spots = participants.shadowed_lights(scene)
     lights = dirs + points + spots
     if not lights:
         return []
@@ -278,11 +278,11 @@ def _shadow_terms(scene: Scene, boxes: np.ndarray, tris: np.ndarray, covered: np
         recv_fragments = float(shaded[receive].sum())
         for l in lights:
             if isinstance(l, DirectionalLight):
-                setup = shadows.fit_directional(l, eye, caster_boxes, receiver_boxes, map_size, caster_boxes)
+                setup = buffers.fit_directional(l, eye, caster_boxes, receiver_boxes, map_size, caster_boxes)
             elif isinstance(l, PointLight):
-                setup = shadows.fit_point(l, eye, caster_boxes, receiver_boxes, map_size, MAX_TEXTURE_SIZE)
+                setup = buffers.fit_point(l, eye, caster_boxes, receiver_boxes, map_size, MAX_TEXTURE_SIZE)
             else:
-                setup = shadows.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size, caster_boxes)
+                setup = buffers.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size, caster_boxes)
             texels += float(setup.size[0] * setup.size[1])
             rel = np.stack(caster_boxes) - eye
             for (_, _, vw, vh), vp in setup.faces:

@@ -15,7 +15,7 @@ import dataclasses
 from typing import Optional
 
 from .scene import DirectionalLight, PointLight, Scene, SpotLight
-from .shadows import buffered_objects, shadow_features
+from .shadows.participants import buffered_objects, shadow_features
 
 _LIT_LAYERS = ("combined", "ambient", "diffuse", "specular", "shadow")
 
@@ -36,7 +36,7 @@ class Features:
     texture_mode: Optional[str] = None     # modulate | replace
     uv: bool = False                       # texture coordinates are read (texture, bump or uv layer)
     bump: Optional[str] = None             # height source: image | checker | stripes | fake_sphere | noise
-    # Shadows (see renderer.shadows): shadowed lights per type that this object receives
+    # Shadows (see renderer.shadows.participants): shadowed lights per type that this object receives
     # (0 when it does not receive), the technique and the map filter.
     num_dir_light_shadows: int = 0
     num_point_light_shadows: int = 0
@@ -90,7 +90,7 @@ def _light_counts(scene: Scene) -> tuple[int, int, int]:
 def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Features]:
     """One `Features` per object of `scene`, in object order.
 
-    buffered: `shadows.buffered_objects(scene)`, when the caller has it already
+    buffered: `shadows.participants.buffered_objects(scene)`, when the caller has it already
     (the renderer computes it once per frame for this and the depth pass).
     """
     layer = scene.output.layer

@@ -14,7 +14,7 @@ from typing import Callable, Optional
 import numpy as np
 import moderngl
 
-from . import culling, shadows
+from . import culling
 from .camera_setup import CameraSetup, setup_camera
 from .features import Features, derive_features
 from .geometry import box_corners
@@ -23,6 +23,7 @@ from .gpu.resources import GpuGeometry, VertexArrays
 from .gpu.textures import ObjectTextures, TextureCache, object_textures
 from .lights_block import pack_lights
 from .scene import Scene
+from .shadows.participants import buffered_objects, shadowed_lights
 
 
 @dataclasses.dataclass
@@ -77,7 +78,7 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
                textures: TextureCache) -> FramePlan:
     """Decide the frame, compiling, uploading and binding what it lacks (counted in `uploads`)."""
     worlds = [obj.transform.to_matrix() for obj in scene.objects]
-    buffered = shadows.buffered_objects(scene, worlds)
+    buffered = buffered_objects(scene, worlds)
     features = derive_features(scene, buffered)
     eye = np.asarray(scene.camera.position, dtype=np.float64)
     items: list[DrawItem] = []
@@ -100,5 +101,5 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
     camera = setup_camera(scene.camera, scene.width, scene.height, [it.corners for it in items])
     for item in items:
         item.cull_back = culling.cull_back_faces(item.closed, item.corners, camera)
-    lights = [l for group in shadows.shadowed_lights(scene) for l in group]
+    lights = [l for group in shadowed_lights(scene) for l in group]
     return FramePlan(scene, eye, features, items, camera, lights, buffered, pack_lights(scene, eye), uploads)

@@ -11,15 +11,10 @@ import math
 import numpy as np
 
 from .scene import DirectionalLight, PointLight, Scene, SpotLight
+from .vectors import unit
 
 # Intensities are bounded here so that products in the shader stay finite in float32.
 _MAX_INTENSITY = 1e15
-
-
-def _unit(v) -> np.ndarray:
-    v = np.asarray(v, dtype=np.float64)
-    v = v / np.abs(v).max()
-    return v / np.linalg.norm(v)
 
 
 def _rgb(c) -> list[float]:
@@ -57,12 +52,12 @@ def pack_lights(scene: Scene, eye: np.ndarray) -> bytes:
     dirs, points, spots = grouped_lights(scene)
     rows: list[list[float]] = []
     for l in dirs:
-        rows += [list(-_unit(l.direction)) + [0.0], _rgb(l.diffuse_intensity()), _rgb(l.specular_intensity())]
+        rows += [list(-unit(l.direction)) + [0.0], _rgb(l.diffuse_intensity()), _rgb(l.specular_intensity())]
     for l in points:
         rows += [list(np.asarray(l.position) - eye) + [1.0], _rgb(l.diffuse_intensity()),
                  _rgb(l.specular_intensity()), list(l.attenuation) + [0.0]]
     for l in spots:
-        rows += [list(np.asarray(l.position) - eye) + [1.0], list(_unit(l.direction)) + [min(l.exponent, 1e30)],
+        rows += [list(np.asarray(l.position) - eye) + [1.0], list(unit(l.direction)) + [min(l.exponent, 1e30)],
                  _rgb(l.diffuse_intensity()), _rgb(l.specular_intensity()), list(l.attenuation) + [0.0],
                  spot_cone(l)]
     return np.asarray(rows, dtype=np.float32).tobytes()

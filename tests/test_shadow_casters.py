@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from renderer import shadows
+from renderer.shadows import buffers, participants
 from renderer.pipeline import Renderer
 from renderer.scene import Scene
 
@@ -55,7 +55,7 @@ def test_a_ground_under_everything_is_left_out_for_every_light_type():
         items = [(o, b) for o, b in boxes(scene)]
         items[0] = (scene.objects[0], np.array([[x, y, z] for x in (-1, 1) for y in (0, 2) for z in (-1, 1)],
                                                dtype=float))
-        assert shadows.occluding_casters(scene.lights[0], items, items) == [0]
+        assert participants.occluding_casters(scene.lights[0], items, items) == [0]
 
 
 def test_the_ground_stays_when_something_could_be_beneath_it_or_the_light_is():
@@ -66,17 +66,17 @@ def test_the_ground_stays_when_something_could_be_beneath_it_or_the_light_is():
              boxes(scene)[1],
              (scene.objects[2], np.array([[x, y, z] for x in (-.5, .5) for y in (-.7, .3) for z in (-.5, .5)],
                                          dtype=float))]
-    assert shadows.occluding_casters(scene.lights[0], items, items) == [0, 1, 2]
+    assert participants.occluding_casters(scene.lights[0], items, items) == [0, 1, 2]
     # A light under the ground with the sphere above it: the ground hides the sphere.
     under = ground_scene({**SPOT, "position": [3, -6, 3], "direction": [-3, 6, -3]})
     items = [(under.objects[0], items[0][1]), boxes(under)[1]]
-    assert shadows.occluding_casters(under.lights[0], items, items) == [0, 1]
+    assert participants.occluding_casters(under.lights[0], items, items) == [0, 1]
 
 
 def test_a_ground_that_casts_alone_is_kept():
     scene = ground_scene(SPOT)
     only = [boxes(scene)[1]]
-    assert shadows.occluding_casters(scene.lights[0], only, only) == [0]
+    assert participants.occluding_casters(scene.lights[0], only, only) == [0]
 
 
 def test_a_light_in_the_ground_plane_meets_it_edge_on():
@@ -84,7 +84,7 @@ def test_a_light_in_the_ground_plane_meets_it_edge_on():
     scene = ground_scene(light)
     sunk = np.array([[x, y, z] for x in (-1, 1) for y in (-2, -1) for z in (-1, 1)], dtype=float)
     items = [(scene.objects[0], sunk), boxes(scene)[1]]
-    assert shadows.occluding_casters(scene.lights[0], items, items) == [0]
+    assert participants.occluding_casters(scene.lights[0], items, items) == [0]
 
 
 def test_a_tilted_wall_is_judged_by_its_own_plane():
@@ -94,15 +94,15 @@ def test_a_tilted_wall_is_judged_by_its_own_plane():
     behind = np.array([[x, y, z] for x in (-4, -3) for y in (0, 1) for z in (-1, 1)], dtype=float)
     front = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
     wall_box = boxes(scene)[1]
-    assert shadows.occluding_casters(scene.lights[0], [(scene.objects[0], front), wall_box],
+    assert participants.occluding_casters(scene.lights[0], [(scene.objects[0], front), wall_box],
                                      [(scene.objects[0], front), wall_box]) == [0]
-    assert shadows.occluding_casters(scene.lights[0], [(scene.objects[0], behind), wall_box],
+    assert participants.occluding_casters(scene.lights[0], [(scene.objects[0], behind), wall_box],
                                      [(scene.objects[0], behind), wall_box]) == [0, 1]
 
 
 # ---------------------------------------------------------------------------- same pixels
 def keep_every_caster(monkeypatch):
-    monkeypatch.setattr(shadows, "occluding_casters", lambda l, casters, receivers: list(range(len(casters))))
+    monkeypatch.setattr(participants, "occluding_casters", lambda l, casters, receivers: list(range(len(casters))))
 
 
 @pytest.mark.parametrize("light", [SPOT, DIRECTIONAL, POINT], ids=["spot", "directional", "point"])
@@ -153,17 +153,17 @@ def test_a_spot_buffer_is_only_as_large_as_its_casters_and_draws_the_same(render
                                                                           options, map_size):
     scene = ground_scene(SPOT, map_size=map_size, **options)
     sides = []
-    window = shadows._caster_window
+    window = buffers._caster_window
 
     def spy(extent, size, corners):
         got = window(extent, size, corners)
         sides.append((got[1], size))
         return got
-    monkeypatch.setattr(shadows, "_caster_window", spy)
+    monkeypatch.setattr(buffers, "_caster_window", spy)
     lean = renderer.render(scene).pixels.copy()
     (side, size), = sides
-    assert size == map_size and side % shadows.WINDOW_STEP == 0 and side <= 0.5 * map_size
-    monkeypatch.setattr(shadows, "_caster_window", lambda extent, size, corners: (extent, size))
+    assert size == map_size and side % buffers.WINDOW_STEP == 0 and side <= 0.5 * map_size
+    monkeypatch.setattr(buffers, "_caster_window", lambda extent, size, corners: (extent, size))
     full = renderer.render(scene).pixels.copy()
     assert np.array_equal(lean, full)
 
@@ -171,12 +171,12 @@ def test_a_spot_buffer_is_only_as_large_as_its_casters_and_draws_the_same(render
 def test_a_directional_buffer_is_a_window_of_the_same_grid(renderer, monkeypatch):
     scene = ground_scene(DIRECTIONAL, map_size=2048)
     sides = []
-    window = shadows._caster_window
-    monkeypatch.setattr(shadows, "_caster_window",
+    window = buffers._caster_window
+    monkeypatch.setattr(buffers, "_caster_window",
                         lambda *a: sides.append(window(*a)[1]) or window(*a))
     lean = renderer.render(scene).pixels.copy()
     assert sides and sides[0] <= 1024
-    monkeypatch.setattr(shadows, "_caster_window", lambda extent, size, xy: (extent, size))
+    monkeypatch.setattr(buffers, "_caster_window", lambda extent, size, xy: (extent, size))
     assert np.array_equal(lean, renderer.render(scene).pixels)
 
 
@@ -185,7 +185,7 @@ def test_a_caster_reaching_behind_the_spot_gets_the_full_buffer():
     scene = Scene.model_validate({"lights": [light], "shadows": {"technique": "map", "map_size": 512},
                                   "objects": [{"shape": "box", "size": [1, 8, 1]}, {"shape": "plane"}]})
     box = np.array([[x, y, z] for x in (-.5, .5) for y in (-4, 4) for z in (-.5, .5)], dtype=float)
-    setup = shadows.fit_spot(scene.lights[0], np.zeros(3), [box], [box], 512)
+    setup = buffers.fit_spot(scene.lights[0], np.zeros(3), [box], [box], 512)
     assert setup.size == (512, 512)
 
 

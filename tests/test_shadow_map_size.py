@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from renderer import shadows
+from renderer.shadows import buffers
 from renderer.limits import get_limits
 from renderer.pipeline import Renderer
 from renderer.scene import Scene
@@ -24,7 +24,7 @@ def scene(width, height, light=SPOT, **shadows):
 def buffer_sizes(r: Renderer, data: dict) -> set[tuple[int, int]]:
     """Texture sizes of the depth buffers one render of `data` drew into, at full size.
 
-    The caller turns off the casters' window (`shadows._caster_window`), which
+    The caller turns off the casters' window (`shadows.buffers._caster_window`), which
     otherwise keeps only the part of this grid that the casters reach
     (tests/test_shadow_casters.py).
     """
@@ -48,7 +48,7 @@ def test_pcf_gets_twice_the_density(width, want):
 
 
 def test_rendered_buffers_have_the_automatic_and_the_given_size(monkeypatch):
-    monkeypatch.setattr(shadows, "_caster_window", lambda extent, size, xy: (extent, size))
+    monkeypatch.setattr(buffers, "_caster_window", lambda extent, size, xy: (extent, size))
     r = Renderer()
     try:
         assert buffer_sizes(r, scene(512, 64)) == {(1024, 1024)}

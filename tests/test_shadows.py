@@ -129,7 +129,7 @@ def pixel_footprint(P):
 def sphere_scene(light, technique="map", map_size=512, s=1.0, layer="shadow", ground_casts=False, **shadows):
     """A sphere above a plane. ground_casts: also a tiny receiver under the plane, out of
     view and in no light's path to the plane, so that the plane itself stays in the depth
-    pass (a ground with nothing beneath it is left out: `shadows.plane_can_occlude`) and
+    pass (a ground with nothing beneath it is left out: `shadows.participants.plane_can_occlude`) and
     its own depths are what the bias must keep it from shadowing itself with."""
     r, h = 0.6 * s, 1.5 * s
     occ = [{"kind": "sphere", "centre": (0.0, h, 0.0), "radius": r}]

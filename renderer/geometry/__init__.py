@@ -105,7 +105,7 @@ def shape_bounds(obj) -> np.ndarray:
 
     They contain the tessellation's (`bounds`), which lies on or inside the
     exact surface; a mesh's are its vertices'. Used where a decision must be
-    made from the scene before any geometry is built (`shadows.buffered_objects`).
+    made from the scene before any geometry is built (`shadows.participants.buffered_objects`).
     """
     shape = obj.shape
     if shape == "sphere":

@@ -1,10 +1,10 @@
 """Planar (projected) shadows: per-light screen-space masks of the casters projected onto the plane.
 
 Every casting object is drawn with the camera's view-projection times the
-planar projection from light k (`shadows.planar_projection`) into channel
+planar projection from light k (`shadows.planar.planar_projection`) into channel
 k % 4 of an RGBA8 mask k // 4 of the output's size, cleared to 1: covered
 pixels become 0, so overlapping shadows of one light darken once. The
-plane's receivers (objects lying in the plane, `shadows.planar_receiver`)
+plane's receivers (objects lying in the plane, `shadows.planar.planar_receiver`)
 read their pixel of the mask as the light's visibility. Parts of casters
 below the plane are discarded per fragment; lights at or below the plane
 leave their channel at 1.
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import moderngl
 
-from .. import shadows
+from ..shadows import planar
 from ..frame_plan import FramePlan
 from ..gpu.programs import Programs
 from ..gpu.targets import MaskTargets
@@ -25,10 +25,10 @@ def render_masks(ctx: moderngl.Context, plan: FramePlan, programs: Programs,
     """The masks of the plan's shadowed lights (in global shadow order), one texture per four lights."""
     scene, camera, lights = plan.scene, plan.camera, plan.shadowed_lights
     plane = scene.shadows.plane
-    pi = shadows.plane_vector(plane, camera.eye)
+    pi = planar.plane_vector(plane, camera.eye)
     key, program = programs.caster(planar=True)
     casters = [(it.model, it.geometry.vertex_array(program, key, flat=False))
-               for it in plan.items if it.obj.cast_shadows and not shadows.planar_receiver(it.obj, plane)]
+               for it in plan.items if it.obj.cast_shadows and not planar.planar_receiver(it.obj, plane)]
     program["u_plane"].value = tuple(float(x) for x in pi)
     size = (scene.width, scene.height)
     textures = []
@@ -40,7 +40,7 @@ def render_masks(ctx: moderngl.Context, plan: FramePlan, programs: Programs,
             fbo.color_mask = (True, True, True, True)
             fbo.clear(1.0, 1.0, 1.0, 1.0)
             for k in range(slot * 4, min(len(lights), slot * 4 + 4)):
-                proj = shadows.planar_projection(pi, shadows.light_vector(lights[k], camera.eye))
+                proj = planar.planar_projection(pi, planar.light_vector(lights[k], camera.eye))
                 if proj is None or not casters:
                     continue
                 fbo.color_mask = tuple(c == k % 4 for c in range(4))

@@ -12,7 +12,9 @@ import dataclasses
 import numpy as np
 import moderngl
 
-from .. import culling, shadows
+from .. import culling
+from ..shadows import buffers
+from ..shadows.planar import light_vector
 from ..frame_plan import FramePlan
 from ..gpu.programs import Programs
 from ..gpu.targets import ShadowTargets
@@ -73,9 +75,9 @@ def render(ctx: moderngl.Context, plan: FramePlan, programs: Programs, targets: 
     if not lights:
         return None
     scene, eye = plan.scene, plan.camera.eye
-    offset, bias = shadows.bias_params(scene)
+    offset, bias = buffers.bias_params(scene)
     sh = scene.shadows
-    vectors = np.array([shadows.light_vector(l, eye) for l in lights])
+    vectors = np.array([light_vector(l, eye) for l in lights])
     if sh.technique == "planar":
         textures = planar_pass.render_masks(ctx, plan, programs, targets.masks)
         return ShadowFrame("planar", lights, textures, [], vectors, offset, bias, sh.pcf_radius)
@@ -91,16 +93,16 @@ def render(ctx: moderngl.Context, plan: FramePlan, programs: Programs, targets: 
         drawn.append(keep)
         kept_boxes = [casters[i].corners for i in keep]
         if isinstance(l, DirectionalLight):
-            setups.append(shadows.fit_directional(l, eye, caster_boxes, receiver_boxes, map_size, kept_boxes))
+            setups.append(buffers.fit_directional(l, eye, caster_boxes, receiver_boxes, map_size, kept_boxes))
         elif isinstance(l, PointLight):
-            setups.append(shadows.fit_point(l, eye, caster_boxes, receiver_boxes, map_size, max_texture_size))
+            setups.append(buffers.fit_point(l, eye, caster_boxes, receiver_boxes, map_size, max_texture_size))
         else:
-            setups.append(shadows.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size, kept_boxes))
+            setups.append(buffers.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size, kept_boxes))
     key, program = programs.caster(planar=False)
     needed = sorted({i for keep in drawn for i in keep})
     vaos = {i: casters[i].geometry.vertex_array(program, key, flat=False) for i in needed}
     fronts = {i: casters[i].front_face for i in needed}
-    ctx.polygon_offset = shadows.POLYGON_OFFSET if bias < 0 else (0.0, 0.0)
+    ctx.polygon_offset = buffers.POLYGON_OFFSET if bias < 0 else (0.0, 0.0)
     # Seen from a light outside it, a closed caster's nearest surface is a front face, so
     # its back faces cannot lower the buffer's depths and are culled. Not under the
     # automatic bias: the slope-scaled offset pushes a grazing front face back without

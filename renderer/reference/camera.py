@@ -15,22 +15,13 @@ import math
 import numpy as np
 
 from ..scene import Camera, Scene
+from ..vectors import unit
 
 # The GL path's automatic depth range (docs/lighting.md): far just beyond the farthest bound corner,
 # near the nearest depth a visible point can have, never below far·1e-5. Only the `depth`
 # layer shows these numbers, so the reference needs them only there.
 _FAR_MARGIN = 1e-3
 _NEAR_FLOOR = 1e-5
-
-
-def unit(v: np.ndarray) -> np.ndarray:
-    """Unit vector(s) along the last axis, robust to huge and tiny components."""
-    v = np.asarray(v, dtype=np.float64)
-    m = np.abs(v).max(axis=-1, keepdims=True)
-    m = np.where(m > 0, m, 1.0)
-    w = v / m
-    n = np.linalg.norm(w, axis=-1, keepdims=True)
-    return w / np.where(n > 0, n, 1.0)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -29,7 +29,8 @@ import numpy as np
 
 from ..scene import Scene
 from . import deadline as clock
-from .camera import RayCamera, unit
+from .camera import RayCamera
+from ..vectors import unit
 from .lighting import _HUGE
 from .objects import PreparedObject, prepare, scene_scale
 from .render import _Caster, _footprint, _uv_differentials, srgb_encode

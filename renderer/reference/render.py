@@ -16,7 +16,8 @@ import numpy as np
 
 from ..scene import Scene
 from . import deadline as clock
-from .camera import RayCamera, unit
+from .camera import RayCamera
+from ..vectors import unit
 from .deadline import ReferenceTimeout, ReferenceTooCostly
 from .objects import PreparedObject, prepare, scene_scale
 from .shadows import casting_lights

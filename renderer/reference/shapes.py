@@ -20,7 +20,7 @@ import dataclasses
 
 import numpy as np
 
-from .camera import unit
+from ..vectors import unit
 
 TAU = 2.0 * np.pi
 

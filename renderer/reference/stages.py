@@ -23,7 +23,8 @@ import dataclasses
 import numpy as np
 
 from ..scene import Scene
-from .camera import RayCamera, unit
+from .camera import RayCamera
+from ..vectors import unit
 from .lighting import LightTerms, ambient_term, direct_terms
 from .objects import PreparedObject
 from .shadows import casting_lights, planar_receiver, visibility
