@@ -232,11 +232,20 @@ def test_2m_face_mesh_validates_off_the_event_loop(srv):
     assert first.rss_growth_mb < 1500 and first.seconds < 60
     assert first.worst_healthz_ms < HEALTHZ_MS, first.worst_healthz_ms
     etag = first.result.headers["etag"]
+    time.sleep(1.0)
+    settled = srv.rss_mb()      # what the render keeps (its caches) and the validation worker keeps
     again = record("2 M-face inline mesh (27 MB), validated, If-None-Match its ETag",
                    measure(srv, lambda: post(srv.url + "/render", body, headers={"If-None-Match": etag})))
     assert again.result.status == 304
     assert again.rss_growth_mb < 1200 and again.seconds < 30
     assert again.worst_healthz_ms < HEALTHZ_MS, again.worst_healthz_ms
+    time.sleep(1.0)
+    # Validations of large bodies do not pile up: the worker hands its heap back (or is replaced),
+    # and what the server's heap keeps of one body's buffers the next reuses.
+    settled_again = srv.rss_mb()
+    third = post(srv.url + "/render", body, headers={"If-None-Match": etag})
+    time.sleep(1.0)
+    assert third.status == 304 and srv.rss_mb() - settled_again < 40, (settled, settled_again, srv.rss_mb())
 
 
 def test_a_1_mib_body_validates_in_a_thread_without_blocking(srv):
