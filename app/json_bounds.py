@@ -31,7 +31,7 @@ import numpy as np
 
 from renderer.limits import Limits
 
-# No JSON value of a scene nests deeper than 5 (objects → mesh → faces → row is 4).
+# No JSON value of a scene nests deeper than 7 (objects → box → texture → procedural → colors → colour).
 MAX_DEPTH = 32
 # The scene model's widest object has 14 fields and its longest list other than the keyed
 # ones of `list_bounds` is a 16-number matrix (tests/test_hostile_http.py checks both).
@@ -86,11 +86,9 @@ class ShapeScanner:
         self._stack: list[_Open] = []
         self._tail = b""            # the last bytes seen, for the key in front of a list
         self._broken = False        # not JSON: the parser will say where
-        self.scanned = 0
 
     def feed(self, data: bytes) -> None:
         if not data or self._broken:
-            self.scanned += len(data)
             return
         kinds = np.frombuffer(data.translate(_KIND_TABLE), dtype=np.int8)
         pos = np.flatnonzero(kinds)
@@ -106,7 +104,6 @@ class ShapeScanner:
         if pos.size:
             self._tokens(data, pos, kinds[pos])
         self._tail = (self._tail + data[-_LOOKBACK:])[-_LOOKBACK:]
-        self.scanned += len(data)
 
     def _real_quotes(self, b: np.ndarray) -> np.ndarray:
         """Positions of the quotes that open or close strings (not escaped by an odd run of backslashes)."""
