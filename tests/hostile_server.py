@@ -178,8 +178,13 @@ def _watch(pid: int, host: str, port: int, healthz_timeout: float, stop: threadi
     errors: list = []
 
     def sample_rss():
+        # The tree is walked every 100 ms (every thread's children file of every process), the
+        # resident sizes of its processes read every 10 ms: the watcher's own load stays small.
+        tree, walked = _tree(pid), time.monotonic()
         while not stop.is_set():
-            peak[0] = max(peak[0], _tree_rss_mb(pid))
+            if time.monotonic() - walked > 0.1:
+                tree, walked = _tree(pid), time.monotonic()
+            peak[0] = max(peak[0], sum(_rss_kb(p) for p in tree) / 1024.0)
             stop.wait(0.01)
 
     def poll_healthz():
