@@ -36,7 +36,8 @@ class CameraSetup:
 
 
 def camera_basis(cam: Camera) -> tuple[np.ndarray, np.ndarray]:
-    """(forward, rotation). An `up` parallel to the view uses +z, or +x when the view is along z."""
+    """(forward, rotation (3, 3) rows right, up, back). An `up` parallel to the view uses +z, or +x
+    when the view is along z. The reference camera's basis is this one (`reference.camera`)."""
     eye = np.asarray(cam.position, dtype=np.float64)
     f = unit(np.asarray(cam.target, dtype=np.float64) - eye)
     for up in (unit(cam.up), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])):
@@ -69,12 +70,13 @@ def _fitted_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward) 
     return None
 
 
-def fit_depth_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward, rotation) -> tuple[float, float]:
+def fit_depth_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward) -> tuple[float, float]:
     """The camera's near/far from world-space boxes (each (8, 3) corners, camera-relative).
 
     Explicit values as given; automatic: far just beyond the farthest corner,
     near the smallest depth any visible point of the boxes can have, bounded
-    below by far·1e-5 (where the eye is inside a box).
+    below by far·1e-5 (where the eye is inside a box). The reference's `depth`
+    layer maps depths by this same range (`reference.camera.RayCamera.depth_range`).
     """
     fitted = _fitted_range(cam, aspect, boxes, forward)
     near, far = fitted if fitted is not None else (0.1, 100.0)
@@ -124,7 +126,7 @@ def setup_camera(cam: Camera, width: int, height: int, world_boxes: list[np.ndar
     forward, rotation = camera_basis(cam)
     aspect = width / height
     rel = [b - eye for b in world_boxes]
-    near, far = fit_depth_range(cam, aspect, rel, forward, rotation)
+    near, far = fit_depth_range(cam, aspect, rel, forward)
     bn, bf = depth_buffer_range(cam, aspect, rel, forward, near, far)
     if cam.projection == "perspective":
         proj = perspective_fov(cam.fov, aspect, bn, bf)

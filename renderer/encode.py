@@ -34,16 +34,27 @@ _PNG_LEVEL = {"fast": 1, "small": 9}
 _WEBP_METHOD = {"fast": 0, "small": 6}
 
 
+# The IEC 61966-2-1 (sRGB) curve: linear below the limit, a power law with offset above. The
+# shaders' srgb_encode reads these same numbers (`gpu.shader_source.SPEC_DEFINES`).
+SRGB_LINEAR_LIMIT = 0.0031308      # linear value where the curve turns
+SRGB_ENCODED_LIMIT = 0.04045       # its encoded value
+SRGB_SLOPE = 12.92
+SRGB_GAMMA = 2.4
+SRGB_SCALE = 1.055
+SRGB_OFFSET = 0.055
+
+
 def srgb_encode(c: np.ndarray) -> np.ndarray:
     """The exact IEC 61966-2-1 encoding of linear values in [0, 1] (any shape)."""
     c = np.clip(np.asarray(c, dtype=np.float64), 0.0, 1.0)
-    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
+    return np.where(c <= SRGB_LINEAR_LIMIT, SRGB_SLOPE * c,
+                    SRGB_SCALE * np.power(c, 1.0 / SRGB_GAMMA) - SRGB_OFFSET)
 
 
 def srgb_decode(c: np.ndarray) -> np.ndarray:
     """The inverse of :func:`srgb_encode`, for values in [0, 1]."""
     c = np.clip(np.asarray(c, dtype=np.float64), 0.0, 1.0)
-    return np.where(c <= 0.04045, c / 12.92, np.power((c + 0.055) / 1.055, 2.4))
+    return np.where(c <= SRGB_ENCODED_LIMIT, c / SRGB_SLOPE, np.power((c + SRGB_OFFSET) / SRGB_SCALE, SRGB_GAMMA))
 
 
 def fast_png_writer() -> str:

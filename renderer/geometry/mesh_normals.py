@@ -31,16 +31,26 @@ def unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.where(zero[:, None], 0.0, w / np.where(n == 0, 1.0, n)), zero
 
 
-def mesh_surface(vertices: np.ndarray, faces: np.ndarray, normals, uvs) -> Surface:
-    fn = face_normals(vertices, faces)
-    fn_unit, _ = unit_rows(fn)
+def vertex_normals(vertices: np.ndarray, faces: np.ndarray, fn: np.ndarray, normals) -> tuple[np.ndarray, np.ndarray]:
+    """(unit vertex normals (n, 3), mask (n,) of vertices whose normal vanishes).
+
+    vertices (n, 3), faces (m, 3); fn: their unnormalised face normals (m, 3) (`face_normals`); normals: the
+    mesh's own (n, 3), or None to average the adjacent faces' by area. Where
+    the mask is set, each corner takes its face's normal: the GL path splits
+    those vertices (`mesh_surface`), the reference picks per corner.
+    """
     if normals is None:
         acc = np.zeros_like(vertices)
         for k in range(3):
             np.add.at(acc, faces[:, k], fn)
-        vn, bad = unit_rows(acc)
-    else:
-        vn, bad = unit_rows(np.asarray(normals, dtype=np.float64))
+        return unit_rows(acc)
+    return unit_rows(np.asarray(normals, dtype=np.float64))
+
+
+def mesh_surface(vertices: np.ndarray, faces: np.ndarray, normals, uvs) -> Surface:
+    fn = face_normals(vertices, faces)
+    fn_unit, _ = unit_rows(fn)
+    vn, bad = vertex_normals(vertices, faces, fn, normals)
     uv = np.zeros((len(vertices), 2)) if uvs is None else np.asarray(uvs, dtype=np.float64)
     closed = bounds_a_solid(vertices, faces)
     if not bad.any():

@@ -43,15 +43,21 @@ def vertex_tangents(s: Surface) -> tuple[np.ndarray, np.ndarray]:
     if s.dpdu is not None and s.dpdv is not None:
         return s.dpdu, s.dpdv
     pu, pv = triangle_tangents(s.positions, s.uvs, s.faces)
-    p = s.positions[s.faces]
+    return area_weighted(s.positions, s.faces, pu, pv)
+
+
+def area_weighted(positions: np.ndarray, faces: np.ndarray, pu: np.ndarray, pv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A mesh's vertex tangents (n, 3) each: the area-weighted average of the adjacent triangles'
+    (pu, pv), each (m, 3) (docs/textures.md). The reference averages its own triangles' the same way."""
+    p = positions[faces]
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
-    acc_u = np.zeros_like(s.positions)
-    acc_v = np.zeros_like(s.positions)
-    weight = np.zeros(len(s.positions))
+    acc_u = np.zeros_like(positions)
+    acc_v = np.zeros_like(positions)
+    weight = np.zeros(len(positions))
     for k in range(3):
-        np.add.at(acc_u, s.faces[:, k], pu * area[:, None])
-        np.add.at(acc_v, s.faces[:, k], pv * area[:, None])
-        np.add.at(weight, s.faces[:, k], area)
+        np.add.at(acc_u, faces[:, k], pu * area[:, None])
+        np.add.at(acc_v, faces[:, k], pv * area[:, None])
+        np.add.at(weight, faces[:, k], area)
     w = np.where(weight > 0, weight, 1.0)[:, None]
     return acc_u / w, acc_v / w
 

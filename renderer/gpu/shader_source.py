@@ -12,7 +12,9 @@ import functools
 import re
 from pathlib import Path
 
+from .. import encode
 from ..package_data import package_folder
+from ..shadows.buffers import CUBE_FACES
 
 # The installed `renderer/shaders/` or, in a source checkout, the top-level `shaders/` (package_data).
 SHADER_DIR = package_folder("renderer", "shaders")
@@ -81,10 +83,30 @@ def resolve(entry: str) -> tuple[str, list[str]]:
     return "\n".join(lines) + "\n", files
 
 
+def _vec3s(rows) -> str:
+    return ", ".join("vec3(" + ", ".join(repr(float(x)) for x in row) + ")" for row in rows)
+
+
+# The spec's numbers that the shaders read, generated from the Python that decides them: the
+# sRGB curve (`encode`) and the point-light atlas's faces (`shadows.buffers.CUBE_FACES`). The same
+# for every program, so no part of the program-cache key.
+SPEC_DEFINES = {
+    "SRGB_LINEAR_LIMIT": repr(encode.SRGB_LINEAR_LIMIT),
+    "SRGB_SLOPE": repr(encode.SRGB_SLOPE),
+    "SRGB_GAMMA": repr(encode.SRGB_GAMMA),
+    "SRGB_SCALE": repr(encode.SRGB_SCALE),
+    "SRGB_OFFSET": repr(encode.SRGB_OFFSET),
+    "CUBE_FORWARD_TABLE": _vec3s(forward for forward, _ in CUBE_FACES),
+    "CUBE_UP_TABLE": _vec3s(up for _, up in CUBE_FACES),
+}
+
+
 def compose(entry: str, defines: dict[str, str], stage: str) -> tuple[str, list[str]]:
-    """The full source of one stage: #version, the feature defines, the stage define, the body."""
+    """The full source of one stage: #version, the spec's constants, the feature defines, the
+    stage define, the body."""
     body, files = resolve(entry)
     head = [GLSL_VERSION, f"#define SHADER_STAGE_{stage.upper()}"]
+    head += [f"#define {k} {v}" for k, v in SPEC_DEFINES.items()]
     head += [f"#define {k} {v}".rstrip() for k, v in sorted(defines.items())]
     return "\n".join(head) + "\n" + body, files
 

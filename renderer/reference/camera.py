@@ -1,11 +1,15 @@
 """The reference camera: one ray per pixel (sub)sample, derived from the spec.
 
-Conventions (the specification's, re-derived here): vertical field of view,
-aspect = width / height, pixel (col, row) has its centre at (col + ½, row + ½)
-with row 0 at the top; an `up` parallel to the view is replaced by world +z,
-or +x when the view itself is along z. Automatic near/far include everything
-in front of the eye (the reference clips nothing); explicit near/far clip
-at those eye depths, as the GL path's depth range does.
+Conventions (the specification's): vertical field of view, aspect = width /
+height, pixel (col, row) has its centre at (col + ½, row + ½) with row 0 at
+the top. Two of the spec's decisions are the GL path's own functions, imported
+(`renderer.camera_setup`): the basis, where an `up` parallel to the view is
+replaced by world +z, or +x when the view itself is along z (`camera_basis`),
+and the automatic depth range the `depth` layer maps (`fit_depth_range`).
+The rays themselves are cast here (mirroring shaders/chunks/transform_vertex.glsl's
+projection): automatic near/far include everything in front of the eye (the
+reference clips nothing); explicit near/far clip at those eye depths, as the
+GL path's depth range does.
 """
 from __future__ import annotations
 
@@ -14,15 +18,9 @@ import math
 
 import numpy as np
 
+from ..camera_setup import camera_basis, fit_depth_range
 from ..scene import Camera, Scene
 from ..vectors import unit
-
-# The GL path's automatic depth range (docs/lighting.md): far just beyond the farthest bound corner,
-# near the nearest depth a visible point can have, never below far·1e-5. Only the `depth`
-# layer shows these numbers, so the reference needs them only there.
-_FAR_MARGIN = 1e-3
-_NEAR_FLOOR = 1e-5
-
 
 @dataclasses.dataclass(frozen=True)
 class RayCamera:
@@ -40,22 +38,17 @@ class RayCamera:
     half_h: float            # half the image-plane height at unit depth (perspective) or in units (ortho)
     near: float | None       # explicit clip depths; None = automatic
     far: float | None
+    camera: Camera           # the scene's, for the automatic depth range
 
     @classmethod
     def from_scene(cls, scene: Scene) -> "RayCamera":
         cam: Camera = scene.camera
         eye = np.asarray(cam.position, dtype=np.float64)
-        f = unit(np.asarray(cam.target, dtype=np.float64) - eye)
-        r = None
-        for up in (unit(np.asarray(cam.up, dtype=np.float64)), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])):
-            c = np.cross(f, up)
-            if np.linalg.norm(c) > 1e-6:
-                r = c / np.linalg.norm(c)
-                break
-        u = np.cross(r, f)
+        f, rotation = camera_basis(cam)
+        r, u = rotation[0], rotation[1]
         ortho = cam.projection == "orthographic"
         half = cam.height / 2.0 if ortho else math.tan(math.radians(cam.fov) / 2.0)
-        return cls(eye, r, u, f, scene.width, scene.height, ortho, half, cam.near, cam.far)
+        return cls(eye, r, u, f, scene.width, scene.height, ortho, half, cam.near, cam.far, cam)
 
     @property
     def aspect(self) -> float:
@@ -109,32 +102,8 @@ class RayCamera:
         return unit(self.eye - p)
 
     def depth_range(self, world_corners: list[np.ndarray]) -> tuple[float, float]:
-        """(near, far) of the `depth` layer: explicit values, else the documented automatic fit.
+        """(near, far) of the `depth` layer: the GL path's range (`camera_setup.fit_depth_range`).
 
         world_corners: per object the 8 world corners of its bounds, (8, 3).
         """
-        if world_corners:
-            rel = [c - self.eye for c in world_corners]
-            depth = np.vstack(rel) @ self.forward
-            far = float(depth.max())
-        else:
-            far = -1.0
-        if far <= 0:
-            near, far = 0.1, 100.0
-        else:
-            far *= 1.0 + _FAR_MARGIN
-            if not self.orthographic:
-                cos_corner = 1.0 / math.sqrt(1.0 + self.half_h ** 2 * (1.0 + self.aspect ** 2))
-                dist = min(float(np.linalg.norm(np.clip(0.0, b.min(0), b.max(0)))) for b in rel)
-                nearest = dist * cos_corner * (1.0 - _FAR_MARGIN)
-            else:
-                nearest = float(depth.min()) * (1.0 - _FAR_MARGIN) if depth.min() > 0 else 0.0
-            near = max(nearest, far * _NEAR_FLOOR)
-        if self.near is not None:
-            near = self.near
-            far = max(far, near * 2.0) if self.far is None else far
-        if self.far is not None:
-            far = self.far
-            if self.near is None:
-                near = min(near, far * 0.5)
-        return near, far
+        return fit_depth_range(self.camera, self.aspect, [c - self.eye for c in world_corners], self.forward)

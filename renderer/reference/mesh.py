@@ -3,7 +3,8 @@
 Vertex normals, when a mesh has none, are the area-weighted average of the
 adjacent faces' normals (the sum of the unnormalised cross products); where
 that sum (or a supplied normal) vanishes, each corner takes its own face's
-normal. This is the rule of docs/lighting.md, computed here per corner.
+normal. This is the rule of docs/lighting.md, one function with the GL path
+(`geometry.mesh_normals.vertex_normals`), applied here per corner.
 
 Rays are traced through a binary BVH of axis-aligned boxes (median splits
 along the longest axis, leaves of at most ``LEAF`` triangles), traversed
@@ -15,6 +16,8 @@ import dataclasses
 
 import numpy as np
 
+from ..geometry.mesh_normals import unit_rows, vertex_normals
+from ..geometry.tangents import area_weighted
 from . import deadline
 from .shapes import Surface
 
@@ -25,16 +28,6 @@ LEAF = 16
 # reach; one ray-triangle test in a leaf 0.2 µs (4,096 rays × 20 k identical triangles: 16 s).
 NODE_S = 4e-5
 TEST_S = 2e-7
-
-
-def _unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(unit rows, mask of rows with no direction)."""
-    m = np.abs(v).max(axis=-1, keepdims=True)
-    zero = ~(m[..., 0] > 0) | ~np.isfinite(m[..., 0])
-    w = v / np.where(zero[..., None], 1.0, m)
-    n = np.linalg.norm(w, axis=-1, keepdims=True)
-    zero |= n[..., 0] < 1e-12
-    return np.where(zero[..., None], 0.0, w / np.where(n > 0, n, 1.0)), zero
 
 
 @dataclasses.dataclass
@@ -86,15 +79,9 @@ class TriangleMesh:
         self.e1 = p[:, 1] - p[:, 0]
         self.e2 = p[:, 2] - p[:, 0]
         cross = np.cross(self.e1, self.e2)
-        self.face_normal, degenerate = _unit_rows(cross)
+        self.face_normal, degenerate = unit_rows(cross)
         self.centroid = p.mean(axis=1)
-        if normals is None:
-            acc = np.zeros_like(self.v)
-            for k in range(3):
-                np.add.at(acc, self.f[:, k], cross)
-            vn, bad = _unit_rows(acc)
-        else:
-            vn, bad = _unit_rows(np.asarray(normals, dtype=np.float64))
+        vn, bad = vertex_normals(self.v, self.f, cross, normals)     # the spec's rule, the GL path's
         corner = vn[self.f]                                        # (m, 3, 3)
         corner_bad = bad[self.f]
         self.corner_normals = np.where(corner_bad[..., None], self.face_normal[:, None, :], corner)
@@ -157,15 +144,8 @@ class TriangleMesh:
         """
         if self._corner_tangents is None:
             pu, pv = self.triangle_uv_derivatives(np.arange(len(self.f)))
-            area = 0.5 * np.linalg.norm(np.cross(self.e1, self.e2), axis=1)
-            acc_u, acc_v = np.zeros_like(self.v), np.zeros_like(self.v)
-            weight = np.zeros(len(self.v))
-            for k in range(3):
-                np.add.at(acc_u, self.f[:, k], pu * area[:, None])
-                np.add.at(acc_v, self.f[:, k], pv * area[:, None])
-                np.add.at(weight, self.f[:, k], area)
-            w = np.where(weight > 0, weight, 1.0)[:, None]
-            self._corner_tangents = ((acc_u / w)[self.f], (acc_v / w)[self.f])
+            vu, vv = area_weighted(self.v, self.f, pu, pv)             # the spec's average, the GL path's
+            self._corner_tangents = (vu[self.f], vv[self.f])
         cu, cv = self._corner_tangents
         return cu[tri], cv[tri]
 

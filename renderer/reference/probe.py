@@ -33,7 +33,8 @@ from .camera import RayCamera
 from ..vectors import unit
 from .lighting import _HUGE
 from .objects import PreparedObject, prepare, scene_scale
-from .render import _Caster, _footprint, _uv_differentials, srgb_encode
+from ..encode import srgb_encode
+from .render import _Caster, _footprint, _uv_differentials
 from .stages import Breakdown, fragment_stage
 
 # The layers whose colour is the lighting equation (or part of it): the ones a probe explains.

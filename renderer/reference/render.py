@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from ..encode import srgb_encode
 from ..scene import Scene
 from . import deadline as clock
 from .camera import RayCamera
@@ -52,11 +53,6 @@ class ReferenceImage:
     shadow_edges: np.ndarray
     casting_lights: list
     ms: float
-
-
-def srgb_encode(c: np.ndarray) -> np.ndarray:
-    c = np.clip(c, 0.0, 1.0)
-    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
 
 
 def _neighbour_differs(a: np.ndarray) -> np.ndarray:

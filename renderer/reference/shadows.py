@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..scene import DirectionalLight, Scene
+from ..shadows.participants import light_casts
 from . import deadline
 
 _OFFSET = 1e-7     # shadow-ray start offset along the geometric normal, relative to the scene size
@@ -30,9 +31,7 @@ def _unit(v):
 
 def casting_lights(scene: Scene) -> list[int]:
     """Indices of the lights whose visibility is tested (none when technique is "none")."""
-    if scene.shadows.technique == "none":
-        return []
-    return [i for i, l in enumerate(scene.lights) if l.cast_shadows]
+    return [i for i, l in enumerate(scene.lights) if light_casts(scene, l)]
 
 
 def planar_receiver(prep, scene: Scene, scale: float) -> bool:

@@ -141,6 +141,8 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
     replace = tex is not None and prep.obj.texture.mode == "replace"
 
     # The shading normal m (before the two-sided flip) and where the equation is evaluated.
+    # Mirrors shaders/chunks/normal_fragment.glsl and bump_fragment.glsl (flat: bump_pars_vertex.glsl's
+    # per-triangle tangents), computed here from the exact surface.
     bary = prep.shape.barycentric(p_obj, part) if prep.is_mesh else None
     gouraud = prep.mode == "gouraud"
     if prep.mode == "exact":
@@ -167,6 +169,7 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         P_shade = P
     N = _flip(m, front)
 
+    # Visibility by shadow rays: what shadowmap_fragment.glsl / planar_mask_fragment.glsl approximate.
     lights = casting_lights(scene)
     receives = prep.obj.receive_shadows and (scene.shadows.technique != "planar"
                                              or planar_receiver(prep, scene, scale))
@@ -179,6 +182,7 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
     specular = np.zeros_like(P)
     terms = factors = None
     corners = {} if explain else None
+    # The direct terms: lights_fragment.glsl per pixel, gouraud_vertex.glsl per vertex.
     if lit_layer and scene.lights and not replace and layer != "ambient":
         if gouraud:
             terms, corner_n = vertex_stage(scene, cam, prep, part, front, with_specular, corners)
@@ -201,6 +205,7 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         N = unit(np.einsum("ij,ijk->ik", bary, corner_n))
     ambient = np.broadcast_to(ambient_term(scene, mat), P.shape).copy()
 
+    # Texture and layer: texture_fragment.glsl, then layer_fragment.glsl and output_fragment.glsl.
     T = None
     if tex is not None and layer in ("combined", "ambient", "diffuse", "uv"):
         st = tex.lookup(surf.uv)

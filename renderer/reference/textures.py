@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..encode import srgb_decode
 from ..scene import TextureSource
 
 LUMA = np.array([0.2126, 0.7152, 0.0722])
@@ -96,7 +97,7 @@ class TextureSampler:
         if src.image is not None:
             tex = src.pixels[..., :3].astype(np.float64) / 255.0
             if decode_srgb:
-                tex = np.where(tex <= 0.04045, tex / 12.92, ((tex + 0.055) / 1.055) ** 2.4)
+                tex = srgb_decode(tex)     # the spec's curve (renderer.encode), as the GPU's sRGB texture decodes
             self.levels = mip_pyramid(tex) if src.filter == "mipmap" else [tex]
         # Piecewise constant: point sampling resolves its jumps only to the coordinates' precision.
         self.discontinuous = (src.filter == "nearest") if src.image is not None \

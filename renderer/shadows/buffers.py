@@ -25,7 +25,8 @@ NORMAL_OFFSET_TEXELS = 1.0
 POLYGON_OFFSET = (1.5, 4.0)
 
 # Cube faces of a point light's shadow atlas: (forward, up); face f sits at tile
-# (f % 3, f // 3) of a 3 × 2 atlas. shaders/chunks/shadowmap_pars_fragment.glsl holds the same table.
+# (f % 3, f // 3) of a 3 × 2 atlas. The shaders' CUBE_FORWARD / CUBE_UP are generated from it
+# (`gpu.shader_source.SPEC_DEFINES`).
 CUBE_FACES = (
     ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
     ((-1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),

@@ -25,11 +25,19 @@ def shadows_active(scene: Scene) -> bool:
     return scene.shadows.technique != "none" and any(o.cast_shadows for o in scene.objects)
 
 
+def light_casts(scene: Scene, light) -> bool:
+    """Whether `light` casts shadows: it asks to, under a technique other than `none`.
+
+    The reference tests the visibility of these lights (`reference.shadows.casting_lights`).
+    """
+    return scene.shadows.technique != "none" and light.cast_shadows
+
+
 def shadowed_lights(scene: Scene) -> tuple[list, list, list]:
-    """(directional, point, spot) shadowed lights, in the order of the shader's arrays."""
+    """(directional, point, spot) casting lights, in the order of the shader's arrays, when an object casts."""
     if not shadows_active(scene):
         return [], [], []
-    return tuple([l for l in group if l.cast_shadows] for group in grouped_lights(scene))
+    return tuple([l for l in group if light_casts(scene, l)] for group in grouped_lights(scene))
 
 
 def shadow_features(scene: Scene, obj, lit: bool, in_buffer: bool) -> dict:

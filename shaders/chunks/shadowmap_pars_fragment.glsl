@@ -26,11 +26,10 @@ in vec4 v_shadow_clip[NUM_MATRIX_LIGHT_SHADOWS];   // M·(P, 1), map index j (sh
 uniform float u_pcf_radius;                           // in texels
 #endif
 
-// Point lights: a 3 × 2 atlas of 90° faces (forward, up), as renderer/shadows.py CUBE_FACES.
-const vec3 CUBE_FORWARD[6] = vec3[6](vec3(1, 0, 0), vec3(-1, 0, 0), vec3(0, 1, 0), vec3(0, -1, 0),
-                                     vec3(0, 0, 1), vec3(0, 0, -1));
-const vec3 CUBE_UP[6] = vec3[6](vec3(0, 1, 0), vec3(0, 1, 0), vec3(0, 0, 1), vec3(0, 0, 1),
-                                vec3(0, 1, 0), vec3(0, 1, 0));
+// Point lights: a 3 × 2 atlas of 90° faces (forward, up), face f at tile (f % 3, f / 3); the
+// tables are renderer/shadows/buffers.py CUBE_FACES, defined by the composer (SPEC_DEFINES).
+const vec3 CUBE_FORWARD[6] = vec3[6](CUBE_FORWARD_TABLE);
+const vec3 CUBE_UP[6] = vec3[6](CUBE_UP_TABLE);
 
 int cube_face(vec3 d) {
     vec3 a = abs(d);
@@ -116,7 +115,7 @@ float shadow_visibility(int k, vec3 P) {
     }
     // clip(P + offset) = M·(P, 1) + M·(offset, 0): the affine part comes interpolated. No
     // offset at all on a surface no buffer holds under the automatic bias: it cannot
-    // shadow itself (renderer/shadows.py, `shadow_features`).
+    // shadow itself (renderer/shadows/participants.py, `shadow_features`).
     vec4 clip = shadow_light_clip(k, P);
 #if defined(SHADOW_OFFSET_NORMAL)
     clip += u_shadow_matrix[k] * vec4(normal_offset(L, u_shadow_axis[k], prm.x * prm.y * clip.w), 0.0);
