@@ -5,8 +5,8 @@ ray towards −direction) meets no object with `cast_shadows`, else 0.
 
 `planar` keeps that meaning, restricted to what the technique can draw:
 only points of the receivers — objects that receive shadows and whose whole
-surface lies in the plane (a `plane` shape or a mesh, within a relative
-1e-6 of the scene's size; docs/shadows.md) — are darkened, and only by lights
+surface lies in the plane (a `plane` shape or a mesh; the GL path's test,
+`shadows.planar.planar_receiver`) — are darkened, and only by lights
 strictly on the plane's lit (normal) side; points off the plane and lights
 at or below it see no planar shadow. Casters behind the plane (on the side
 away from the light) do not darken it, since the segment to the light
@@ -18,15 +18,11 @@ import numpy as np
 
 from ..scene import DirectionalLight, Scene
 from ..shadows.participants import light_casts
+from ..shadows.planar import planar_receiver as gl_planar_receiver
+from ..vectors import unit
 from . import deadline
 
 _OFFSET = 1e-7     # shadow-ray start offset along the geometric normal, relative to the scene size
-
-
-def _unit(v):
-    v = np.asarray(v, dtype=np.float64)
-    v = v / np.abs(v).max()
-    return v / np.linalg.norm(v)
 
 
 def casting_lights(scene: Scene) -> list[int]:
@@ -34,18 +30,10 @@ def casting_lights(scene: Scene) -> list[int]:
     return [i for i, l in enumerate(scene.lights) if light_casts(scene, l)]
 
 
-def planar_receiver(prep, scene: Scene, scale: float) -> bool:
-    """Whether the prepared object's whole surface lies in the `planar` receiver plane."""
-    if prep.obj.shape == "plane":
-        sx, sz = prep.obj.size
-        local = np.array([[x, 0.0, z] for x in (-sx / 2, sx / 2) for z in (-sz / 2, sz / 2)])
-    elif prep.is_mesh:
-        local = prep.shape.v
-    else:
-        return False
-    world = local @ prep.M[:3, :3].T + prep.M[:3, 3]
-    q = np.asarray(scene.shadows.plane.point, dtype=np.float64)
-    return bool(np.all(np.abs((world - q) @ _unit(scene.shadows.plane.normal)) <= 1e-6 * scale))
+def planar_receiver(prep, scene: Scene) -> bool:
+    """Whether the prepared object's whole surface lies in the `planar` receiver plane: the GL
+    path's own test (`shadows.planar.planar_receiver`), a decision of the spec, not a check."""
+    return gl_planar_receiver(prep.obj, scene.shadows.plane)
 
 
 def occluded(casters, o: np.ndarray, d: np.ndarray, t_max: np.ndarray) -> np.ndarray:
@@ -76,18 +64,18 @@ def visibility(scene: Scene, casters, scale: float, P: np.ndarray, Ng: np.ndarra
     planar = scene.shadows.technique == "planar"
     if planar:
         q = np.asarray(scene.shadows.plane.point, dtype=np.float64)
-        pn = _unit(scene.shadows.plane.normal)
+        pn = unit(scene.shadows.plane.normal)
     for i in lights:
         light = scene.lights[i]
         if planar:
-            above = (-_unit(light.direction) @ pn > 0) if isinstance(light, DirectionalLight) \
+            above = (-unit(light.direction) @ pn > 0) if isinstance(light, DirectionalLight) \
                 else ((np.asarray(light.position) - q) @ pn > 0)
             if not above:
                 continue
         sel = np.arange(n)
         p, ng = P, Ng
         if isinstance(light, DirectionalLight):
-            d = np.broadcast_to(-_unit(light.direction), p.shape).copy()
+            d = np.broadcast_to(-unit(light.direction), p.shape).copy()
         else:
             d = np.asarray(light.position, dtype=np.float64) - p
         side = np.sign(np.einsum("ij,ij->i", ng, d))

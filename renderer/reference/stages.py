@@ -172,7 +172,7 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
     # Visibility by shadow rays: what shadowmap_fragment.glsl / planar_mask_fragment.glsl approximate.
     lights = casting_lights(scene)
     receives = prep.obj.receive_shadows and (scene.shadows.technique != "planar"
-                                             or planar_receiver(prep, scene, scale))
+                                             or planar_receiver(prep, scene))
     vis = visibility(scene, casters, scale, P, Ng, receives)
 
     lit_layer = layer in ("combined", "ambient", "diffuse", "specular")

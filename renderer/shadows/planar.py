@@ -17,7 +17,9 @@ def planar_receiver(obj, plane) -> bool:
     """Whether `obj`'s whole surface lies in the plane (a `plane` shape or a flat mesh there).
 
     These objects are the receivers of `planar` shadows; they never cast onto
-    their own plane.
+    their own plane. "In the plane" is within 10⁻⁶ of the object's extent plus its
+    and the plane point's distance from the origin (float64 rounding there). The
+    reference uses this same test (`reference.shadows.planar_receiver`).
     """
     n = unit(plane.normal)
     p0 = np.asarray(plane.point, dtype=np.float64)
