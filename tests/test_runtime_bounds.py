@@ -363,6 +363,9 @@ def test_healthz_turns_green_again_once_the_hung_thread_finishes():
         assert sup.exhausted is not None
         release.set()
         _wait_for(lambda: client.get("/healthz").status_code == 200, "/healthz green again")
+        # Liveness is not readiness: the replacement thread may still be probing its new context
+        # (llvmpipe's rasteriser finishes the hung frame first), and renders answer 503 until then.
+        _wait_for(lambda: client.get("/readyz").status_code == 200, "/readyz ready again")
         assert client.post("/render", json={"width": 8, "height": 8}).status_code == 200
         _wait_for(lambda: metric(client.get("/metrics").text, "shaded_render_thread_events_total",
                                  event="released") >= 1, "the released event counted")
