@@ -11,9 +11,9 @@ for about 10 ms per megabyte:
 - a mesh's `faces` with more rows than max_triangles_per_mesh, and its
   `vertices`, `normals` or `uvs` with more rows than that many faces can
   index;
-- `objects` and `lights` longer than those (shorter ones are the scene
-  model's to count and word: its pre-checks count them before validating an
-  item);
+- `objects` and `lights` longer than sixteen times the scene's limits
+  (shorter ones are the scene model's to count and word: its pre-checks
+  count them before validating an item);
 - any other list with more than MAX_ITEMS items or any object with more than
   MAX_MEMBERS members (no scene has either), and a nesting deeper than
   MAX_DEPTH.
@@ -55,7 +55,11 @@ def list_bounds(limits: Limits) -> dict[str, tuple[int, str]]:
     return {"faces": (tris, "rows (max_triangles_per_mesh)"),
             **{k: (rows, f"rows ({tris} triangles, max_triangles_per_mesh, index at most {rows} vertices)")
                for k in ("vertices", "normals", "uvs")},
-            **{k: (rows, "items (no list of a scene may have as many)") for k in ("objects", "lights")}}
+            # Sixteen times the scene model's own limit: a list that long is refused here, before it
+            # is parsed (5 M items of `1,` made ≈ 200 MB of Python objects); shorter ones reach the
+            # model, which counts them before validating an item and words the refusal.
+            "objects": (16 * max(limits.max_objects, 1), f"items; the limit is {limits.max_objects} objects"),
+            "lights": (16 * max(limits.max_lights, 1), f"items; the limit is {limits.max_lights} lights")}
 
 
 class ShapeRefused(ValueError):

@@ -92,7 +92,7 @@ class Settings(BaseSettings):
                                 "nodes place them.")
 
     # The renderer's runtime bounds: admission by estimated cost, cache budgets (bytes per worker process).
-    # The budgets' sum (704 MiB) leaves room for a frame's own working set beside them on a 24 GB
+    # The budgets' sum (896 MiB) leaves room for a frame's own working set beside them on a 24 GB
     # box and in a pod limited to 3 GiB running two workers (a worker starts at about 150 MB, the
     # supervisor at 55 MB).
     max_render_cost_s: Optional[float] = Field(
@@ -101,7 +101,9 @@ class Settings(BaseSettings):
     geometry_cache_bytes: int = Field(256 << 20, ge=0, description="Bytes of tessellations and their GPU buffers kept per worker.")
     texture_cache_bytes: int = Field(128 << 20, ge=0, description="Bytes of texture images kept on the GPU per worker.")
     program_cache_bytes: int = Field(128 << 20, ge=0, description="Bytes of shader programs kept per worker (4 MiB each, estimated).")
-    framebuffer_cache_bytes: int = Field(64 << 20, ge=0, description="Bytes of colour and depth targets kept per worker.")
+    framebuffer_cache_bytes: int = Field(
+        256 << 20, ge=0, description="Bytes of colour and depth targets kept per worker (a 4096² target is 128 MiB, "
+                                     "and making one holds the interpreter ≈ 60 ms: the largest image stays kept).")
     shadow_cache_bytes: int = Field(128 << 20, ge=0, description="Bytes of shadow buffers and planar masks kept per worker.")
 
     @model_validator(mode="after")

@@ -40,7 +40,7 @@ class Limits:
     geometry_cache_bytes: int = 256 << 20
     texture_cache_bytes: int = 128 << 20
     program_cache_bytes: int = 128 << 20
-    framebuffer_cache_bytes: int = 64 << 20
+    framebuffer_cache_bytes: int = 256 << 20
     shadow_cache_bytes: int = 128 << 20
 
     @property

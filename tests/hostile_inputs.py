@@ -291,7 +291,7 @@ class Attack:
 
 
 OBJECTS_LOC = ("body", "objects")
-_SCANNED_OBJECTS = "objects has more than 256 items"
+_SCANNED_OBJECTS = "the limit is 256 objects"
 _SCANNED_MEMBERS = "has more than 64 members"
 _SCANNED_LIST = "has more than 64 items"
 
@@ -303,7 +303,7 @@ def scene_attacks() -> list[Attack]:
         Attack("5,000,000-item objects list", lambda: many_items("objects", 5_000_000), 422,
                ("5000000 objects is over the limit of 256", _SCANNED_OBJECTS), OBJECTS_LOC),
         Attack("400,000-item lights list", lambda: many_items("lights", 400_000), 422,
-               ("400000 lights is over the limit of 16", "lights has more than 16 items"), ("body", "lights")),
+               ("400000 lights is over the limit of 16", "the limit is 16 lights"), ("body", "lights")),
         Attack("400,000-number transform matrix",
                lambda: b'{"objects": [{"shape": "box", "transform": {"matrix": [' + b'"a",' * 399_999 + b'"a"]}}]}',
                422, ("matrix needs 16 numbers, got 400000", _SCANNED_LIST), ("body", "objects", 0)),
