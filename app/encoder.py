@@ -70,7 +70,7 @@ class EncodeTimeout(RuntimeError):
 
 
 class EncodeFailed(RuntimeError):
-    """The encoder process died or raised (500, logged)."""
+    """The encoder process died or raised (503, logged)."""
 
 
 def encode_job(header: tuple, payload: bytes) -> bytes:

@@ -56,7 +56,7 @@ class ValidationTimeout(RuntimeError):
 
 
 class ValidatorFailed(RuntimeError):
-    """A worker died or raised something that is not a validation error (500, logged)."""
+    """A worker died or raised something that is not a validation error (503, logged)."""
 
 
 def validate_body(raw: bytes | bytearray, etag_salt: Optional[str], model: Optional[type] = None) -> tuple:

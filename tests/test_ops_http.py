@@ -136,3 +136,26 @@ def test_every_setting_has_a_description_and_a_row_in_the_docs_table():
 @pytest.mark.parametrize("path", ["/healthz", "/readyz", "/metrics"])
 def test_operations_endpoints_are_in_the_schema(client, path):
     assert path in client.get("/openapi.json").json()["paths"]
+
+
+def test_a_failed_worker_is_a_503_never_a_500(monkeypatch):
+    """A validation or encoder worker that dies (killed for its memory, say) is the service's fault:
+    503 with Retry-After, like a renderer fault, and never a 5xx that says "internal error"."""
+    from app.encoder import EncodeFailed
+    from app.validation import ValidatorFailed
+
+    with TestClient(create_app(Settings())) as c:
+        async def fail_validation(*args, **kwargs):
+            raise ValidatorFailed("the scene validator failed")
+
+        monkeypatch.setattr(c.app.state.validator, "validate", fail_validation)
+        r = c.post("/render", json={"width": 8, "height": 8})
+        assert r.status_code == 503 and r.headers["retry-after"] and "validator failed" in r.json()["detail"]
+        monkeypatch.undo()
+
+        async def fail_encode(*args, **kwargs):
+            raise EncodeFailed("the encoder failed")
+
+        monkeypatch.setattr(c.app.state.encoder, "run", fail_encode)
+        r = c.post("/render", json={"width": 8, "height": 8, "output": {"format": "webp"}})
+        assert r.status_code == 503 and r.headers["retry-after"] and "encoder failed" in r.json()["detail"]

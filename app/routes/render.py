@@ -43,7 +43,7 @@ _IMAGE_RESPONSES = {
     422: {"description": "The scene is invalid, or its encode could not finish within the encoder's time limit; "
                          "`detail` names each field (`loc`) and the reason."},
     503: {"description": "The render queue, the encoder queue, the validation workers or the server's budget of "
-                         "request bodies is full, or the renderer is restarting; see `Retry-After`.",
+                         "request bodies is full, the renderer is restarting, or a worker failed; see `Retry-After`.",
           "headers": _RETRY_AFTER},
     504: {"description": "The validation, the render or the encode passed its time limit."},
 }
@@ -73,7 +73,9 @@ async def validated_request(request: Request, settings, etag_salt: Optional[str]
     except ValidationTimeout as exc:
         raise HTTPException(504, str(exc)) from None
     except ValidatorFailed as exc:
-        raise HTTPException(500, str(exc)) from None
+        # A worker that died (killed for its memory, say) is the service's fault, not the input's,
+        # and passes: 503 as for a renderer fault, never a 500 (the failure is logged in full).
+        raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
     finally:
         body.release()
 
@@ -173,7 +175,7 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
         except EncodeTimeout as exc:
             raise HTTPException(504, str(exc)) from None
         except EncodeFailed as exc:
-            raise HTTPException(500, str(exc)) from None
+            raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
         finally:
             ticket.drop()
     metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
