@@ -45,3 +45,14 @@ def uvicorn_server(stdout=subprocess.PIPE):
     finally:
         proc.terminate()
         proc.wait(10)
+
+
+def wait_for(pred, what: str, limit: float = 30.0, interval: float = 0.02):
+    """pred()'s first truthy value, polled every `interval` s; an AssertionError naming `what` past `limit` s."""
+    deadline = time.monotonic() + limit
+    while time.monotonic() < deadline:
+        value = pred()
+        if value:
+            return value
+        time.sleep(interval)
+    raise AssertionError(f"gave up waiting for {what}")

@@ -27,6 +27,7 @@ import pytest
 
 from hostile_server import _children, hostile_server, measure, post, request
 from metrics_text import metric
+from serving import wait_for
 
 pytestmark = pytest.mark.hostile
 
@@ -63,16 +64,6 @@ def _worker_pid(srv) -> int | None:
         if b"spawn_main" in cmd:
             return pid
     return None
-
-
-def _wait_for(pred, what: str, limit: float):
-    deadline = time.monotonic() + limit
-    while time.monotonic() < deadline:
-        value = pred()
-        if value:
-            return value
-        time.sleep(0.05)
-    raise AssertionError(f"gave up waiting for {what}")
 
 
 def _metrics(srv) -> str:
@@ -165,8 +156,8 @@ def test_a_hung_render_is_replaced_and_its_context_freed_when_it_ends():
         def attack():
             hung = post(srv.url + "/render", slow_scene(6, 1024), timeout=120)
             t0 = time.monotonic()
-            _wait_for(lambda: metric(_metrics(srv), "shaded_render_thread_events_total", event="released") >= 1,
-                      "the abandoned thread's release", 60)
+            wait_for(lambda: metric(_metrics(srv), "shaded_render_thread_events_total", event="released") >= 1,
+                     "the abandoned thread's release", 60, interval=0.05)
             released = time.monotonic() - t0
             return hung, post(srv.url + "/render", SMALL, timeout=30), released
         m = measure(srv, attack)
@@ -194,8 +185,8 @@ def test_a_render_that_stays_hung_recycles_the_worker():
         def attack():
             hung = post(srv.url + "/render", slow_scene(16, 1536), timeout=120)
             t0 = time.monotonic()
-            pid = _wait_for(lambda: (p := _worker_pid(srv)) not in (None, first) and p, "a new worker", 90)
-            _wait_for(lambda: _ok(srv.url + "/healthz"), "/healthz green on the new worker", 90)
+            pid = wait_for(lambda: (p := _worker_pid(srv)) not in (None, first) and p, "a new worker", 90, interval=0.05)
+            wait_for(lambda: _ok(srv.url + "/healthz"), "/healthz green on the new worker", 90, interval=0.05)
             return hung, pid, time.monotonic() - t0
         m = measure(srv, attack, healthz_timeout=5.0)
         hung, pid, recovered_after = m.result

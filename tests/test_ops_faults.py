@@ -20,22 +20,13 @@ from renderer.pipeline import Renderer
 from renderer.worker import ContextLost
 
 from metrics_text import metric
+from serving import wait_for
 
 SCENE = {"width": 16, "height": 16, "objects": [{"shape": "sphere", "segments": 8, "rings": 4}]}
 
 
 def _app(**kw):
     return TestClient(create_app(Settings(**kw)))
-
-
-def _wait_for(pred, what: str, limit: float = 20.0):
-    deadline = time.monotonic() + limit
-    while time.monotonic() < deadline:
-        value = pred()
-        if value:
-            return value
-        time.sleep(0.02)
-    raise AssertionError(f"gave up waiting for {what}")
 
 
 def _gate_next_renderer(supervisor) -> threading.Event:
@@ -80,7 +71,7 @@ def test_watchdog_replaces_the_render_thread(fault):
         sup.call(hang if fault == "hang" else lose_context)
         blocker.wait(5)
         pool, futures = _in_flight(client, 3)
-        _wait_for(lambda: first.depth == 3, "three renders queued behind the fault")
+        wait_for(lambda: first.depth == 3, "three renders queued behind the fault", 20.0)
         if fault == "context_lost":
             release.set()
         replies = [f.result(timeout=30) for f in futures]
@@ -94,7 +85,7 @@ def test_watchdog_replaces_the_render_thread(fault):
         assert ("hung" if fault == "hang" else "context lost") in red.json()["reason"]
         assert client.post("/render", json=SCENE).status_code == 503
         gate.set()
-        _wait_for(lambda: client.get("/readyz").status_code == 200, "/readyz green again")
+        wait_for(lambda: client.get("/readyz").status_code == 200, "/readyz green again", 20.0)
         assert sup.thread is not first
         r = client.post("/render", json=SCENE)
         assert r.status_code == 200 and r.headers["content-type"] == "image/png"
@@ -124,10 +115,10 @@ def test_hung_threads_fail_liveness():
         assert client.get("/healthz").status_code == 200
         release = threading.Event()
         sup.call(lambda r: release.wait(30))
-        _wait_for(lambda: sup.abandoned == 1, "the hung thread abandoned")
+        wait_for(lambda: sup.abandoned == 1, "the hung thread abandoned", 20.0)
         r = client.get("/healthz")
         assert r.status_code == 503 and "hung" in r.json()["reason"]
-        _wait_for(lambda: client.get("/readyz").status_code == 200, "a new render thread")
+        wait_for(lambda: client.get("/readyz").status_code == 200, "a new render thread", 20.0)
         release.set()
 
 
@@ -160,7 +151,7 @@ def test_a_context_that_cannot_be_made_keeps_readiness_red():
 
         sup.renderer_factory = failing
         sup.call(lambda r: (_ for _ in ()).throw(ContextLost("injected")))
-        _wait_for(lambda: client.get("/readyz").status_code == 503, "/readyz red")
-        _wait_for(lambda: client.get("/readyz").status_code == 200, "/readyz green")
+        wait_for(lambda: client.get("/readyz").status_code == 503, "/readyz red", 20.0)
+        wait_for(lambda: client.get("/readyz").status_code == 200, "/readyz green", 20.0)
         assert calls["n"] == 3
         assert client.post("/render", json=SCENE).status_code == 200

@@ -20,7 +20,7 @@ from app.main import create_app
 from app.settings import Settings
 from renderer import cost
 from renderer.gpu.cache import LRU
-from renderer.limits import Limits, get_limits, set_limits
+from renderer.limits import get_limits, set_limits
 from renderer.pipeline import Renderer
 from renderer.reference import ReferenceTimeout, ReferenceTooCostly, render_reference
 from renderer.reference import deadline as ref_deadline
@@ -29,6 +29,7 @@ from renderer.scene import Scene
 from renderer.supervisor import RenderSupervisor
 
 from metrics_text import metric
+from serving import wait_for
 
 ROOT = Path(__file__).resolve().parents[1]
 MiB = 1 << 20
@@ -42,16 +43,6 @@ def enormous(n: int = 255, lights: int = 16) -> dict:
     return {"lights": [{"type": "point", "position": [(k % 4) * 3 - 4.5, 6, (k // 4) * 3 - 4.5],
                         "cast_shadows": True} for k in range(lights)],
             "objects": objs, "shadows": {"filter": "pcf", "pcf_radius": 16}, "output": {"samples": 8}}
-
-
-def _wait_for(pred, what: str, limit: float = 30.0):
-    deadline = time.monotonic() + limit
-    while time.monotonic() < deadline:
-        value = pred()
-        if value:
-            return value
-        time.sleep(0.02)
-    raise AssertionError(f"gave up waiting for {what}")
 
 
 # ---------------------------------------------------------------------------- the LRU
@@ -322,12 +313,12 @@ def test_an_abandoned_thread_that_finishes_is_no_longer_counted():
     try:
         first = sup.thread
         release = _hang(sup)
-        _wait_for(lambda: sup.abandoned == 1 and sup.healthy, "the hung thread replaced")
+        wait_for(lambda: sup.abandoned == 1 and sup.healthy, "the hung thread replaced")
         assert sup.thread is not first and sup.abandoned_total == 1
         assert sup.submit(Scene.model_validate({"width": 4, "height": 4})).result(30).pixels.shape == (4, 4, 3)
         release.set()
-        _wait_for(lambda: sup.abandoned == 0, "the abandoned thread's end")
-        _wait_for(lambda: "released" in events, "the released event")
+        wait_for(lambda: sup.abandoned == 0, "the abandoned thread's end")
+        wait_for(lambda: "released" in events, "the released event")
         assert first.renderer is None                 # its context was released
         assert sup.abandoned_total == 1 and events.count("hang") == 1
     finally:
@@ -340,10 +331,10 @@ def test_exhaustion_is_reported_once_at_the_limit():
     releases = []
     try:
         releases.append(_hang(sup))
-        _wait_for(lambda: sup.abandoned == 1 and sup.healthy, "one abandoned")
+        wait_for(lambda: sup.abandoned == 1 and sup.healthy, "one abandoned")
         assert calls == []
         releases.append(_hang(sup))
-        _wait_for(lambda: calls, "the exhausted call")
+        wait_for(lambda: calls, "the exhausted call")
         assert len(calls) == 1 and "2 abandoned render threads" in calls[0]
         assert sup.exhausted == calls[0]
     finally:
@@ -356,19 +347,19 @@ def test_healthz_turns_green_again_once_the_hung_thread_finishes():
     with TestClient(create_app(Settings(hang_timeout_s=0.3, max_abandoned_threads=1))) as client:
         sup = client.app.state.queue.supervisor
         release = _hang(sup)
-        _wait_for(lambda: client.get("/healthz").status_code == 503, "/healthz red")
+        wait_for(lambda: client.get("/healthz").status_code == 503, "/healthz red")
         body = client.get("/healthz").json()
         assert body["abandoned"] == 1 and "restart this process" in body["reason"]
         # Not supervised (no parent process restarts a test client): nothing exits.
         assert sup.exhausted is not None
         release.set()
-        _wait_for(lambda: client.get("/healthz").status_code == 200, "/healthz green again")
+        wait_for(lambda: client.get("/healthz").status_code == 200, "/healthz green again")
         # Liveness is not readiness: the replacement thread may still be probing its new context
         # (llvmpipe's rasteriser finishes the hung frame first), and renders answer 503 until then.
-        _wait_for(lambda: client.get("/readyz").status_code == 200, "/readyz ready again")
+        wait_for(lambda: client.get("/readyz").status_code == 200, "/readyz ready again")
         assert client.post("/render", json={"width": 8, "height": 8}).status_code == 200
-        _wait_for(lambda: metric(client.get("/metrics").text, "shaded_render_thread_events_total",
-                                 event="released") >= 1, "the released event counted")
+        wait_for(lambda: metric(client.get("/metrics").text, "shaded_render_thread_events_total",
+                                event="released") >= 1, "the released event counted")
 
 
 # ---------------------------------------------------------------------------- the reference's deadline
