@@ -7,6 +7,7 @@ import re
 import subprocess
 from pathlib import Path
 
+import pytest
 from playwright.sync_api import sync_playwright
 
 from serving import ROOT, uvicorn_server
@@ -33,6 +34,20 @@ def chromium():
         finally:
             b.close()
 
+
+
+# The fixtures both playground test files use (imported there by name): one server and one
+# browser per test module.
+@pytest.fixture(scope="module")
+def server():
+    with playground_server() as url:
+        yield url
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with chromium() as b:
+        yield b
 
 class Problems(list):
     """Console errors, page errors and content-policy violations of one page. A 422 the test

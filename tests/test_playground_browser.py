@@ -10,22 +10,10 @@ import re
 import pytest
 from playwright.sync_api import expect
 
-from playground_page import (ARTIFACTS, chromium, image_pixels, open_playground, open_section, playground_server,
-                             renders, wait_next_render)
+from playground_page import (ARTIFACTS, browser, image_pixels, open_playground, open_section, renders, server,
+                             wait_next_render)  # noqa: F401 (browser, server: fixtures)
 
 pytestmark = pytest.mark.browser
-
-
-@pytest.fixture(scope="module")
-def server():
-    with playground_server() as url:
-        yield url
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with chromium() as b:
-        yield b
 
 
 def test_playground_in_chromium(server, browser):

@@ -9,25 +9,13 @@ import json
 import pytest
 from playwright.sync_api import expect
 
-from playground_page import (ARTIFACTS, chromium, image_pixels, open_playground, open_section, playground_server,
-                             renders, wait_next_render)
+from playground_page import (ARTIFACTS, browser, image_pixels, open_playground, open_section, renders, server,
+                             wait_next_render)  # noqa: F401 (browser, server: fixtures)
 
 pytestmark = pytest.mark.browser
 
 DESKTOP = {"width": 1440, "height": 900}
 PHONE = {"width": 390, "height": 844}
-
-
-@pytest.fixture(scope="module")
-def server():
-    with playground_server() as url:
-        yield url
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with chromium() as b:
-        yield b
 
 
 def shot(page, name: str, **kw) -> None:
