@@ -37,16 +37,24 @@ _POLICY = ("default-src 'self'; script-src 'self' 'unsafe-inline'; style-src 'se
 router = APIRouter()
 
 
+def _url(request: Request, path: str) -> str:
+    """`path` under the app's root path (behind a proxy that mounts it elsewhere)."""
+    return f"{request.scope.get('root_path', '')}{path}"
+
+
 def _asset(request: Request, name: str) -> str:
-    return f"{request.scope.get('root_path', '')}{ASSETS_URL}/{name}"
+    return _url(request, f"{ASSETS_URL}/{name}")
+
+
+def _page_args(request: Request) -> dict:
+    """What both pages take the same way: the schema's URL and the title."""
+    return {"openapi_url": _url(request, request.app.openapi_url), "title": f"{request.app.title} — API"}
 
 
 @router.get("/docs", include_in_schema=False)
 async def swagger_ui(request: Request) -> HTMLResponse:
-    app = request.app
     page = get_swagger_ui_html(
-        openapi_url=f"{request.scope.get('root_path', '')}{app.openapi_url}", title=f"{app.title} — API",
-        swagger_js_url=_asset(request, _SWAGGER_JS), swagger_css_url=_asset(request, _SWAGGER_CSS),
+        **_page_args(request), swagger_js_url=_asset(request, _SWAGGER_JS), swagger_css_url=_asset(request, _SWAGGER_CSS),
         swagger_favicon_url=_asset(request, _FAVICON), swagger_ui_parameters=_SWAGGER_PARAMETERS)
     page.headers["Content-Security-Policy"] = _POLICY
     return page
@@ -54,12 +62,10 @@ async def swagger_ui(request: Request) -> HTMLResponse:
 
 @router.get("/redoc", include_in_schema=False)
 async def redoc(request: Request) -> HTMLResponse:
-    app = request.app
     # No Google Fonts: ReDoc falls back to the browser's own.
     page = get_redoc_html(
-        openapi_url=f"{request.scope.get('root_path', '')}{app.openapi_url}", title=f"{app.title} — API",
-        redoc_js_url=_asset(request, _REDOC_JS), redoc_favicon_url=_asset(request, _FAVICON),
-        with_google_fonts=False)
+        **_page_args(request), redoc_js_url=_asset(request, _REDOC_JS),
+        redoc_favicon_url=_asset(request, _FAVICON), with_google_fonts=False)
     page.headers["Content-Security-Policy"] = _POLICY
     return page
 

@@ -49,6 +49,11 @@ _IMAGE_RESPONSES = {
 }
 
 
+def unavailable(exc: Exception, retry_after_s: int) -> HTTPException:
+    """The 503 of something full or failed that the client may try again: its message and Retry-After."""
+    return HTTPException(503, str(exc), headers={"Retry-After": str(retry_after_s)})
+
+
 def server_timing(stages: dict[str, float]) -> str:
     return ", ".join(f"{k};dur={v:.3f}" for k, v in stages.items())
 
@@ -69,13 +74,13 @@ async def validated_request(request: Request, settings, etag_salt: Optional[str]
         return await validator.validate(body.data, etag_salt, model)
     except ValidationBusy as exc:
         metrics.REJECTED.labels("validation").inc()
-        raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
+        raise unavailable(exc, settings.retry_after_s) from None
     except ValidationTimeout as exc:
         raise HTTPException(504, str(exc)) from None
     except ValidatorFailed as exc:
         # A worker that died (killed for its memory, say) is the service's fault, not the input's,
         # and passes: 503 as for a renderer fault, never a 500 (the failure is logged in full).
-        raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
+        raise unavailable(exc, settings.retry_after_s) from None
     finally:
         body.release()
 
@@ -113,11 +118,11 @@ async def render_scene(queue, settings, scene: Scene, encode=None):
             frame, body, encode_ms = await queue.render_encoded(scene, encode)
     except QueueFull as exc:
         metrics.QUEUE_REJECTED.inc()
-        raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
+        raise unavailable(exc, settings.retry_after_s) from None
     except (RenderThreadStopped, RenderFailed) as exc:
         if isinstance(exc, RenderFailed):
             metrics.RENDER_FAILURES.inc()
-        raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
+        raise unavailable(exc, settings.retry_after_s) from None
     except RenderTimeout as exc:
         metrics.RENDER_TIMEOUTS.inc()
         raise HTTPException(504, str(exc)) from None
@@ -168,14 +173,14 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
             raise RequestValidationError([{"type": "value_error", "loc": exc.loc, "msg": str(exc)}]) from None
         except EncoderBusy as exc:
             metrics.REJECTED.labels("encoder").inc()
-            raise HTTPException(503, str(exc), headers={"Retry-After": str(exc.retry_after_s)}) from None
+            raise unavailable(exc, exc.retry_after_s) from None
         try:
             frame, queue_ms = await render_scene(queue, settings, scene)
             body, encode_ms = await encoder.run(ticket, frame.pixels, scene.output)
         except EncodeTimeout as exc:
             raise HTTPException(504, str(exc)) from None
         except EncodeFailed as exc:
-            raise HTTPException(503, str(exc), headers={"Retry-After": str(settings.retry_after_s)}) from None
+            raise unavailable(exc, settings.retry_after_s) from None
         finally:
             ticket.drop()
     metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
