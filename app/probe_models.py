@@ -18,7 +18,7 @@ from renderer.scene.base import StrictModel
 
 MAX_PROBE_PIXELS = 64
 # The GPU's value agrees with the reference's within this many 8-bit steps per channel on interior
-# pixels: the bound tests/gpu_reference_suite.py holds every scene of the suite to (docs/accuracy.md).
+# pixels: the bound tests/support/gpu_reference_suite.py holds every scene of the suite to (docs/accuracy.md).
 GPU_TOLERANCE = 8
 
 

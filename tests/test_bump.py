@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from exact import shade, unit
-from texturing import fake_sphere, head_on_plane, lookup, noise, pixel_uv, png_uri, srgb_encode, to_byte
+from support.exact import shade, unit
+from support.texturing import fake_sphere, head_on_plane, lookup, noise, pixel_uv, png_uri, srgb_encode, to_byte
 
 SHADINGS = ["flat", "gouraud", "phong"]
 N_PIX = 64

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from serving import ROOT, uvicorn_server
+from support.serving import ROOT, uvicorn_server
 
 pytestmark = pytest.mark.docs
 

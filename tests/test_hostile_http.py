@@ -1,6 +1,6 @@
 """Hostile clients against a real `shaded serve` process: connections, bodies, the encoder, HTTP details.
 
-Each attack is measured by tests/hostile_server.py (the answer and its time,
+Each attack is measured by tests/support/hostile_server.py (the answer and its time,
 the process tree's peak RSS over its baseline, the slowest /healthz while it
 ran) and held to the bounds written beside it. The measured table is written
 to docs/results/hostile-http.json for the documentation.
@@ -32,7 +32,7 @@ from app.middleware import METHODS
 from app.routes.playground import ASSET_POLICY, PAGE_POLICY
 from app.validation import INLINE_BYTES
 from fastapi.exceptions import RequestValidationError
-from hostile_server import ROOT, Server, hostile_server, measure, post, request
+from support.hostile_server import ROOT, Server, hostile_server, measure, post, request
 from renderer.limits import Limits
 from renderer.scene import Scene
 

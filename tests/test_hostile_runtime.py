@@ -25,9 +25,9 @@ from pathlib import Path
 
 import pytest
 
-from hostile_server import _children, hostile_server, measure, post, request
-from metrics_text import metric
-from serving import wait_for
+from support.hostile_server import _children, hostile_server, measure, post, request
+from support.metrics_text import metric
+from support.serving import wait_for
 
 pytestmark = pytest.mark.hostile
 

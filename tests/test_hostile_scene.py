@@ -1,7 +1,7 @@
 """The scene model's budgets under attack, against a real `shaded serve` process (one worker).
 
 Each attack of `hostile_inputs.scene_attacks()` is thrown once while the
-server's memory and /healthz are watched (tests/hostile_server.py): an
+server's memory and /healthz are watched (tests/support/hostile_server.py): an
 over-limit body is answered with its 422 within a second and less than
 150 MB of growth; a legal one within the bounds it states. A second test per
 attack bounds the worst /healthz answer meanwhile at 100 ms: validation runs
@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pytest
 
-from hostile_inputs import scene_attacks
-from hostile_server import hostile_server, measure, post
+from support.hostile_inputs import scene_attacks
+from support.hostile_server import hostile_server, measure, post
 
 pytestmark = pytest.mark.hostile
 

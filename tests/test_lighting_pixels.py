@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from exact import camera_ray, hit_plane, hit_sphere, pixel_of, shade, to_byte, unit
+from support.exact import camera_ray, hit_plane, hit_sphere, pixel_of, shade, to_byte, unit
 
 W = H = 128
 CAM = {"position": [0, 0, 5], "target": [0, 0, 0], "fov": 45}

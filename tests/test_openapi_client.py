@@ -30,7 +30,7 @@ from pydantic import ValidationError
 from app.main import create_app
 from app.settings import Settings
 from renderer.scene import Scene
-from serving import uvicorn_server
+from support.serving import uvicorn_server
 
 # The generator knows JSON, text and application/octet-stream bodies; the images /render
 # answers are binary strings in the document, read as such through its documented option.

@@ -25,9 +25,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import dockerfile
+from support import dockerfile
 from conftest import render_array
-from serving import free_port
+from support.serving import free_port
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "container.sh"

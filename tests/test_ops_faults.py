@@ -19,8 +19,8 @@ from app.settings import Settings
 from renderer.pipeline import Renderer
 from renderer.worker import ContextLost
 
-from metrics_text import metric
-from serving import wait_for
+from support.metrics_text import metric
+from support.serving import wait_for
 
 SCENE = {"width": 16, "height": 16, "objects": [{"shape": "sphere", "segments": 8, "rings": 4}]}
 

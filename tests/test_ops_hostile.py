@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from app.settings import Settings
-from hostile_inputs import corpus
+from support.hostile_inputs import corpus
 
 SMALL = {"width": 8, "height": 8, "objects": [{"shape": "box"}]}
 CASES = corpus(Settings().max_body_bytes)

@@ -13,7 +13,7 @@ from fastapi.testclient import TestClient
 from app.logs import JsonFormatter
 from app.main import create_app
 from app.settings import Settings
-from metrics_text import metric
+from support.metrics_text import metric
 
 SCENE = {"width": 24, "height": 16, "objects": [{"shape": "torus"}]}
 SPELT_OUT = {"width": 24, "height": 16, "background": [0, 0, 0], "ambient": 0.2, "shading": "phong",

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-import dockerfile
+from support import dockerfile
 
 ROOT = Path(__file__).resolve().parents[1]
 MANIFEST = ROOT / "deploy" / "kubernetes.yaml"

@@ -23,9 +23,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from serving import free_port
+from support.serving import free_port
 
-from metrics_text import metric
+from support.metrics_text import metric
 
 ROOT = Path(__file__).resolve().parents[1]
 WORKERS, QUEUE = 2, 2

@@ -9,7 +9,7 @@ import json
 import pytest
 from playwright.sync_api import expect
 
-from playground_page import (ARTIFACTS, browser, image_pixels, open_playground, open_section, renders, server,
+from support.playground_page import (ARTIFACTS, browser, image_pixels, open_playground, open_section, renders, server,
                              wait_next_render)  # noqa: F401 (browser, server: fixtures)
 
 pytestmark = pytest.mark.browser

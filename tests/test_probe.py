@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from exact import shade, unit
-from gpu_reference_suite import IMAGE, NOISE, _grid_mesh, _uv_sphere_mesh
+from support.exact import shade, unit
+from support.gpu_reference_suite import IMAGE, NOISE, _grid_mesh, _uv_sphere_mesh
 from renderer.reference import render_reference
 from renderer.reference.metrics import interior_mask
 from renderer.scene import Scene
@@ -27,7 +27,7 @@ SIDE = 32
 # Coarse meshes, so that a 32 × 32 image keeps flat facets wider than their masked borders.
 BALL = _uv_sphere_mesh(10, 6)
 GROUND = _grid_mesh(1, 4.0)
-TOLERANCE = 8           # tests/gpu_reference_suite.py: interior max ≤ 8/255 on every scene
+TOLERANCE = 8           # tests/support/gpu_reference_suite.py: interior max ≤ 8/255 on every scene
 
 POINT = {"type": "point", "position": [1.5, 3, 2], "attenuation": [1, 0.05, 0.02], "cast_shadows": True}
 DIRECTIONAL = {"type": "directional", "direction": [-1, -2.5, 0.6], "cast_shadows": True}
@@ -255,7 +255,7 @@ def test_head_on_sphere_centre_under_a_directional_light_is_the_closed_form(clie
 
 @pytest.mark.parametrize("lighting", ["phong", "blinn_phong"])
 def test_an_attenuated_spot_light_off_axis_is_the_lecture_formula(client, lighting):
-    """A pixel off the centre under a spot light with falloff: every factor against tests/exact.py."""
+    """A pixel off the centre under a spot light with falloff: every factor against tests/support/exact.py."""
     light = {"type": "spot", "position": [1, 1.5, 3], "direction": [-1, -1.5, -2.5], "cutoff": 30, "exponent": 4,
              "penumbra": 0.5, "attenuation": [0.8, 0.1, 0.05], "ambient": [0.02, 0.03, 0.04], "specular": [1, 1, 0.5]}
     raw = _head_on(light, lighting=lighting, camera={"position": [0, 0, 5]})

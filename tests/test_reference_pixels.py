@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from exact import camera_ray, shade, unit
+from support.exact import camera_ray, shade, unit
 from renderer.reference import render_reference
 from renderer.reference.textures import noise_hash, value_noise
 from renderer.scene import Scene

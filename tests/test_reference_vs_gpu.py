@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from gpu_reference_suite import SUITE
+from support.gpu_reference_suite import SUITE
 from renderer.reference import render_reference
 from renderer.reference.metrics import compare
 from renderer.scene import Scene

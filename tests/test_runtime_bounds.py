@@ -28,8 +28,8 @@ from renderer.reference.mesh import TriangleMesh
 from renderer.scene import Scene
 from renderer.supervisor import RenderSupervisor
 
-from metrics_text import metric
-from serving import wait_for
+from support.metrics_text import metric
+from support.serving import wait_for
 
 ROOT = Path(__file__).resolve().parents[1]
 MiB = 1 << 20

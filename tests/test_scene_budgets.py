@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-import hostile_inputs as H
+from support import hostile_inputs as H
 from app.body import MAX_ERRORS, clean_errors
 from renderer.limits import get_limits, set_limits
 from renderer.scene import Scene, TextureSource

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from serving import ROOT, uvicorn_server
+from support.serving import ROOT, uvicorn_server
 
 
 def test_uvicorn_serves_renders():

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from exact import camera_ray, unit
+from support.exact import camera_ray, unit
 
 W = H = 128
 PLANE = 8.0

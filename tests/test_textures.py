@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from exact import shade, unit
-from texturing import (checker, fake_sphere, head_on_plane, lookup, near_integer, noise, pixel_uv, png_uri,
+from support.exact import shade, unit
+from support.texturing import (checker, fake_sphere, head_on_plane, lookup, near_integer, noise, pixel_uv, png_uri,
                        srgb_decode, srgb_encode, stripes, texel_index, to_byte)
 from renderer.scene import Scene
 

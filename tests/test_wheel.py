@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from serving import free_port
+from support.serving import free_port
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.wheel

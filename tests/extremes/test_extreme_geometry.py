@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from judge import SPHERE, assert_matches_reference, render_twice
+from support.judge import SPHERE, assert_matches_reference, render_twice
 from renderer.geometry import build_surface
 from renderer.scene import Scene
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from judge import SPHERE, assert_matches_reference, normal_band
+from support.judge import SPHERE, assert_matches_reference, normal_band
 
 W = 64
 POINT = {"type": "point", "position": [2, 2, 5]}

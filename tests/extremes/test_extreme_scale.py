@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from judge import SPHERE, assert_equal_within, assert_matches_reference, render_twice
+from support.judge import SPHERE, assert_equal_within, assert_matches_reference, render_twice
 
 W = 64
 

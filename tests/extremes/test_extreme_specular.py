@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from judge import SPHERE, assert_matches_reference, normal_band, reference, render_twice
+from support.judge import SPHERE, assert_matches_reference, normal_band, reference, render_twice
 
 W = 64
 TO_LIGHT = [1.0, 1.0, 2.0]          # a directional light from the upper right, in front

@@ -1,16 +1,12 @@
 """Textures at the edges of their coordinates, bump strength limits, shadows in odd places."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from texturing import head_on_plane, png_uri  # noqa: E402
+from support.texturing import head_on_plane, png_uri
 
-from judge import SPHERE, assert_matches_reference, render_twice  # noqa: E402
+from support.judge import SPHERE, assert_matches_reference, render_twice
 
 W = 48
 IMG = (np.arange(4 * 4 * 3).reshape(4, 4, 3) * 5).astype(np.uint8)

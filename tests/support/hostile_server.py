@@ -10,7 +10,7 @@ samples the resident memory of the whole process tree (the server and every
 child it starts) every 10 ms, another asks `/healthz` over and over on a kept
 connection and records the slowest answer. Growth is the peak over the
 baseline taken just before the attack. The watcher is a process of its own
-(this file run as a script), so that an attack that keeps this process busy
+(this module run as a script), so that an attack that keeps this process busy
 (building bodies, opening thousands of sockets, many sending threads) cannot
 slow the watching and be taken for the server's latency.
 """
@@ -28,9 +28,9 @@ import urllib.parse
 from pathlib import Path
 from typing import Any, Callable, Iterator, Optional
 
-from serving import free_port, wait_ready
+from support.serving import free_port, wait_ready
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @dataclasses.dataclass
@@ -225,7 +225,9 @@ def _tree_rss_mb(pid: int) -> float:
 def measure(srv: Server, attack: Callable[[], Any], healthz_timeout: float = 30.0) -> Measure:
     """Run `attack()` while a watcher process samples the server's memory and its /healthz latency."""
     u = urllib.parse.urlsplit(srv.url)
-    watcher = subprocess.Popen([sys.executable, __file__, str(srv.pid), u.hostname, str(u.port), str(healthz_timeout)],
+    # Run as a module from tests/, so that its own `support.` imports resolve.
+    watcher = subprocess.Popen([sys.executable, "-m", "support.hostile_server", str(srv.pid), u.hostname, str(u.port),
+                                str(healthz_timeout)], cwd=Path(__file__).resolve().parents[1],
                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
         assert watcher.stdout.readline().strip() == "watching", "the watcher did not start"
@@ -245,7 +247,7 @@ def measure(srv: Server, attack: Callable[[], Any], healthz_timeout: float = 30.
 
 
 if __name__ == "__main__":
-    # The watcher: `python hostile_server.py PID HOST PORT HEALTHZ_TIMEOUT`; it reports when stdin closes.
+    # The watcher: `python -m support.hostile_server PID HOST PORT HEALTHZ_TIMEOUT` from tests/; it reports when stdin closes.
     import json
     stop = threading.Event()
     threading.Thread(target=lambda: (sys.stdin.read(), stop.set()), daemon=True).start()
