@@ -46,6 +46,8 @@ class Features:
     # How a map lookup leaves the surface: normal (the automatic offset, for an object some
     # buffer holds), explicit (shadows.bias) or not at all (an object no buffer holds).
     shadow_offset: Optional[str] = None
+    # Per-instance transforms and materials are vertex attributes: one draw call draws many objects.
+    instanced: bool = False
 
     def defines(self) -> dict[str, str]:
         """The `#define` lines (name → value, '' for a bare define) of this feature set."""
