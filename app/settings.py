@@ -60,6 +60,11 @@ class Settings(BaseSettings):
     reference_workers: int = Field(1, ge=1, description="/render/compare: reference renders running at once.")
     reference_queue_size: int = Field(2, ge=0, description="/render/compare: reference renders waiting before 503.")
 
+    max_animation_frames: int = Field(240, ge=1, description="/render/animation: most frames; 422 above.")
+    max_animation_pixels: int = Field(
+        16_777_216, ge=1, description="/render/animation: most pixels of all frames together (frames × width × "
+                                      "height); 422 above, before any frame is rendered.")
+
     hang_timeout_s: float = Field(60.0, gt=0, description="A render busy this long is a hang: the watchdog replaces the render thread.")
     max_renders_per_context: int = Field(10_000, ge=0, description="Renders before the render thread and its GL context are recycled (0: never).")
     max_requests_per_worker: int = Field(0, ge=0, description="Requests before uvicorn recycles a worker process (0: never).")
