@@ -1,0 +1,1 @@
+"""Cost curves: every axis of a scene's work swept over decades, fitted on log-log axes (`run.py`)."""
