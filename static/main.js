@@ -6,6 +6,8 @@ import { LiveRenderer } from "./live.js";
 import { add, cross, mul, norm, sub } from "./geometry.js";
 import { placeLabels, sweepCaption } from "./labels.js";
 import { describe, didYouMean, groupErrors } from "./errors.js";
+import { CLICK_SLOP_PX, Explainer } from "./explain.js";
+import { EquationPanel } from "./equation.js";
 
 const $ = (id) => document.getElementById(id);
 // The scene a first visit shows: the camera above the floor so that the floor, a shadow on it and a
@@ -39,6 +41,7 @@ function changed() {
   form.refresh();
   markStale();
   forgetSharedScene();
+  equation.update();
 }
 
 // ---------- the main view: previews while dragging, the full frame on release ----------
@@ -95,6 +98,7 @@ async function showFrame(res) {
   }
   fitView();
   drawLabels();
+  if (res.kind === "full") { equation.update(); explainer.refresh(); }
 }
 
 function showFailure(res) {
@@ -291,23 +295,29 @@ $("reset-camera").addEventListener("click", () => {
 });
 
 const stage = $("stage");
+// A press that does not move explains the pixel under it; one that moves past CLICK_SLOP_PX orbits.
+const equation = new EquationPanel($("equation"), getScene);
+const explainer = new Explainer({ stage, view, root: $("explain"), getScene, problem: httpProblem, onObject: (i) => equation.showObject(i) });
 let drag = null;
 stage.addEventListener("pointerdown", (e) => {
-  drag = { x: e.clientX, y: e.clientY, pan: e.shiftKey || e.button === 2 };
+  drag = { x: e.clientX, y: e.clientY, x0: e.clientX, y0: e.clientY, moved: false, button: e.button, pan: e.shiftKey || e.button === 2 };
   stage.setPointerCapture(e.pointerId);
   renderer.hold();
   e.preventDefault();
 });
 stage.addEventListener("pointermove", (e) => {
   if (!drag) return;
+  if (!drag.moved && Math.hypot(e.clientX - drag.x0, e.clientY - drag.y0) < CLICK_SLOP_PX) return;
+  drag.moved = true;
   const dx = (e.clientX - drag.x) / stage.clientWidth, dy = (e.clientY - drag.y) / stage.clientHeight;
   drag.x = e.clientX; drag.y = e.clientY;
   if (drag.pan) pan(dx, dy); else orbit(dx * Math.PI, dy * Math.PI);
 });
-stage.addEventListener("pointerup", () => { drag = null; });
+stage.addEventListener("pointerup", (e) => { if (drag && !drag.moved && drag.button === 0) explainer.click(e); drag = null; });
 stage.addEventListener("contextmenu", (e) => e.preventDefault());
 stage.addEventListener("wheel", (e) => { e.preventDefault(); zoom(Math.exp(e.deltaY * 0.001)); }, { passive: false });
 stage.addEventListener("keydown", (e) => {
+  if (explainer.key(e)) { e.preventDefault(); return; }
   const step = 0.05;
   const keys = { ArrowLeft: [-step, 0], ArrowRight: [step, 0], ArrowUp: [0, -step], ArrowDown: [0, step] };
   if (keys[e.key]) { const [x, y] = keys[e.key]; if (e.shiftKey) pan(x, y); else orbit(x * Math.PI, y * Math.PI); }
@@ -566,5 +576,6 @@ async function runCompare(sc, shrunkFrom = null) {
 // ---------- start ----------
 form.build();
 showJson();
+equation.update();
 renderer.full();
 loadPresetList().catch((e) => { $("preset-description").textContent = `Presets unavailable: ${e.message}`; });
