@@ -10,12 +10,13 @@ from typing import Annotated
 
 from fastapi import Depends, Request
 
-from .render_queue import RenderQueue
+from .render_service import RenderService
 from .settings import Settings
 
 
-async def get_queue(request: Request) -> RenderQueue:
-    return request.app.state.queue
+async def get_render_service(request: Request) -> RenderService:
+    """The application's render service (the queue, the encoder, the reference pool), made by its lifespan."""
+    return request.app.state.render
 
 
 async def get_app_settings(request: Request) -> Settings:
@@ -23,5 +24,5 @@ async def get_app_settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-QueueDep = Annotated[RenderQueue, Depends(get_queue)]
+RenderDep = Annotated[RenderService, Depends(get_render_service)]
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]

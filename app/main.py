@@ -12,10 +12,9 @@ from renderer.scene import Scene
 
 from . import metrics as metrics_registry
 from .body import BodyBudget
-from .encoder import Encoder
 from .middleware import RequestContext
 from .recycle import supervised
-from .render_queue import RenderQueue
+from .render_service import RenderService
 from .result_cache import ResultCache
 from .schema_limits import apply_limits
 from .routes import api_docs, compare, health, metrics, playground, presets, probe, render
@@ -42,16 +41,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI):
         set_limits(settings.limits())
-        app.state.queue = RenderQueue(settings.queue_size, settings.render_timeout_s, settings.hang_timeout_s,
-                                      settings.max_renders_per_context, max_abandoned=settings.max_abandoned_threads)
+        app.state.render = RenderService(settings)     # the render queue, the encoder, the reference pool
         app.state.result_cache = ResultCache(settings.result_cache_bytes)
         app.state.body_budget = BodyBudget(settings.body_buffer_bytes)
         app.state.validator = Validator(settings.validation_workers, settings.validation_queue_size,
                                         settings.validation_timeout_s, settings.limits())
-        app.state.encoder = Encoder(settings.encoder_queue_size, settings.encode_timeout_s, settings.limits())
-        if supervised():    # `shaded serve`: the first large body or slow encode finds its worker up
+        if supervised():    # `shaded serve`: the first large body finds its worker up
             app.state.validator.pool.start()
-            app.state.encoder.pool.start()
         # The objects made at start-up (≈ 80,000: routes, models, schemas, the renderer) live as long
         # as the process; frozen, the cyclic collector no longer walks them, and a full collection
         # stops the event loop for well under a millisecond instead of ≈ 70 ms. (Collected first,
@@ -65,8 +61,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             yield
         finally:
             app.state.validator.close()
-            app.state.encoder.close()
-            app.state.queue.close()
+            app.state.render.close()
             metrics_registry.worker_exited()
 
     # /docs and /redoc from assets served here, never a CDN (app/routes/api_docs.py). Each operationId

@@ -5,9 +5,10 @@ shared through prometheus-client's multiprocess mode: `shaded serve` points
 `PROMETHEUS_MULTIPROC_DIR` at a fresh directory before the workers start, and
 /metrics then sums every worker's values.
 
-The renderer's own counters (cache hits, compiles, GL errors) live on the
-render thread's objects; `observe_renderer` adds what changed since it last
-looked, so counters survive a render thread being replaced.
+The renderer's own counters (frames, cache hits, compiles, GL errors) are
+snapshots the render thread takes after each job (`RenderThread.stats()`);
+`RendererObserver` adds what changed since it last looked, so counters survive
+a render thread being replaced.
 """
 from __future__ import annotations
 
@@ -34,6 +35,7 @@ CACHE_BYTES = Gauge("shaded_cache_bytes", "Bytes held by a renderer cache (CPU a
                     "estimated).", ["cache"], multiprocess_mode="livesum")
 CACHE_BUDGET = Gauge("shaded_cache_budget_bytes", "Byte budget of a renderer cache.", ["cache"],
                      multiprocess_mode="livesum")
+RENDERS = Counter("shaded_renders_total", "Frames the renderer drew (/readyz's 1×1 probe frames included).")
 SHADER_COMPILES = Counter("shaded_shader_compiles_total", "Shader programs compiled.")
 GL_ERRORS = Counter("shaded_gl_errors_total", "glGetError reports after a frame.", ["error"])
 THREAD_EVENTS = Counter("shaded_render_thread_events_total",
@@ -46,34 +48,39 @@ RESULT_CACHE = Counter("shaded_result_cache_total", "Result-cache lookups (hit, 
 
 
 class RendererObserver:
-    """Turns the render thread's cumulative counts into counter increments."""
+    """Turns the render thread's cumulative counts (its `stats()` snapshots) into counter increments."""
 
     def __init__(self):
         self._seen: "weakref.WeakKeyDictionary[object, dict]" = weakref.WeakKeyDictionary()
 
-    def _delta(self, owner, key: str, value: int) -> int:
+    def _delta(self, owner, key: tuple, value: int) -> int:
         seen = self._seen.setdefault(owner, {})
         d = value - seen.get(key, 0)
         seen[key] = value
         return max(d, 0)
 
     def observe(self, thread) -> None:
-        r = thread.renderer if thread is not None else None
-        if r is None:
-            return
-        for cache, lru in r.caches().items():
+        """Publish the counters of `thread` (a RenderThread, or None while it is being replaced)."""
+        stats = thread.stats() if thread is not None else {}
+        if "frames" not in stats:
+            return      # its renderer is not made yet
+        errors = stats.pop("gl_errors")
+        for cache, st in stats.items():
+            if not isinstance(st, dict):
+                continue    # a total; every dict of Renderer.stats() is a cache's
             for event in ("hits", "misses", "evictions"):
-                n = self._delta(lru, event, getattr(lru, event))
+                n = self._delta(thread, (cache, event), st[event])
                 if n:
                     CACHE_EVENTS.labels(cache, event).inc(n)
-            CACHE_SIZE.labels(cache).set(len(lru))
-            CACHE_BYTES.labels(cache).set(lru.bytes)
-            CACHE_BUDGET.labels(cache).set(lru.max_bytes or 0)
-        n = self._delta(r, "compiles", r.compiles)
-        if n:
-            SHADER_COMPILES.inc(n)
-        for err, count in list(thread.gl_errors.items()):
-            n = self._delta(thread, err, count)
+            CACHE_SIZE.labels(cache).set(st["size"])
+            CACHE_BYTES.labels(cache).set(st["bytes"])
+            CACHE_BUDGET.labels(cache).set(st["budget"])
+        for counter, key in ((RENDERS, "frames"), (SHADER_COMPILES, "compiles")):
+            n = self._delta(thread, (key,), stats[key])
+            if n:
+                counter.inc(n)
+        for err, count in errors.items():
+            n = self._delta(thread, ("gl_error", err), count)
             if n:
                 GL_ERRORS.labels(err).inc(n)
 

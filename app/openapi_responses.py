@@ -6,3 +6,13 @@ BODY_RESPONSES = {
     413: {"description": "The request body is over the limit."},
     415: {"description": "The body is not JSON (`Content-Type: application/json` is required)."},
 }
+
+# The request body of the routes that take a bare scene (/render, /render/compare).
+SCENE_BODY = {
+    "requestBody": {
+        "required": True,
+        "description": "The scene (see the Scene schema; every field has a default).",
+        "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Scene"},
+                                          "example": {"objects": [{"shape": "sphere"}]}}},
+    }
+}

@@ -11,6 +11,7 @@ import logging
 import time
 from typing import Callable, Optional
 
+from renderer.gpu.context import DeviceInfo
 from renderer.pipeline import Frame, Renderer
 from renderer.scene import Scene
 from renderer.supervisor import RenderSupervisor
@@ -76,8 +77,7 @@ class RenderQueue:
             fut.cancel()
             raise RenderTimeout(f"the render passed its time limit of {limit:g} s") from None
         finally:
-            metrics.QUEUE_DEPTH.set(self.supervisor.depth)
-            self.observer.observe(self.supervisor.thread)
+            self.publish_metrics()
 
     async def render(self, scene: Scene, timeout_s: Optional[float] = None):
         return await self._render(lambda r: r.render(scene), timeout_s)
@@ -104,6 +104,37 @@ class RenderQueue:
         except Exception as exc:  # a fault of the renderer, logged in full and answered 503
             log.exception("render failed")
             raise RenderFailed(f"the renderer failed: {type(exc).__name__}: {exc}") from None
+
+    def publish_metrics(self) -> None:
+        """Set the queue depth and add the render thread's counters since the last look to /metrics."""
+        metrics.QUEUE_DEPTH.set(self.supervisor.depth)
+        self.observer.observe(self.supervisor.thread)
+
+    @property
+    def healthy(self) -> bool:
+        """The render thread is up and its context trusted."""
+        return self.supervisor.healthy
+
+    @property
+    def fault(self) -> Optional[str]:
+        """Why the renderer is not healthy now (or was last); None if it never failed."""
+        return self.supervisor.fault
+
+    @property
+    def abandoned(self) -> int:
+        """Hung render threads still alive, each holding its GL context."""
+        return self.supervisor.abandoned
+
+    @property
+    def exhausted(self) -> Optional[str]:
+        """Why too many hung threads are alive, once they were; None otherwise."""
+        return self.supervisor.exhausted
+
+    def device(self) -> Optional[DeviceInfo]:
+        """The current GL context's device (read when it was made); None while it is being replaced."""
+        t = self.supervisor.thread
+        r = t.renderer if t is not None else None
+        return None if r is None else r.device
 
     @property
     def thread(self):

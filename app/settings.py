@@ -14,6 +14,9 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from renderer.limits import Limits
 
+# The scene limits and cache budgets are renderer/limits.py's: their defaults are written there once.
+_DEFAULT = Limits()
+
 
 class Settings(BaseSettings):
     model_config = SettingsConfigDict(env_prefix="SHADED_", extra="ignore")
@@ -74,27 +77,35 @@ class Settings(BaseSettings):
     log_format: Literal["json", "text"] = Field("json", description="Log lines as JSON objects or plain text.")
     log_level: str = Field("info", description="Log level of the service's loggers.")
 
-    max_width: int = Field(4096, ge=1, description="Largest image width.")
-    max_height: int = Field(4096, ge=1, description="Largest image height.")
-    max_pixels: int = Field(16_777_216, ge=1, description="Largest width × height.")
-    max_lights: int = Field(16, ge=0, le=16, description="Most lights in a scene.")
-    max_objects: int = Field(256, ge=0, description="Most objects in a scene.")
-    max_segments: int = Field(4096, ge=3, description="Most segments or rings of a primitive.")
-    max_triangles_per_mesh: int = Field(2_000_000, ge=1, description="Most triangles in one mesh.")
-    max_triangles_per_scene: int = Field(4_000_000, ge=1, description="Most triangles in a scene.")
-    max_mesh_bytes: int = Field(64 * 1024 * 1024, ge=1, description="Largest decoded mesh file.")
-    max_texture_bytes: int = Field(32 * 1024 * 1024, ge=1, description="Largest decoded texture image file.")
-    max_texture_pixels: int = Field(16_777_216, ge=1, description="Most pixels in a texture image (read from its header).")
-    max_texture_side: int = Field(16384, ge=1, description="Longest side of a texture image (read from its header).")
-    max_shadow_texels: int = Field(2**29, ge=64 * 64, description="Most shadow-buffer texels one scene may need (422 above).")
+    max_width: int = Field(_DEFAULT.max_width, ge=1, description="Largest image width.")
+    max_height: int = Field(_DEFAULT.max_height, ge=1, description="Largest image height.")
+    max_pixels: int = Field(_DEFAULT.max_pixels, ge=1, description="Largest width × height.")
+    max_lights: int = Field(_DEFAULT.max_lights, ge=0, le=16, description="Most lights in a scene.")
+    max_objects: int = Field(_DEFAULT.max_objects, ge=0, description="Most objects in a scene.")
+    max_segments: int = Field(_DEFAULT.max_segments, ge=3, description="Most segments or rings of a primitive.")
+    max_triangles_per_mesh: int = Field(_DEFAULT.max_triangles_per_mesh, ge=1,
+                                description="Most triangles in one mesh.")
+    max_triangles_per_scene: int = Field(_DEFAULT.max_triangles_per_scene, ge=1,
+                                description="Most triangles in a scene.")
+    max_mesh_bytes: int = Field(_DEFAULT.max_mesh_bytes, ge=1, description="Largest decoded mesh file.")
+    max_texture_bytes: int = Field(_DEFAULT.max_texture_bytes, ge=1, description="Largest decoded texture image file.")
+    max_texture_pixels: int = Field(_DEFAULT.max_texture_pixels, ge=1,
+                                description="Most pixels in a texture image (read from its header).")
+    max_texture_side: int = Field(_DEFAULT.max_texture_side, ge=1,
+                                description="Longest side of a texture image (read from its header).")
+    max_shadow_texels: int = Field(_DEFAULT.max_shadow_texels, ge=64 * 64,
+                                description="Most shadow-buffer texels one scene may need (422 above).")
     max_scene_texture_bytes: int = Field(
-        256 << 20, ge=1, description="Most bytes a scene's distinct texture and bump images take decoded (RGBA, 4 bytes "
-                                     "a texel; sizes read from their headers before any is decoded).")
+        _DEFAULT.max_scene_texture_bytes, ge=1,
+        description="Most bytes a scene's distinct texture and bump images take decoded (RGBA, 4 bytes a texel; "
+                    "sizes read from their headers before any is decoded).")
     max_scene_mesh_bytes: int = Field(
-        64 << 20, ge=1, description="Most bytes of a scene's distinct mesh files together (checked before any is parsed).")
+        _DEFAULT.max_scene_mesh_bytes, ge=1,
+        description="Most bytes of a scene's distinct mesh files together (checked before any is parsed).")
     max_mesh_file_parts: int = Field(
-        4096, ge=1, description="Most parts of a GLB file: nodes, and primitives of its meshes as they are and as its "
-                                "nodes place them.")
+        _DEFAULT.max_mesh_file_parts, ge=1,
+        description="Most parts of a GLB file: nodes, and primitives of its meshes as they are and as its "
+                    "nodes place them.")
 
     # The renderer's runtime bounds: admission by estimated cost, cache budgets (bytes per worker process).
     # The budgets' sum (896 MiB) leaves room for a frame's own working set beside them on a 24 GB
@@ -103,13 +114,18 @@ class Settings(BaseSettings):
     max_render_cost_s: Optional[float] = Field(
         None, gt=0, description="Most estimated render seconds (renderer/cost.py: llvmpipe on 2 cores) a scene "
                                 "may need; 422 naming the largest term above. Absent: half of render_timeout_s.")
-    geometry_cache_bytes: int = Field(256 << 20, ge=0, description="Bytes of tessellations and their GPU buffers kept per worker.")
-    texture_cache_bytes: int = Field(128 << 20, ge=0, description="Bytes of texture images kept on the GPU per worker.")
-    program_cache_bytes: int = Field(128 << 20, ge=0, description="Bytes of shader programs kept per worker (4 MiB each, estimated).")
+    geometry_cache_bytes: int = Field(_DEFAULT.geometry_cache_bytes, ge=0,
+                                description="Bytes of tessellations and their GPU buffers kept per worker.")
+    texture_cache_bytes: int = Field(_DEFAULT.texture_cache_bytes, ge=0,
+                                description="Bytes of texture images kept on the GPU per worker.")
+    program_cache_bytes: int = Field(_DEFAULT.program_cache_bytes, ge=0,
+                                description="Bytes of shader programs kept per worker (4 MiB each, estimated).")
     framebuffer_cache_bytes: int = Field(
-        256 << 20, ge=0, description="Bytes of colour and depth targets kept per worker (a 4096² target is 128 MiB, "
-                                     "and making one holds the interpreter ≈ 60 ms: the largest image stays kept).")
-    shadow_cache_bytes: int = Field(128 << 20, ge=0, description="Bytes of shadow buffers and planar masks kept per worker.")
+        _DEFAULT.framebuffer_cache_bytes, ge=0,
+        description="Bytes of colour and depth targets kept per worker (a 4096² target is 128 MiB, and making "
+                    "one holds the interpreter ≈ 60 ms: the largest image stays kept).")
+    shadow_cache_bytes: int = Field(_DEFAULT.shadow_cache_bytes, ge=0,
+                                description="Bytes of shadow buffers and planar masks kept per worker.")
 
     @model_validator(mode="after")
     def _derived(self) -> "Settings":

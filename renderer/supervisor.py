@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import collections
 import concurrent.futures
+import dataclasses
 import threading
 import time
 from typing import Callable, Optional
@@ -40,12 +41,19 @@ from .pipeline import Renderer
 from .scene import Scene
 from .worker import QueueFull, RenderThread, RenderThreadStopped
 
-__all__ = ["RenderSupervisor", "QueueFull", "RenderThreadStopped"]
+__all__ = ["RenderSupervisor", "Fault", "QueueFull", "RenderThreadStopped"]
 
 _PROBE = {"width": 1, "height": 1, "objects": [{"shape": "box"}]}
 # Least time a new context's probe frame is given: it waits for any frame an abandoned thread
 # is still rasterising (one rasterizer per process on llvmpipe).
 PROBE_TIMEOUT_S = 10.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Fault:
+    """Why a render thread is replaced: `kind` (hang, context_lost, died) and the reason in words."""
+    kind: str
+    reason: str
 
 
 class RenderSupervisor:
@@ -90,7 +98,8 @@ class RenderSupervisor:
     def fault(self) -> Optional[str]:
         """Why the renderer is not healthy now (or was last), None if it never failed."""
         t = self._thread
-        return (self._fault(t) if t is not None else None) or self.last_fault
+        fault = self._fault(t) if t is not None else None
+        return fault.reason if fault is not None else self.last_fault
 
     @property
     def abandoned(self) -> int:
@@ -125,14 +134,14 @@ class RenderSupervisor:
     def _start(self) -> RenderThread:
         return RenderThread(queue_size=self.queue_size, renderer_factory=self.renderer_factory)
 
-    def _fault(self, t: RenderThread) -> Optional[str]:
+    def _fault(self, t: RenderThread) -> Optional[Fault]:
         if t.broken is not None:
-            return f"context lost: {t.broken}"
+            return Fault("context_lost", f"context lost: {t.broken}")
         if not t.alive:
-            return "the render thread died"
+            return Fault("died", "the render thread died")
         busy = t.busy_for()
         if busy > self.hang_timeout_s:
-            return f"a render hung for {busy:.1f} s (limit {self.hang_timeout_s:g} s)"
+            return Fault("hang", f"a render hung for {busy:.1f} s (limit {self.hang_timeout_s:g} s)")
         return None
 
     def _watch(self) -> None:
@@ -141,9 +150,9 @@ class RenderSupervisor:
             t = self._thread
             if t is None:
                 continue
-            reason = self._fault(t)
-            if reason is not None:
-                self._replace(t, reason)
+            fault = self._fault(t)
+            if fault is not None:
+                self._replace(t, fault)
             elif self.max_renders and t.renders >= self.max_renders:
                 self._recycle(t)
 
@@ -194,14 +203,13 @@ class RenderSupervisor:
             return None
         return t
 
-    def _replace(self, old: RenderThread, reason: str) -> None:
-        self.last_fault = reason
+    def _replace(self, old: RenderThread, fault: Fault) -> None:
+        reason = self.last_fault = fault.reason
         with self._lock:
             self._thread = None
         self._abandon(old, f"the render thread was replaced: {reason}")
-        kind = "hang" if "hung" in reason else "context_lost" if "context" in reason else "died"
-        self.replacements[kind] += 1
-        self._on_event(kind, reason)
+        self.replacements[fault.kind] += 1
+        self._on_event(fault.kind, reason)
         while not self._stopping.is_set():
             new = self._fresh_thread()
             if new is not None:

@@ -55,6 +55,7 @@ class RenderThread:
         self.renders = 0
         self.gl_errors: "collections.Counter[str]" = collections.Counter()
         self.renderer: Optional[Renderer] = None
+        self._stats: dict = {}                  # the last snapshot of the counters, taken on this thread
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
         self._ready.wait()
@@ -68,6 +69,7 @@ class RenderThread:
             self._startup_error = exc
             self._ready.set()
             return
+        self._snapshot()
         self._ready.set()
         while True:
             job = self._queue.get()
@@ -87,8 +89,10 @@ class RenderThread:
             except BaseException as exc:  # delivered to the caller through its future
                 if isinstance(exc, ContextLost):
                     self.broken = self.broken or f"{type(exc).__name__}: {exc}"
+                self._snapshot()        # before the caller wakes, so that it sees this job counted
                 self._finish(fut, exc=exc)
             else:
+                self._snapshot()
                 self._finish(fut, result=result)
             if self._closed is not None and self.broken is not None:
                 break  # abandoned: the queue was failed already
@@ -123,15 +127,18 @@ class RenderThread:
             if job is not _STOP and job[1].set_running_or_notify_cancel():
                 job[1].set_exception(RenderThreadStopped(reason))
 
-    def stats(self) -> dict:
-        """The renderer's cache and work counters (`Renderer.stats()`) plus the queue depth.
+    def _snapshot(self) -> None:
+        """Take the renderer's counters (`Renderer.stats()`) here, on the thread that changes them.
 
-        The counters are plain ints that the render thread only ever
-        increments, so reading them from another thread (a /metrics route)
-        needs no GL and no lock; an empty dict before the renderer exists.
+        The snapshot is a new dict swapped in whole, so another thread (a
+        /metrics route) reads a consistent one without GL and without a lock.
         """
-        r = self.renderer
-        return {**(r.stats() if r is not None else {}), "queue_depth": self.depth}
+        self._stats = {**self.renderer.stats(), "gl_errors": dict(self.gl_errors)}
+
+    def stats(self) -> dict:
+        """The counters as of the last job (`Renderer.stats()`: totals, and each cache by its name),
+        `gl_errors` (code → count) and the queue depth now; only the depth before the renderer exists."""
+        return {**self._stats, "queue_depth": self.depth}
 
     @property
     def depth(self) -> int:

@@ -51,7 +51,7 @@ def _in_flight(client, n):
 @pytest.mark.parametrize("fault", ["hang", "context_lost"])
 def test_watchdog_replaces_the_render_thread(fault):
     with _app(hang_timeout_s=0.5, queue_size=4) as client:
-        sup = client.app.state.queue.supervisor
+        sup = client.app.state.render.queue.supervisor
         assert client.get("/readyz").status_code == 200
         before = client.get("/metrics").text
         first = sup.thread
@@ -99,7 +99,7 @@ def test_watchdog_replaces_the_render_thread(fault):
 
 def test_render_time_limit_is_504_and_the_thread_carries_on():
     with _app(render_timeout_s=0.3, hang_timeout_s=30) as client:
-        sup = client.app.state.queue.supervisor
+        sup = client.app.state.render.queue.supervisor
         release = threading.Event()
         sup.call(lambda r: release.wait(30))
         r = client.post("/render", json=SCENE)
@@ -111,7 +111,7 @@ def test_render_time_limit_is_504_and_the_thread_carries_on():
 
 def test_hung_threads_fail_liveness():
     with _app(hang_timeout_s=0.3, max_abandoned_threads=1) as client:
-        sup = client.app.state.queue.supervisor
+        sup = client.app.state.render.queue.supervisor
         assert client.get("/healthz").status_code == 200
         release = threading.Event()
         sup.call(lambda r: release.wait(30))
@@ -124,7 +124,7 @@ def test_hung_threads_fail_liveness():
 
 def test_recycling_after_n_renders_drops_nothing():
     with _app(max_renders_per_context=5, queue_size=16) as client:
-        sup = client.app.state.queue.supervisor
+        sup = client.app.state.render.queue.supervisor
         threads = set()
         with concurrent.futures.ThreadPoolExecutor(4) as pool:
             for _ in range(5):
@@ -138,7 +138,7 @@ def test_recycling_after_n_renders_drops_nothing():
 
 def test_a_context_that_cannot_be_made_keeps_readiness_red():
     with _app(hang_timeout_s=0.3) as client:
-        sup = client.app.state.queue.supervisor
+        sup = client.app.state.render.queue.supervisor
         sup.restart_backoff_s = 0.05
         calls = {"n": 0}
 

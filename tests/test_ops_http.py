@@ -156,6 +156,6 @@ def test_a_failed_worker_is_a_503_never_a_500(monkeypatch):
         async def fail_encode(*args, **kwargs):
             raise EncodeFailed("the encoder failed")
 
-        monkeypatch.setattr(c.app.state.encoder, "run", fail_encode)
+        monkeypatch.setattr(c.app.state.render.encoder, "run", fail_encode)
         r = c.post("/render", json={"width": 8, "height": 8, "output": {"format": "webp"}})
         assert r.status_code == 503 and r.headers["retry-after"] and "encoder failed" in r.json()["detail"]

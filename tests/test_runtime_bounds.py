@@ -199,7 +199,7 @@ def test_every_cache_is_bounded_and_on_metrics():
         assert client.post("/render", json={"width": 600, "height": 600, "shading": "flat", "objects": [
             {"shape": "sphere", "segments": 512, "rings": 128}]}).status_code == 200
         text = client.get("/metrics").text
-        caches = client.app.state.queue.thread.renderer.caches()
+        caches = client.app.state.render.queue.thread.renderer.caches()
         assert set(caches) == {"programs", "geometry", "textures", "framebuffers", "shadow_targets"}
         for name, lru in caches.items():
             held = metric(text, "shaded_cache_bytes", cache=name)
@@ -345,7 +345,7 @@ def test_exhaustion_is_reported_once_at_the_limit():
 
 def test_healthz_turns_green_again_once_the_hung_thread_finishes():
     with TestClient(create_app(Settings(hang_timeout_s=0.3, max_abandoned_threads=1))) as client:
-        sup = client.app.state.queue.supervisor
+        sup = client.app.state.render.queue.supervisor
         release = _hang(sup)
         wait_for(lambda: client.get("/healthz").status_code == 503, "/healthz red")
         body = client.get("/healthz").json()

@@ -1,10 +1,10 @@
 """POST /render/probe: the lighting equation at chosen pixels, from the exact reference, beside the GPU's value.
 
 The body is read and validated as /render's is (app/validation.py, as
-`ProbeRequest`); the reference explains the pixels in the bounded
-reference pool of /render/compare, while the GPU image renders through the
-render queue, so the event loop waits on neither. docs/probe.md describes
-the answer.
+`ProbeRequest`); the reference explains the pixels in the render service's
+bounded reference pool (app/references.py), while the GPU image renders
+through the render queue, so the event loop waits on neither. docs/probe.md
+describes the answer.
 """
 from __future__ import annotations
 
@@ -15,11 +15,10 @@ from fastapi import APIRouter, Request
 
 from renderer.reference.probe import probe
 
-from ..deps import QueueDep, SettingsDep
+from ..deps import RenderDep, SettingsDep
 from ..openapi_responses import BODY_RESPONSES
 from ..probe_models import GPU_TOLERANCE, ProbeRequest, ProbeResponse
-from .compare import run_reference, too_many_triangles
-from .render import render_scene, validated_request
+from ..scene_request import validated_request
 
 router = APIRouter(tags=["render"])
 
@@ -44,21 +43,20 @@ _PROBE_BODY = {
                                              "that is not the lighting equation, or too big for the reference."},
                         503: {"description": "A queue is full, or the reference passed its time limit."},
                         504: {"description": "The GPU render passed its time limit."}})
-async def render_probe(request: Request, queue: QueueDep, settings: SettingsDep) -> dict:
+async def render_probe(request: Request, service: RenderDep, settings: SettingsDep) -> dict:
     """For each pixel: what the ray hits, the normal and view vector used, every term of the lighting
     equation per light (with its shadow state and the texture), their linear sum, the reference's
     8-bit value and the GPU image's value there."""
     req = (await validated_request(request, settings, model=ProbeRequest)).request
     scene = req.scene
-    too_many_triangles(scene, settings, ("body", "scene"))
+    service.references.check_triangles(scene, ("body", "scene"))
     deadline = time.monotonic() + settings.reference_timeout_s
 
     async def gpu():
-        frame, _ = await render_scene(queue, settings, scene)
-        return frame.pixels
+        return (await service.render(scene)).frame.pixels
 
     image, answers = await asyncio.gather(
-        gpu(), run_reference(settings, "probe a smaller scene", ("body", "scene"), probe, scene, req.pixels, deadline))
+        gpu(), service.references.run("probe a smaller scene", ("body", "scene"), probe, scene, req.pixels, deadline))
     for a in answers:
         x, y = a["pixel"]
         a["gpu"] = [int(v) for v in image[y, x]]

@@ -1,34 +1,21 @@
 """POST /render: a scene in, an image out."""
 from __future__ import annotations
 
-import time
-from typing import Optional
-
 from fastapi import APIRouter, HTTPException, Request, Response
 from fastapi.exceptions import RequestValidationError
 
 from renderer.encode import MIME, encode_image
-from renderer.limits import get_limits
 from renderer.scene import Scene
 
 from .. import metrics
-from ..body import read_body, require_json
-from ..deps import QueueDep, SettingsDep
+from ..deps import RenderDep, SettingsDep
 from ..encoder import EncodeFailed, EncoderBusy, EncodeTimeout, EncodeTooSlow
-from ..render_queue import QueueFull, RenderFailed, RenderThreadStopped, RenderTimeout
+from ..http_errors import server_timing, unavailable
+from ..openapi_responses import SCENE_BODY
 from ..result_cache import CachedImage, etag_matches
-from ..validation import INLINE_BYTES, Validated, ValidationBusy, ValidationTimeout, ValidatorFailed
+from ..scene_request import validated_request
 
 router = APIRouter(tags=["render"])
-
-_SCENE_BODY = {
-    "requestBody": {
-        "required": True,
-        "description": "The scene (see the Scene schema; every field has a default).",
-        "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Scene"},
-                                          "example": {"objects": [{"shape": "sphere"}]}}},
-    }
-}
 
 _RETRY_AFTER = {"Retry-After": {"description": "Seconds to wait before trying again.",
                                  "schema": {"type": "integer", "minimum": 1}}}
@@ -49,48 +36,6 @@ _IMAGE_RESPONSES = {
 }
 
 
-def unavailable(exc: Exception, retry_after_s: int) -> HTTPException:
-    """The 503 of something full or failed that the client may try again: its message and Retry-After."""
-    return HTTPException(503, str(exc), headers={"Retry-After": str(retry_after_s)})
-
-
-def server_timing(stages: dict[str, float]) -> str:
-    return ", ".join(f"{k};dur={v:.3f}" for k, v in stages.items())
-
-
-async def validated_request(request: Request, settings, etag_salt: Optional[str] = None,
-                            model: Optional[type] = None) -> Validated:
-    """The request's scene (and its ETag under `etag_salt`), read and validated off the event loop;
-    with `model`, the body is that request model around a scene (`Validated.request`)."""
-    require_json(request)
-    state = request.app.state
-    validator = state.validator
-    declared = request.headers.get("content-length")
-    if declared is not None and declared.isdigit() and int(declared) > INLINE_BYTES:
-        validator.pool.start()      # the workers fork while the body arrives
-    body = await read_body(request, settings.max_body_bytes, settings.body_read_timeout_s, state.body_budget,
-                           get_limits(), settings.retry_after_s, validator.scan_pool)
-    try:
-        return await validator.validate(body.data, etag_salt, model)
-    except ValidationBusy as exc:
-        metrics.REJECTED.labels("validation").inc()
-        raise unavailable(exc, settings.retry_after_s) from None
-    except ValidationTimeout as exc:
-        raise HTTPException(504, str(exc)) from None
-    except ValidatorFailed as exc:
-        # A worker that died (killed for its memory, say) is the service's fault, not the input's,
-        # and passes: 503 as for a renderer fault, never a 500 (the failure is logged in full).
-        raise unavailable(exc, settings.retry_after_s) from None
-    finally:
-        body.release()
-
-
-async def scene_from_request(request: Request, settings) -> tuple[Scene, float]:
-    """(scene, validation ms) of the request."""
-    v = await validated_request(request, settings)
-    return v.scene, v.ms
-
-
 # Frames encoded on the render thread right after their readback (fast PNG or
 # JPEG up to this many pixels, 1-4 ms): cheaper than a hop to the encoder
 # thread and back. Slower encoders (zlib level 9, WebP) keep the encoder thread,
@@ -104,45 +49,16 @@ def encodes_inline(scene: Scene) -> bool:
     return fast and scene.width * scene.height <= INLINE_ENCODE_PIXELS
 
 
-async def render_scene(queue, settings, scene: Scene, encode=None):
-    """Render on the render thread, mapping queue states to HTTP errors.
-
-    With `encode` (frame → bytes) the encode runs on the render thread after
-    the frame: (frame, queue ms, body, encode ms); without, (frame, queue ms).
-    """
-    t0 = time.perf_counter()
-    try:
-        if encode is None:
-            frame = await queue.render(scene)
-        else:
-            frame, body, encode_ms = await queue.render_encoded(scene, encode)
-    except QueueFull as exc:
-        metrics.QUEUE_REJECTED.inc()
-        raise unavailable(exc, settings.retry_after_s) from None
-    except (RenderThreadStopped, RenderFailed) as exc:
-        if isinstance(exc, RenderFailed):
-            metrics.RENDER_FAILURES.inc()
-        raise unavailable(exc, settings.retry_after_s) from None
-    except RenderTimeout as exc:
-        metrics.RENDER_TIMEOUTS.inc()
-        raise HTTPException(504, str(exc)) from None
-    wall = (time.perf_counter() - t0) * 1e3
-    queue_ms = max(wall - sum(frame.timings.values()) - (0.0 if encode is None else encode_ms), 0.0)
-    for stage, ms in (("queue", queue_ms), *frame.timings.items()):
-        metrics.STAGE_SECONDS.labels(stage).observe(ms / 1e3)
-    return (frame, queue_ms) if encode is None else (frame, queue_ms, body, encode_ms)
-
-
-@router.post("/render", openapi_extra=_SCENE_BODY, responses=_IMAGE_RESPONSES, response_class=Response,
+@router.post("/render", openapi_extra=SCENE_BODY, responses=_IMAGE_RESPONSES, response_class=Response,
              summary="Render a scene to an image")
-async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Response:
+async def render(request: Request, service: RenderDep, settings: SettingsDep) -> Response:
     """Validate the scene, render it on the GPU path and return the encoded image.
 
     `Server-Timing` lists the stages that ran (validate, queue, geometry, draw,
     readback, encode, and shadow when a light casts shadows) in milliseconds;
     `X-Render-Features` lists the feature set used to specialise the shaders.
     """
-    v = await validated_request(request, settings, f"{request.app.version} | {queue.device_tag}")
+    v = await validated_request(request, settings, f"{request.app.version} | {service.queue.device_tag}")
     scene, validate_ms, etag = v.scene, v.ms, v.etag
     metrics.STAGE_SECONDS.labels("validate").observe(validate_ms / 1e3)
     # If-None-Match (RFC 9110 §13.1.2). POST /render is a safe query for the image of the scene in
@@ -163,10 +79,10 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
                    "ETag": etag, "X-Cache": "hit"}
         return Response(content=hit.body, media_type=hit.media_type, headers=headers)
     if encodes_inline(scene):
-        frame, queue_ms, body, encode_ms = await render_scene(
-            queue, settings, scene, lambda f: encode_image(f.pixels, scene.output))
+        done = await service.render(scene, lambda f: encode_image(f.pixels, scene.output))
+        body, encode_ms = done.body, done.encode_ms
     else:
-        encoder = request.app.state.encoder
+        encoder = service.encoder
         try:
             ticket = encoder.admit(scene.output, scene.width, scene.height)   # before the render it would waste
         except EncodeTooSlow as exc:
@@ -175,8 +91,8 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
             metrics.REJECTED.labels("encoder").inc()
             raise unavailable(exc, exc.retry_after_s) from None
         try:
-            frame, queue_ms = await render_scene(queue, settings, scene)
-            body, encode_ms = await encoder.run(ticket, frame.pixels, scene.output)
+            done = await service.render(scene)
+            body, encode_ms = await encoder.run(ticket, done.frame.pixels, scene.output)
         except EncodeTimeout as exc:
             raise HTTPException(504, str(exc)) from None
         except EncodeFailed as exc:
@@ -184,8 +100,8 @@ async def render(request: Request, queue: QueueDep, settings: SettingsDep) -> Re
         finally:
             ticket.drop()
     metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
-    stages = {"validate": validate_ms, "queue": queue_ms, **frame.timings, "encode": encode_ms}
-    headers = {"Server-Timing": server_timing(stages), "X-Render-Features": ", ".join(frame.features),
+    stages = {"validate": validate_ms, "queue": done.queue_ms, **done.frame.timings, "encode": encode_ms}
+    headers = {"Server-Timing": server_timing(stages), "X-Render-Features": ", ".join(done.frame.features),
                "ETag": etag}
     if cache.max_bytes:
         metrics.RESULT_CACHE.labels("miss").inc()
