@@ -1,0 +1,1 @@
+"""The fixed costs between the socket and the render thread (`run.py`)."""
