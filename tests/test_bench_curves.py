@@ -32,7 +32,7 @@ def test_quick_sweep_writes_every_axis(tmp_path):
         for c in curves:
             assert len(c["x"]) == 3 and all(ms > 0 for ms in c["ms"])
             assert math.isfinite(c["fit"]["exponent"]), f"{name}: the fitted exponent is not finite"
-            assert f"x^**{c['fit']['exponent']:.2f}**" in table
+            assert f"x<sup>{c['fit']['exponent']:.2f}</sup>" in table
     # The floor loop draws the objects, triangles and pixels scenes; the shadow axis has one curve per type.
     assert all(summary["axes"][a]["floor"] for a in ("objects", "triangles", "pixels"))
     assert set(summary["axes"]["shadow-lights"]["series"]) == {"spot", "point", "directional"}

@@ -27,6 +27,7 @@ import argparse
 import dataclasses
 import gc
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -112,9 +113,13 @@ def sweep_axis(axis: Axis, renderer, quick: bool, frames: int) -> dict:
 
 
 def _fit_sentence(name: str, f, unit: str) -> str:
-    return (f"**{name}**: cost ∝ x^**{f.exponent:.2f}** over x = {f.x_from:,.0f} … {f.x_to:,.0f} "
+    return (f"**{name}**: cost ∝ x<sup>{f.exponent:.2f}</sup> over x = {f.x_from:,.0f} … {f.x_to:,.0f} "
             f"(least squares on log-log); fixed floor {f.floor_ms:.2f} ms at the smallest point; "
-            f"{f.per_unit_ms * 1e3:.3g} µs per {unit} from the bottom to the top")
+            f"{_duration(f.per_unit_ms)} per {unit} from the bottom to the top")
+
+
+def _duration(ms: float) -> str:
+    return f"{ms:.3g} ms" if abs(ms) >= 1 else f"{ms * 1e3:.3g} µs"
 
 
 def axis_markdown(axis: Axis, result: dict, header_line: str) -> str:
@@ -170,8 +175,9 @@ def main() -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     mline = f"{machine()}, {renderer.device.renderer}"
-    header_line = (f"# bench/curves — {mline}, commit {git_revision()}, medians of {frames} frames after one "
-                   f"warm-up{' (--quick)' if args.quick else ''}")
+    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    header_line = (f"# bench/curves — {mline}, commit {git_revision()}, load average {load} at the start, "
+                   f"medians of {frames} frames after one warm-up{' (--quick)' if args.quick else ''}")
     summary = {"machine": mline, "commit": git_revision(), "frames": frames, "quick": args.quick, "axes": {}}
     t_start = time.perf_counter()
     try:

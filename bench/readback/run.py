@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes
+import os
 import sys
 import time
 
@@ -211,7 +212,8 @@ def main() -> int:
             rows_by_size[size] = measure(loop, args.repeats, Mapper())
             downstream_by_size[size] = downstream(loop, args.repeats)
             loop.release()
-        print(f"# bench/readback — {machine()}, {renderer_name}, commit {git_revision()}, "
+        load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+        print(f"# bench/readback — {machine()}, {renderer_name}, commit {git_revision()}, load average {load}, "
               f"medians of {args.repeats} reads\n")
         print("The bench scene rendered once per size into an RGBA8 renderbuffer, then read back each way "
               "(`python -m bench.readback.run`). ms per read; \"same\": the colour channels equal the "

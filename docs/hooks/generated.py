@@ -9,7 +9,10 @@ write, so it cannot drift from them:
 * `settings`: the settings of app/settings.py (environment variable, default, bounds, meaning).
 * `metrics`: the Prometheus metrics app/metrics.py registers.
 * `gallery`: every preset with its picture in docs/gallery/ (`make gallery` renders them).
-* `bench NAME`: the results file bench/NAME/run.py writes (bench/results/NAME.md).
+* `bench NAME`: the results file bench/NAME/run.py writes (bench/results/NAME.md; a `-` in NAME is a `_`
+  in the package's folder name).
+* `curves`: what `python -m bench.curves.run` wrote to bench/results/curves/: per axis its plot and table.
+  The plots are added to the site as results/curves/NAME.png (on_files), not copied into docs/.
 * `report`: what `shaded report --out docs/results/report` wrote.
 * `hostile FAMILY`: the hostile-input results a real-server test file writes (docs/results/hostile-FAMILY.json).
 
@@ -403,12 +406,45 @@ def _results_text(text: str) -> str:
 
 
 def bench(name: str | None) -> str:
-    if not name or not (ROOT / "bench" / name / "run.py").is_file():
+    if not name or not (ROOT / "bench" / name.replace("-", "_") / "run.py").is_file():
         raise PluginError(f"bench: no benchmark bench/{name}/run.py")
     path = BENCH_RESULTS / f"{name}.md"
     if not path.is_file():
         return _absent(f"`bench/results/{name}.md`", f"make bench-{name}")
     return _results_text(path.read_text(encoding="utf-8"))
+
+
+CURVES = BENCH_RESULTS / "curves"
+
+
+def curves(_arg: str | None = None) -> str:
+    """Each axis of bench/results/curves/curves.json: a heading, its plot, its table and fits."""
+    summary_path = CURVES / "curves.json"
+    if not summary_path.is_file():
+        return _absent("`bench/results/curves/`", "make bench-curves")
+    summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    rows = []
+    for axis in summary["axes"].values():
+        curves = [(n, c) for n, c in axis["series"].items()] + ([("raw floor", axis["floor"])] if axis["floor"] else [])
+        for n, c in curves:
+            f = c["fit"]
+            rows.append([axis["title"], n, f"x<sup>{f['exponent']:.2f}</sup>", f"{f['x_from']:,.0f} … {f['x_to']:,.0f}",
+                         f"{f['floor_ms']:.2f}"])
+    parts = []
+    for name in summary["axes"]:
+        md, png = CURVES / f"{name}.md", CURVES / f"{name}.png"
+        if not md.is_file() or not png.is_file():
+            raise PluginError(f"curves: {md.name} or {png.name} is missing beside curves.json: run `make bench-curves`")
+        title, _, body = md.read_text(encoding="utf-8").strip().partition("\n")
+        parts.append((name, title, body))
+    # Every axis file starts with the same title line (machine, commit): said once, above the summary.
+    out = [_results_text(parts[0][1]), "",
+           _table(["axis", "curve", "cost grows as", "fitted over x =", "fixed floor (ms)"], rows), ""]
+    for name, _, body in parts:
+        axis = summary["axes"][name]
+        out += [f"### {axis['title']}", "", f"![{axis['title']}: cost per frame, log-log](results/curves/{name}.png)",
+                "", _results_text(body), ""]
+    return "\n".join(out)
 
 
 def report(_arg: str | None = None) -> str:
@@ -452,8 +488,18 @@ def hostile(family: str | None = None) -> str:
 
 GENERATORS: dict[str, Callable[[str | None], str]] = {
     "scene-reference": scene_reference, "settings": settings, "metrics": metrics, "gallery": gallery,
-    "bench": bench, "report": report, "hostile": hostile,
+    "bench": bench, "curves": curves, "report": report, "hostile": hostile,
 }
+
+
+def on_files(files, config):
+    """The cost curves' plots (bench/results/curves/*.png) served as results/curves/NAME.png."""
+    from mkdocs.structure.files import File
+
+    for png in sorted(CURVES.glob("*.png")):
+        files.append(File(f"results/curves/{png.name}", src_dir=str(BENCH_RESULTS.parent),
+                          dest_dir=config["site_dir"], use_directory_urls=config["use_directory_urls"]))
+    return files
 
 
 def on_page_markdown(markdown: str, page, config, files) -> str:
