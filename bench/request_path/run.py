@@ -87,16 +87,23 @@ def _optional(module: str):
         return None
 
 
+def _version(module) -> str:
+    """" (NAME VERSION, from PATH)" of an optional parser that imports, else nothing."""
+    if module is None:
+        return ""
+    return f" ({module.__name__} {getattr(module, '__version__', '?')}, from {os.path.dirname(os.path.dirname(module.__file__))})"
+
+
 def parse_rows(body: bytes, seconds: float) -> list[list[str]]:
     from pydantic_core import from_json
     rows = [["parse", "`json.loads` (app/body.py today)", f"{per_call_us(lambda: json.loads(body), seconds):.1f}"],
             ["parse", "`pydantic_core.from_json` (installed with pydantic)",
              f"{per_call_us(lambda: from_json(body), seconds):.1f}"]]
     orjson = _optional("orjson")
-    rows.append(["parse", "`orjson.loads`", f"{per_call_us(lambda: orjson.loads(body), seconds):.1f}" if orjson
-                 else "not installed"])
+    rows.append(["parse", f"`orjson.loads`{_version(orjson)}",
+                 f"{per_call_us(lambda: orjson.loads(body), seconds):.1f}" if orjson else "not installed"])
     msgspec = _optional("msgspec")
-    rows.append(["parse", "`msgspec.json.decode`",
+    rows.append(["parse", f"`msgspec.json.decode`{_version(msgspec)}",
                  f"{per_call_us(lambda: msgspec.json.decode(body), seconds):.1f}" if msgspec else "not installed"])
     return rows
 
@@ -240,7 +247,7 @@ async def app_rows(scene_dict: dict, seconds: float, frames: int) -> list[list[s
         rows.append(["whole path", "POST /render answered 304 by its ETag (all but render and encode)",
                      f"{await per_call_us_async(not_modified, seconds):.1f}"])
 
-        queue = _render_queue(app)
+        queue = app.state.render.queue
         bodies = [json.dumps(spun(scene_dict, i)).encode() for i in range(frames + 1)]
         scenes = [Scene.model_validate_json(b) for b in bodies]
         http, direct = [], []
@@ -261,12 +268,6 @@ async def app_rows(scene_dict: dict, seconds: float, frames: int) -> list[list[s
         rows.append(["whole path", "… the difference: the request path around the render",
                      f"{median(http) - median(direct):.0f}"])
     return rows
-
-
-def _render_queue(app):
-    """The app's render queue (`app.state.render.queue`, or `app.state.queue` before the render service)."""
-    state = app.state
-    return state.render.queue if hasattr(state, "render") else state.queue
 
 
 def main() -> int:
