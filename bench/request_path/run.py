@@ -88,7 +88,7 @@ def _optional(module: str):
 
 
 def _version(module) -> str:
-    """" (NAME VERSION, from PATH)" of an optional parser that imports, else nothing."""
+    """The name, version and folder of an optional parser that imports, for its row; else nothing."""
     if module is None:
         return ""
     return f" ({module.__name__} {getattr(module, '__version__', '?')}, from {os.path.dirname(os.path.dirname(module.__file__))})"
