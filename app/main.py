@@ -17,7 +17,7 @@ from .recycle import supervised
 from .render_service import RenderService
 from .result_cache import ResultCache
 from .schema_limits import apply_limits
-from .routes import api_docs, compare, health, metrics, playground, presets, probe, render
+from .routes import animation, api_docs, compare, health, metrics, playground, presets, probe, render
 from .settings import Settings, get_settings
 from .validation import Validator
 
@@ -75,6 +75,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(render.router)
     app.include_router(compare.router)
     app.include_router(probe.router)
+    app.include_router(animation.router)
     app.include_router(health.router)
     app.include_router(presets.router)
     # The playground: GET / and its assets under /static (no catch-all, so API routes keep priority).

@@ -1,0 +1,253 @@
+"""POST /render/animation: a scene, tracks and a turntable in, one animated image (WebP, APNG, GIF) out.
+
+The request path, each step before the work it bounds:
+
+1. the body is read and validated as an `AnimationRequest` (app/validation.py: a thread, or a worker
+   process for a large body), as /render's is;
+2. frames and frames × pixels against `max_animation_frames` and `max_animation_pixels` (422 naming
+   the setting);
+3. every frame's scene is made (renderer/animation.py) and validated as a scene, and the frames'
+   estimated render cost summed (renderer/cost.py: each frame priced as /render prices it) against
+   `max_render_cost_s`, in a thread: a track that makes a frame invalid is a 422 naming the track and
+   the frame;
+4. the encode is priced (frames × the single-image rates of app/encoder.py) against
+   `encode_timeout_s`;
+5. the frames render one render-thread job each, through the render queue (other requests' renders
+   take turns between them), with the renderer's caches: only what changes from frame to frame is
+   uploaded;
+6. the frames are written as one animated image in the animation encoder's worker process (its own
+   bounded pool, app/workers.py), never on the event loop.
+"""
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import time
+
+import numpy as np
+from fastapi import APIRouter, FastAPI, HTTPException, Request, Response
+from fastapi.exceptions import RequestValidationError
+
+from renderer.animation import MIME, TrackError, encode_animation, frame_scene, frame_times, path_parts
+from renderer.cost import estimate
+from renderer.scene import Output, Scene
+
+from ..animation_models import AnimationRequest
+from ..body import validate_scene
+from ..deps import RenderDep, SettingsDep
+from ..encoder import encode_cost_s
+from ..http_errors import server_timing, unavailable
+from ..openapi_responses import BODY_RESPONSES
+from ..recycle import supervised
+from ..scene_request import validated_request
+from ..workers import PoolBusy, PoolFailed, PoolTimeout, WorkerPool
+
+
+@contextlib.asynccontextmanager
+async def _encoder_pool(app: FastAPI):
+    """The animation encoder's worker pool, for the app's lifetime (merged into the app's lifespan)."""
+    s = app.state.settings
+    app.state.animation_encoder = WorkerPool("animation", "app.routes.animation:encode_job", 1,
+                                             s.encoder_queue_size, s.encode_timeout_s, s.limits())
+    if supervised():    # `shaded serve`: the first animation finds its encoder up
+        app.state.animation_encoder.start()
+    try:
+        yield
+    finally:
+        app.state.animation_encoder.close()
+
+
+router = APIRouter(tags=["render"], lifespan=_encoder_pool)
+
+
+def encode_job(header: tuple, payload: bytes) -> bytes:
+    """The animation encoder's job (app/workers.py): header (format, shape (n, h, w, c), frame ms, quality,
+    compression), the frames' bytes (row 0 at the top) in, the animated image out."""
+    fmt, shape, duration_ms, quality, compression = header
+    frames = np.frombuffer(payload, dtype=np.uint8).reshape(shape)
+    return encode_animation(frames, fmt, duration_ms, quality, compression)
+
+
+def _schema() -> dict:
+    """AnimationRequest's JSON schema: the Scene by reference (a component of the document already), its
+    own parts (Track, Turntable) inline."""
+    schema = AnimationRequest.model_json_schema(ref_template="#/components/schemas/{model}")
+    defs = schema.pop("$defs", {})
+    own = {name: defs[name] for name in ("Track", "Turntable")}
+
+    def inline(node):
+        if isinstance(node, dict):
+            ref = node.get("$ref", "")
+            name = ref.rsplit("/", 1)[-1]
+            if name in own:
+                return inline(own[name])
+            return {k: inline(v) for k, v in node.items()}
+        if isinstance(node, list):
+            return [inline(v) for v in node]
+        return node
+    return inline(schema)
+
+
+_EXAMPLE = {"scene": {"width": 96, "height": 96, "objects": [{"shape": "torus"}],
+                      "lights": [{"type": "point", "position": [3, 4, 3]}]},
+            "frames": 12, "fps": 12, "format": "webp",
+            "tracks": [{"path": "objects.0.material.color", "keys": [[0, [1, 0.2, 0.2]], [1, [0.2, 0.2, 1]]]}],
+            "turntable": {"degrees": 360}}
+_BODY = {"requestBody": {"required": True, "description": "A scene, its frames, tracks and turntable.",
+                         "content": {"application/json": {"schema": _schema(), "example": _EXAMPLE}}}}
+_IMAGE = {"schema": {"type": "string", "format": "binary"}}
+_RESPONSES = {
+    200: {"description": "The animated image, with a `Server-Timing` header.",
+          "content": {MIME[f]: _IMAGE for f in ("webp", "apng", "gif")}},
+    **BODY_RESPONSES,
+    422: {"description": "An invalid request or scene; a track that makes a frame invalid (`loc` names the "
+                         "track, `msg` the frame); more frames or frames × pixels than the server's limits; or "
+                         "frames whose render or encode is estimated past the time limits."},
+    503: {"description": "A queue is full, the renderer is restarting or a worker failed; see `Retry-After`."},
+    504: {"description": "The validation, a frame's render or the encode passed its time limit."},
+}
+
+
+def _refuse(kind: str, loc: tuple, msg: str, **ctx) -> RequestValidationError:
+    item = {"type": kind, "loc": ("body", *loc), "msg": msg}
+    if ctx:
+        item["ctx"] = ctx
+    return RequestValidationError([item])
+
+
+def check_frame_limits(req: AnimationRequest, settings) -> None:
+    """422 naming the setting when the frames or frames × pixels pass the server's limits."""
+    n, w, h = req.frames, req.scene.width, req.scene.height
+    if n > settings.max_animation_frames:
+        raise _refuse("animation_frames", ("frames",),
+                      f"{n} frames is over the limit of {settings.max_animation_frames} (max_animation_frames)",
+                      limit=settings.max_animation_frames)
+    if n * w * h > settings.max_animation_pixels:
+        raise _refuse("animation_pixels", ("frames",),
+                      f"{n} frames of {w}×{h} are {n * w * h:,} pixels, over the limit of "
+                      f"{settings.max_animation_pixels:,} (max_animation_pixels): fewer frames or a smaller image",
+                      limit=settings.max_animation_pixels)
+
+
+def _owns(parts: list, loc: tuple) -> bool:
+    """Whether an error at scene `loc` is at or under a track's path: the path's parts in order, the
+    union tags pydantic adds between them (`objects.0.sphere.segments`) skipped."""
+    if not loc or loc[0] != parts[0]:
+        return False
+    it = iter(loc)
+    return all(any(p == q for q in it) for p in parts)
+
+
+def _frame_errors(errors: list[dict], req: AnimationRequest, i: int, t: float) -> list[dict]:
+    """A frame's scene errors, each laid at the track (or the turntable) that set the field."""
+    paths = [path_parts(tr.path) for tr in req.tracks]
+    out = []
+    for e in errors:
+        scene_loc = tuple(e["loc"][1:])
+        where = ".".join(str(p) for p in scene_loc) or "the scene"
+        owner = next((j for j, parts in enumerate(paths) if _owns(parts, scene_loc)), None)
+        if owner is None and len(paths) == 1 and req.turntable is None:
+            owner = 0
+        if owner is not None:
+            part = "path" if e["type"] == "extra_forbidden" else "keys"
+            loc = ("body", "tracks", owner, part)
+            what = f"track {owner} ({req.tracks[owner].path})"
+        elif req.turntable is not None and not paths:
+            loc, what = ("body", "turntable", "degrees"), "the turntable"
+        else:
+            loc, what = ("body", "tracks"), "the tracks"
+        out.append({**e, "loc": loc, "msg": f"frame {i} (time {t:g}): {what} make{'s' * (what != 'the tracks')} "
+                                            f"the scene invalid at {where}: {e['msg']}",
+                    "ctx": {**e.get("ctx", {}), "frame": i, "time": t}})
+    return out
+
+
+def plan_frames(req: AnimationRequest, max_cost_s: float) -> list[Scene]:
+    """Every frame's scene, validated, and their summed estimated cost under `max_cost_s` (a thread's work:
+    it validates and prices N scenes). RequestValidationError (422) otherwise."""
+    tracks = [(tr.path, tr.keys) for tr in req.tracks]
+    degrees = req.turntable.degrees if req.turntable is not None else None
+    size = (req.scene.width, req.scene.height)
+    scenes, total, costliest = [], 0.0, (0.0, 0)
+    for i, t in enumerate(frame_times(req.frames)):
+        try:
+            data = frame_scene(req.raw_scene, tracks, degrees, t)
+        except TrackError as exc:
+            raise _refuse(f"track_{exc.part}", ("tracks", exc.track, exc.part), f"track {exc.track}: {exc}") from None
+        try:
+            scene = validate_scene(data)
+        except RequestValidationError as exc:
+            raise RequestValidationError(_frame_errors(list(exc.errors()), req, i, t)) from None
+        if (scene.width, scene.height) != size:
+            raise _refuse("animation_size", ("tracks",),
+                          f"frame {i} (time {t:g}) is {scene.width}×{scene.height}: every frame keeps the scene's "
+                          f"size ({size[0]}×{size[1]})")
+        cost = estimate(scene).seconds
+        total += cost
+        costliest = max(costliest, (cost, i))
+        scenes.append(scene)
+    if total > max_cost_s:
+        raise _refuse("render_cost", ("frames",),
+                      f"these {req.frames} frames would take about {total:.3g} s to render, over the limit of "
+                      f"{max_cost_s:g} s (each frame priced as /render prices it; frame {costliest[1]} is the "
+                      f"costliest, {costliest[0]:.3g} s): fewer frames, a smaller image or a cheaper scene",
+                      estimate_s=round(total, 3), limit_s=max_cost_s)
+    return scenes
+
+
+def check_encode_cost(req: AnimationRequest, settings) -> None:
+    """422 when the encode is estimated past encode_timeout_s: frames × the single-image rate of the
+    nearest format app/encoder.py prices (GIF's palette search as a small PNG)."""
+    out = req.scene.output
+    like = "webp" if req.format == "webp" else "png"
+    compression = "small" if req.format == "gif" else out.compression
+    one = encode_cost_s(Output(format=like, compression=compression, alpha=out.alpha),
+                        req.scene.width, req.scene.height)
+    cost = one * req.frames
+    if cost > settings.encode_timeout_s:
+        raise _refuse("encode_cost", ("frames",),
+                      f"encoding {req.frames} frames of {req.scene.width}×{req.scene.height} as {req.format} takes "
+                      f"about {cost:.3g} s here, over the encoder's time limit of {settings.encode_timeout_s:g} s: "
+                      "fewer frames or a smaller image", estimate_s=round(cost, 3), limit_s=settings.encode_timeout_s)
+
+
+@router.post("/render/animation", openapi_extra=_BODY, responses=_RESPONSES, response_class=Response,
+             summary="Render an animation: a scene whose parameters change over its frames")
+async def render_animation(request: Request, service: RenderDep, settings: SettingsDep) -> Response:
+    """Render every frame of the scene as its tracks and turntable set it, and return one animated image.
+
+    Frame i of N is at time i / (N - 1) (a single frame at time 0). `Server-Timing` lists validate,
+    frames (making and validating the frames' scenes), render (every frame's queue and render time) and
+    encode, in milliseconds."""
+    v = await validated_request(request, settings, model=AnimationRequest)
+    req: AnimationRequest = v.request
+    check_frame_limits(req, settings)
+    check_encode_cost(req, settings)
+    t0 = time.perf_counter()
+    try:
+        scenes = await asyncio.wait_for(asyncio.to_thread(plan_frames, req, settings.max_render_cost_s),
+                                        settings.validation_timeout_s)
+    except TimeoutError:
+        raise HTTPException(504, f"validating the frames passed the time limit of "
+                                 f"{settings.validation_timeout_s:g} s") from None
+    frames_ms = (time.perf_counter() - t0) * 1e3
+    t0 = time.perf_counter()
+    pixels = []
+    for scene in scenes:
+        pixels.append((await service.render(scene)).frame.pixels)
+    render_ms = (time.perf_counter() - t0) * 1e3
+    t0 = time.perf_counter()
+    stacked = await asyncio.to_thread(np.stack, pixels)
+    del pixels
+    header = (req.format, stacked.shape, max(round(1000 / req.fps), 1), req.quality, req.scene.output.compression)
+    try:
+        body = await request.app.state.animation_encoder.run(header, stacked.reshape(-1))
+    except PoolBusy as exc:
+        raise unavailable(exc, settings.retry_after_s) from None
+    except PoolTimeout:
+        raise HTTPException(504, f"the encode passed its time limit of {settings.encode_timeout_s:g} s") from None
+    except PoolFailed as exc:
+        raise unavailable(exc, settings.retry_after_s) from None
+    encode_ms = (time.perf_counter() - t0) * 1e3
+    stages = {"validate": v.ms, "frames": frames_ms, "render": render_ms, "encode": encode_ms}
+    return Response(content=body, media_type=MIME[req.format], headers={"Server-Timing": server_timing(stages)})
