@@ -29,9 +29,21 @@ const fromHex = (h) => [1, 3, 5].map((i) => Math.round((parseInt(h.slice(i, i + 
 export { getPath, setPath, el };
 
 export class Form {
-  constructor(root, { getScene, onChange, onStructure }) {
+  // getHome(): the scene a control's reset returns to (the preset as loaded); head: an element kept
+  // above the groups across rebuilds.
+  constructor(root, { getScene, onChange, onStructure, getHome = () => null, head = null }) {
     this.pendingImage = new Set();
     this.root = root; this.getScene = getScene; this.onChange = onChange; this.onStructure = onStructure;
+    this.getHome = getHome; this.head = head;
+    // Escape on a control: back to the preset's value.
+    root.addEventListener("keydown", (e) => {
+      if (e.key !== "Escape" || e.defaultPrevented || e.altKey || e.ctrlKey || e.metaKey) return;
+      const row = e.target.closest && e.target.closest(".row[data-path]");
+      const f = row && this.fields.get(row.dataset.path);
+      if (!f || f.row !== row || !f.reset) return;
+      e.preventDefault();
+      f.reset();
+    });
     this.updaters = [];
     this.fields = new Map();  // path → {d, row, update}
   }
@@ -42,18 +54,36 @@ export class Form {
     const id = idOf(path);
     const current = () => { const v = getPath(this.getScene(), path); return v === undefined ? d.def : v; };
     // live: the value comes from a drag (a slider, a colour picker), so previews stream while it moves.
-    const set = (v, live = false) => { setPath(this.getScene(), path, v); this.onChange(path, { live }); };
+    // key: what the edit merges with into one undo step (the same control's edits in a row).
+    const set = (v, live = false, key = path) => { setPath(this.getScene(), path, v); this.onChange(path, { live, key }); };
+    const homeValue = () => { const h = this.getHome(); return h ? getPath(h, path) : undefined; };
+    const same = (a, b) => JSON.stringify(a === undefined ? d.def : a) === JSON.stringify(b === undefined ? d.def : b);
+    const resetBtn = d.kind === "file" ? null : el("button", { type: "button", class: "reset", tabindex: -1, hidden: true, title: "Back to the preset's value (Escape)" }, "↺");
+    const reset = resetBtn && (() => { const v = homeValue(); set(v === undefined ? undefined : structuredClone(v), false, null); show(true); });
+    if (resetBtn) resetBtn.addEventListener("click", () => reset());
     const err = el("p", { class: "err", id: id + "-err", "data-err-for": path, hidden: true });
     const row = el("div", { class: `row kind-${d.kind}`, "data-path": path });
     const label = el("label", { for: id }, d.label);
     let update;
     if (d.kind === "num" || d.kind === "int" || d.kind === "coef") {
-      const slider = el("input", { type: "range", min: d.min, max: d.max, step: d.step, "aria-label": d.label + " slider", id: id + "-range", tabindex: 0 });
+      // One tab stop: the box. The slider is for the pointer (and keeps its keys once clicked).
+      const slider = el("input", { type: "range", min: d.min, max: d.max, step: d.step, id: id + "-range", tabindex: -1, "data-role": "slider" });
       const box = el("input", { type: d.kind === "coef" ? "text" : "number", id, step: d.step, "data-path": path, "aria-describedby": err.id, inputmode: "decimal" });
       slider.addEventListener("input", () => { const v = Number(slider.value); box.value = fmt(v); set(v, true); });
       box.addEventListener("input", () => { const v = d.kind === "coef" ? parseList(box.value) : parseNumber(box.value); if (typeof v === "number") slider.value = v; set(v); });
-      update = () => { const v = current(); if (document.activeElement !== box) box.value = Array.isArray(v) ? v.map(fmt).join(", ") : fmt(v); slider.value = Array.isArray(v) ? v.reduce((a, b) => a + Number(b), 0) / v.length : Number(v); };
-      row.append(label, el("div", { class: "pair" }, slider, box));
+      // ↑/↓ step the value within the slider's range, as the slider's own keys would.
+      box.addEventListener("keydown", (e) => {
+        const k = { ArrowUp: 1, ArrowDown: -1, PageUp: 10, PageDown: -10 }[e.key];
+        const v = current();
+        if (!k || e.altKey || e.ctrlKey || e.metaKey || typeof v !== "number") return;
+        e.preventDefault();
+        const step = Number(d.step) || 1;
+        const next = Math.min(Number(d.max), Math.max(Number(d.min), Math.round((v + k * step) / step) * step));
+        const out = Math.round(next * 1e6) / 1e6;
+        box.value = fmt(out); slider.value = out; set(out);
+      });
+      update = (force = false) => { const v = current(); if (force || document.activeElement !== box) box.value = Array.isArray(v) ? v.map(fmt).join(", ") : fmt(v); slider.value = Array.isArray(v) ? v.reduce((a, b) => a + Number(b), 0) / v.length : Number(v); };
+      row.append(label, el("div", { class: "pair" }, slider, box, resetBtn));
     } else if (d.kind === "select") {
       const sel = el("select", { id, "data-path": path, "aria-describedby": err.id },
         ...d.options.map((o) => el("option", { value: o === null ? "" : String(o) }, o === null ? d.none : String(o))));
@@ -62,16 +92,17 @@ export class Form {
         set(o === null ? undefined : o);
       });
       update = () => { const v = current(); sel.value = v == null ? "" : String(v); };
-      row.append(label, sel);
+      row.append(label, el("div", { class: "pair" }, sel, resetBtn));
     } else if (d.kind === "bool") {
       const box = el("input", { type: "checkbox", id, "data-path": path, "aria-describedby": err.id });
       box.addEventListener("change", () => set(box.checked));
       update = () => { box.checked = !!current(); };
-      row.append(el("span", { class: "check" }, box, label));
+      row.append(el("span", { class: "check" }, box, label, resetBtn));
     } else if (d.kind === "color" || d.kind === "optcolor") {
       const pick = el("input", { type: "color", id: id + "-pick", "aria-label": d.label + " picker" });
       const box = el("input", { type: "text", id, "data-path": path, "aria-describedby": err.id, spellcheck: "false" });
       const parts = [pick, box];
+      const tail = [resetBtn];
       let auto;
       if (d.kind === "optcolor") {
         auto = el("input", { type: "checkbox", id: id + "-auto" });
@@ -80,29 +111,29 @@ export class Form {
       }
       pick.addEventListener("input", () => { const c = fromHex(pick.value); box.value = c.join(", "); set(c, true); });
       box.addEventListener("input", () => { const v = parseList(box.value); if (Array.isArray(v) || typeof v === "number") pick.value = toHex(v); set(v); });
-      update = () => {
+      update = (force = false) => {
         const v = current();
         if (auto) { auto.checked = v == null; pick.disabled = box.disabled = v == null; }
-        if (document.activeElement !== box) box.value = v == null ? "" : Array.isArray(v) ? v.map(fmt).join(", ") : fmt(v);
+        if (force || document.activeElement !== box) box.value = v == null ? "" : Array.isArray(v) ? v.map(fmt).join(", ") : fmt(v);
         if (v != null) pick.value = toHex(v);
       };
-      row.append(label, el("div", { class: "pair" }, ...parts));
+      row.append(label, el("div", { class: "pair" }, ...parts, ...tail));
     } else if (d.kind === "vec2" || d.kind === "vec3") {
       const n = d.kind === "vec2" ? 2 : 3;
       const names = d.labels || ["x", "y", "z"].slice(0, n);
-      const boxes = names.map((c, i) => el("input", { type: "number", step: "any", id: i === 0 ? id : `${id}-${i}`, "data-path": `${path}.${i}`, "aria-label": `${d.label} ${c}`, "aria-describedby": err.id }));
+      const boxes = names.map((c, i) => el("input", { type: "number", step: "any", id: i === 0 ? id : `${id}-${i}`, "data-path": `${path}.${i}`, "data-name": `${d.label} ${c}`, "aria-describedby": err.id }));
       boxes.forEach((b, i) => b.addEventListener("input", () => {
         const v = [...(Array.isArray(current()) ? current() : d.def)]; v[i] = parseNumber(b.value); set(v);
       }));
-      update = () => { const v = current(); boxes.forEach((b, i) => { if (document.activeElement !== b) b.value = fmt(Array.isArray(v) ? v[i] : v); }); };
-      row.append(el("span", { class: "lbl", id: id + "-lbl" }, d.label), el("div", { class: "vec", role: "group", "aria-labelledby": id + "-lbl" }, ...boxes));
+      update = (force = false) => { const v = current(); boxes.forEach((b, i) => { if (force || document.activeElement !== b) b.value = fmt(Array.isArray(v) ? v[i] : v); }); };
+      row.append(el("span", { class: "lbl", id: id + "-lbl" }, d.label), el("div", { class: "vec", role: "group", "aria-labelledby": id + "-lbl" }, ...boxes, resetBtn));
     } else if (d.kind === "optnum") {
       const box = el("input", { type: "number", step: "any", id, "data-path": path, "aria-describedby": err.id });
       const auto = el("input", { type: "checkbox", id: id + "-auto" });
       auto.addEventListener("change", () => set(auto.checked ? undefined : 1));
       box.addEventListener("input", () => set(parseNumber(box.value)));
-      update = () => { const v = current(); auto.checked = v == null; box.disabled = v == null; if (document.activeElement !== box) box.value = fmt(v); };
-      row.append(label, el("div", { class: "pair" }, box, el("span", { class: "check" }, auto, el("label", { for: id + "-auto" }, d.auto))));
+      update = (force = false) => { const v = current(); auto.checked = v == null; box.disabled = v == null; if (force || document.activeElement !== box) box.value = fmt(v); };
+      row.append(label, el("div", { class: "pair" }, box, el("span", { class: "check" }, auto, el("label", { for: id + "-auto" }, d.auto)), resetBtn));
     } else if (d.kind === "file") {
       const input = el("input", { type: "file", id, accept: d.accept, "data-path": path, "aria-describedby": err.id });
       input.addEventListener("change", () => readDataUri(input.files[0], (uri) => { set(uri); this.onStructure(); }));
@@ -112,9 +143,11 @@ export class Form {
     if (d.hint) row.append(el("p", { class: "hint", id: id + "-hint" }, d.hint));
     if (d.when) row.append(el("p", { class: "why", id: id + "-why", hidden: true }));
     row.append(err);
-    this.updaters.push(update);
-    this.fields.set(path, { d, row, update });
-    update();
+    // The ↺ shows where the value differs from the preset's.
+    const show = (force = false) => { update(force); if (resetBtn) resetBtn.hidden = same(current(), homeValue()); };
+    this.updaters.push(show);
+    this.fields.set(path, { d, row, update, reset });
+    show();
     return row;
   }
 
@@ -141,21 +174,24 @@ export class Form {
   // ---- the whole form ----
   build() {
     const open = new Set([...this.root.querySelectorAll("details[open]")].map((d) => d.dataset.key));
-    const first = !this.root.firstChild;
+    const first = !this.root.querySelector("details");
     const focusId = document.activeElement && this.root.contains(document.activeElement) ? document.activeElement.id : null;
     this.updaters = [];
     const s = this.getScene();
     this.fields = new Map();
     this.shadows = shadowSection(this, F.SHADOWS);
+    // What a lesson changes most comes first in the tab order: the objects' materials, the lights
+    // and their shadows, then the scene-wide settings.
     const out = [
-      this.group("Scene", "", F.SCENE, "scene"),
-      this.shadows.section,
-      this.group("Camera", "camera", F.CAMERA),
-      this.lights(s),
       this.objects(s),
+      this.lights(s),
+      this.shadows.section,
+      this.group("Scene", "", F.SCENE, "scene"),
+      this.group("Camera", "camera", F.CAMERA),
       this.group("Output", "output", F.OUTPUT),
     ];
-    this.root.replaceChildren(...out);
+    this.root.replaceChildren(...(this.head ? [this.head] : []), ...out);
+    this.name();
     for (const d of this.root.querySelectorAll("details")) {
       if (first ? ["scene", "shadows", "lights", "objects", "objects.0", "objects.0.material"].includes(d.dataset.key) : open.has(d.dataset.key)) d.open = true;
     }
@@ -164,6 +200,41 @@ export class Form {
   }
 
   sync() { for (const u of this.updaters) u(); }
+
+  // Accessible names with their context: each group is named by where it sits ("Object 1
+  // (sphere) › Material"), each control by its group and its own label ("Object 1 (sphere) ›
+  // Material — k_d (diffuse)"), the slider and the colour picker of a field as that field's.
+  name() {
+    const where = (node) => {
+      const names = [];
+      for (let d = node.closest("details"); d; d = d.parentElement.closest("details")) {
+        const t = d.querySelector(":scope > summary").textContent;
+        names.unshift(/^(Lights|Objects) \(/.test(t) && d !== node.closest("details") ? t.replace(/ \(.*$/, "") : t);
+      }
+      return names.filter((t, i) => !(i < names.length - 1 && /^(Lights|Objects)$/.test(t))).join(" › ");
+    };
+    for (const d of this.root.querySelectorAll("details")) d.setAttribute("aria-label", where(d.querySelector(":scope > summary")));
+    const labelOf = (input) => {
+      if (input.dataset.name) return input.dataset.name;
+      const own = input.id && this.root.querySelector(`label[for="${CSS.escape(input.id)}"]`);
+      if (own) return own.textContent;
+      return input.getAttribute("aria-label") || input.id;
+    };
+    for (const input of this.root.querySelectorAll("input, select")) {
+      if (!input.closest("details")) continue;
+      let own;
+      if (input.dataset.role === "slider") own = `${labelOf(document.getElementById(input.id.replace(/-range$/, "")))} (slider)`;
+      else if (input.id.endsWith("-pick")) own = `${labelOf(document.getElementById(input.id.replace(/-pick$/, "")))} (picker)`;
+      else if (input.id.endsWith("-auto")) own = `${labelOf(document.getElementById(input.id.replace(/-auto$/, "")))}: ${labelOf(input)}`;
+      else own = labelOf(input);
+      input.dataset.name = own;
+      input.setAttribute("aria-label", `${where(input)} — ${own}`);
+    }
+    for (const b of this.root.querySelectorAll("button.reset")) {
+      const input = b.closest(".row").querySelector("input:not([type=range]):not([type=color]), select");
+      if (input) b.setAttribute("aria-label", `Back to the preset's value: ${input.getAttribute("aria-label")}`);
+    }
+  }
 
   lights(s) {
     const lights = Array.isArray(s.lights) ? s.lights : null;
