@@ -20,6 +20,7 @@ from renderer.limits import Limits
 from renderer.scene import Scene
 
 from . import metrics
+from .error_format import readable_errors
 from .json_bounds import ShapeRefused, ShapeScanner
 
 # Bytes scanned per hop to the scan thread: large enough that a hop's cost (≈ 0.1 ms) is small
@@ -184,47 +185,12 @@ def parse_json(raw: bytes | bytearray) -> Any:
                                        "msg": f"invalid JSON: {exc}"}]) from None
 
 
-# A 422 lists at most this many errors, then one item that counts the rest; no text in it is longer
-# than MAX_ERROR_TEXT characters (a key of the body in `loc`, a message, a value of `ctx`).
-MAX_ERRORS = 20
-MAX_ERROR_TEXT = 1000
-MAX_LOC_KEY = 64
-
-
-def _cut(text: str, limit: int) -> str:
-    return text if len(text) <= limit else text[:limit] + f"… ({len(text)} characters)"
-
-
-def clean_errors(exc: ValidationError) -> list[dict]:
-    """pydantic errors as JSON-safe dicts, `loc` prefixed with "body" as FastAPI does.
-
-    Each item is {type, loc, msg, ctx?}. At most MAX_ERRORS are listed; when there were more, a last
-    item of type `too_many_errors` (loc ["body"]) says how many were left out (`ctx.omitted`). `ctx`
-    holds JSON scalars; its `error` (the exception a validator raised) is left out, as `msg` says it.
-    """
-    errors = exc.errors(include_url=False, include_input=False)
-    out = []
-    for e in errors[:MAX_ERRORS]:
-        loc = tuple(_cut(p, MAX_LOC_KEY) if isinstance(p, str) else p for p in e["loc"])
-        item = {"type": e["type"], "loc": ("body",) + loc, "msg": _cut(e["msg"], MAX_ERROR_TEXT)}
-        ctx = {k: (v if isinstance(v, (int, float, bool)) or v is None else _cut(str(v), MAX_ERROR_TEXT))
-               for k, v in e.get("ctx", {}).items() if k != "error"}
-        if ctx:
-            item["ctx"] = ctx
-        out.append(item)
-    if len(errors) > MAX_ERRORS:
-        omitted = len(errors) - MAX_ERRORS
-        out.append({"type": "too_many_errors", "loc": ("body",), "ctx": {"omitted": omitted},
-                    "msg": f"{omitted} more error{'s' * (omitted > 1)} not listed (the first {MAX_ERRORS} are above)"})
-    return out
-
-
 def validate_scene(data: Any, model: type = Scene):
     """data validated as a Scene, or as `model` (a request model around one, app/probe_models.py)."""
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        raise RequestValidationError(clean_errors(exc)) from None
+        raise RequestValidationError(readable_errors(exc, data, model)) from None
     except RecursionError:
         raise RequestValidationError([{"type": "json_invalid", "loc": ("body",), "input": None,
                                        "msg": "scene nested too deeply"}]) from None

@@ -17,7 +17,7 @@ import pytest
 from pydantic import ValidationError
 
 from support import hostile_inputs as H
-from app.body import MAX_ERRORS, clean_errors
+from app.error_format import MAX_ERRORS, readable_errors
 from renderer.limits import get_limits, set_limits
 from renderer.scene import Scene, TextureSource
 from renderer.scene import budget, images, mesh_checks, mesh_files
@@ -132,12 +132,12 @@ def _many_errors(n: int) -> ValidationError:
     return info.value
 
 
-def test_clean_errors_lists_the_first_ones_and_counts_the_rest():
+def test_readable_errors_lists_the_first_ones_and_counts_the_rest():
     exc = _many_errors(200)
-    out = clean_errors(exc)
+    out = readable_errors(exc)
     assert len(out) == MAX_ERRORS + 1 and exc.error_count() == 200
-    assert [tuple(e["loc"]) for e in out[:2]] == [("body", "objects", 0, "box", "size"),
-                                                  ("body", "objects", 1, "box", "size")]
+    assert [tuple(e["loc"]) for e in out[:2]] == [("body", "objects", 0, "size"),
+                                                  ("body", "objects", 1, "size")]
     last = out[-1]
     assert last["type"] == "too_many_errors" and last["loc"] == ("body",)
     assert last["ctx"] == {"omitted": 200 - MAX_ERRORS} and "180 more errors not listed" in last["msg"]
@@ -145,13 +145,13 @@ def test_clean_errors_lists_the_first_ones_and_counts_the_rest():
     json.dumps(out)
 
 
-def test_clean_errors_drops_the_exception_and_cuts_long_keys():
+def test_readable_errors_drops_the_exception_and_cuts_long_keys():
     with pytest.raises(ValidationError) as info:
         Scene.model_validate({"camera": {"position": [0, 0, 0], "target": [0, 0, 0]}, "k" * 10_000: 1})
-    out = clean_errors(info.value)
+    out = readable_errors(info.value)
     assert all("error" not in e.get("ctx", {}) for e in out)
     assert max(len(str(p)) for e in out for p in e["loc"]) < 100
-    assert len(clean_errors(_many_errors(3))) == 3
+    assert len(readable_errors(_many_errors(3))) == 3
 
 
 # ---------------------------------------------------------------- textures: headers, budget, one decode

@@ -45,7 +45,7 @@ def known_tag(data: Any, key: str, tags: Iterable[str], what: str) -> None:
         return
     expected = ", ".join(repr(t) for t in tags)
     raise PydanticCustomError("union_tag_invalid",
-                              f"unknown {what} {echo(tag)}: `{key}` must be one of {expected}",
+                              f"unknown {what} {echo(tag)}: expected one of: {', '.join(tags)}",
                               {"discriminator": repr(key), "expected_tags": expected})
 
 

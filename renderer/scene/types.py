@@ -12,6 +12,7 @@ from typing import Annotated, Any
 
 import numpy as np
 from pydantic import AfterValidator, BeforeValidator, Field, WithJsonSchema
+from pydantic_core import PydanticCustomError
 
 MAX_MAGNITUDE = 1e15
 # Sizes (radii, extents, view heights, clip distances, texture scales) below this
@@ -26,8 +27,9 @@ def _check_magnitude(x: float) -> float:
 
 
 def _reject_bool(v: Any) -> Any:
+    # A number of the wrong kind, as pydantic's own float_type is: a 422 says what the field takes.
     if isinstance(v, bool):
-        raise ValueError("a number is required, not a boolean")
+        raise PydanticCustomError("float_type", "a number is required, not a boolean")
     return v
 
 

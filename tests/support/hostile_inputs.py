@@ -236,8 +236,8 @@ def _json(obj) -> bytes:
     return json.dumps(obj).encode()
 
 
-MESH_LOC = ("body", "objects", 0, "mesh")
-TEXTURE_LOC = ("body", "objects", 0, "sphere", "texture")
+MESH_LOC = ("body", "objects", 0)
+TEXTURE_LOC = ("body", "objects", 0, "texture")
 
 
 def corpus(max_body_bytes: int):
@@ -314,7 +314,7 @@ def scene_attacks() -> list[Attack]:
         Attack("20 MB shape tag", lambda: _json({"objects": [{"shape": "x" * 20_000_000}]}), 422,
                ("unknown shape",), ("body", "objects", 0)),
         Attack("16 distinct 4096² bilevel textures", lambda: textured_boxes([bilevel_png(mark=i) for i in range(16)]),
-               422, ("bytes per scene",), ("body", "objects", 4, "box", "texture", "image")),
+               422, ("bytes per scene",), ("body", "objects", 4, "texture", "image")),
         Attack("300 boxes sharing a 4096² bilevel texture", lambda: textured_boxes([bilevel_png()] * 300), 422,
                ("300 objects is over the limit of 256", _SCANNED_OBJECTS), OBJECTS_LOC),
         Attack("OBJ vertex at 1e308 under a shadow-casting light", lambda: shadowed_mesh(obj_vertex_at(1e308), "obj"),
@@ -335,7 +335,7 @@ def scene_attacks() -> list[Attack]:
         Attack("3 distinct 6 MB OBJ files over a 16 MiB scene budget",
                lambda: _json({"width": 8, "height": 8, "objects": [_mesh(obj_grid(6, i), "obj")["objects"][0]
                                                                    for i in range(3)]}),
-               422, ("bytes per scene",), ("body", "objects", 2, "mesh", "data"),
+               422, ("bytes per scene",), ("body", "objects", 2, "data"),
                env={"SHADED_MAX_SCENE_MESH_BYTES": str(16 << 20)}),
         Attack("inline vertices holding true", lambda: inline_mesh([[0, 0, 0], [1, True, 0], [0, 1, 0]]), 422,
                ("vertices[1] must hold numbers",), MESH_LOC + ("vertices",)),
