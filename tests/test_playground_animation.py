@@ -1,0 +1,57 @@
+"""The playground's Play: the sweep as one track of POST /render/animation, an animated image and its download."""
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+from PIL import Image, ImageSequence
+from playwright.sync_api import expect
+
+from support.playground_page import ARTIFACTS, browser, open_playground, server  # noqa: F401 (fixtures)
+
+pytestmark = [pytest.mark.gl, pytest.mark.browser]
+
+
+def test_play_shows_the_sweep_animated_and_offers_it_for_download(server, browser):
+    page, problems = open_playground(browser, server)
+    page.fill("#sweep-path", "objects.0.material.color")
+    page.fill("#sweep-values", "")           # a colour is three numbers: the comma list cannot say it
+    page.click("#sweep-play")
+    expect(page.locator("#animation-status")).to_contain_text("Play animates numbers")
+
+    page.fill("#sweep-path", "objects.0.material.shininess")
+    page.fill("#sweep-values", "2, 32, 512")
+    answers = []
+
+    def keep(route):                      # the answer passes through as it came; its bytes are kept
+        response = route.fetch(timeout=120000)
+        answers.append((response.status, response.body()))
+        route.fulfill(response=response)
+    page.route("**/render/animation", keep)
+    page.click("#sweep-play")
+    expect(page.locator("#animation-view")).to_have_attribute("data-state", "ok", timeout=120000)
+    assert page.evaluate("document.getElementById('animation-view').naturalWidth") == 256
+    link = page.locator("#animation-download")
+    expect(link).to_be_visible()
+    # The link holds what is shown: the answer's bytes, as a blob: URL (the page's content policy keeps
+    # the test from fetching it back, so the bytes are read from the answer).
+    assert link.get_attribute("href").startswith("blob:")
+    assert link.get_attribute("href") == page.get_attribute("#animation-view", "src")
+    assert link.get_attribute("download") == "shaded-animation.webp"
+    expect(page.locator("#animation-status")).to_contain_text("24 frames of objects.0.material.shininess")
+
+    ((status, body),) = answers
+    assert status == 200
+    img = Image.open(io.BytesIO(body))
+    assert img.format == "WEBP" and img.n_frames == 24 and img.size == (256, 256)
+    frames = [np.asarray(f.convert("RGB"), dtype=np.int16) for f in ImageSequence.Iterator(img)]
+    # Shininess narrows the highlight from 2 to 512: the first and the last frames differ.
+    assert np.abs(frames[0] - frames[-1]).max() > 16
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.locator("#animation").screenshot(path=str(ARTIFACTS / "playground-animation.png"))
+
+    page.click("#animation-close")
+    expect(page.locator("#animation")).to_be_hidden()
+    assert problems == [], problems
+    page.close()
