@@ -3,6 +3,8 @@
 import { Form, getPath, setPath, el } from "./form.js";
 import { SWEEPS } from "./fields.js";
 import { LiveRenderer } from "./live.js";
+import { History } from "./history.js";
+import { Overlay } from "./overlay.js";
 import { add, cross, mul, norm, sub } from "./geometry.js";
 import { placeLabels, sweepCaption } from "./labels.js";
 import { describe, didYouMean, groupErrors } from "./errors.js";
@@ -27,16 +29,24 @@ const INTRO = $("preset-description").textContent;
 let scene = readHash() || structuredClone(DEFAULT_SCENE);
 let homeCamera = structuredClone(scene.camera ?? null);  // what "Reset the camera" restores
 let labelSpec = null;                                    // the chosen preset's value labels
+// Undo and redo over the scene; its `home` is what a control's reset returns to.
+const edits = new History({ onUpdate: (h) => { $("undo").disabled = !h.canUndo; $("redo").disabled = !h.canRedo; } });
+edits.reset(scene);
 const getScene = () => scene;
 const form = new Form($("controls"), {
   getScene,
-  onChange: (path, { live } = {}) => { changed(); if (live) renderer.live(); else renderer.edit(); },
+  getHome: () => edits.home,
+  head: $("edit-bar"),
+  onChange: (path, { live, key } = {}) => { changed(key); if (live) renderer.live(); else renderer.edit(); },
   onStructure: () => { form.build(); changed(); renderer.edit(0); },
 });
 $("controls").addEventListener("submit", (e) => e.preventDefault());
 
-// Every change of the scene: the JSON, the controls that depend on others, stale results, the URL.
-function changed() {
+// Every change of the scene: the JSON, the controls that depend on others, stale results, the URL,
+// the undo step (`key`: what the edit merges with, static/history.js), the lights' marks.
+function changed(key = null) {
+  edits.commit(scene, key);
+  overlay.draw(scene);
   showJson();
   form.sync();
   form.refresh();
@@ -55,9 +65,10 @@ const renderer = new LiveRenderer({
   busy: (on, kind) => { if (on) view.dataset.busy = kind; else delete view.dataset.busy; },
 });
 // A pointer down on a slider or the image is a drag: previews stream until it comes up.
-document.addEventListener("pointerdown", (e) => { if (e.target.matches?.('input[type="range"]')) renderer.hold(); });
-window.addEventListener("pointerup", () => renderer.release());
-window.addEventListener("pointercancel", () => renderer.release());
+document.addEventListener("pointerdown", (e) => { edits.begin(); if (e.target.matches?.('input[type="range"]')) renderer.hold(); });
+window.addEventListener("pointerup", () => { renderer.release(); edits.end(); });
+window.addEventListener("pointercancel", () => { renderer.release(); edits.end(); });
+const overlay = new Overlay($("stage"), $("show-lights"));
 
 async function showFrame(res) {
   if (res.seq < shownSeq) return;  // an older answer than the one on screen
@@ -213,6 +224,8 @@ function readJson() {
   }
   $("json-error").hidden = true;
   scene = parsed;
+  edits.commit(scene, "json");
+  overlay.draw(scene);
   form.build();
   form.refresh();
   markStale();
@@ -251,7 +264,7 @@ function forgetSharedScene() {
 }
 window.addEventListener("hashchange", () => {
   const s = readHash();
-  if (s) { scene = s; homeCamera = structuredClone(s.camera ?? null); form.build(); showJson(); renderer.edit(0); }
+  if (s) { scene = s; homeCamera = structuredClone(s.camera ?? null); edits.reset(s); overlay.draw(s); form.build(); showJson(); renderer.edit(0); }
 });
 
 // ---------- camera: drag to orbit, shift-drag (or right button) to pan, wheel to zoom; keys too ----------
@@ -289,7 +302,7 @@ function pan(dx, dy) {
   c.position = round(add(pos, move)); c.target = round(add(tgt, move));
   cameraMoved();
 }
-function cameraMoved() { changed(); renderer.live(); }
+function cameraMoved() { changed("camera"); renderer.live(); }
 $("reset-camera").addEventListener("click", () => {
   if (homeCamera) scene.camera = structuredClone(homeCamera); else delete scene.camera;
   changed(); renderer.edit(0);
@@ -328,6 +341,24 @@ stage.addEventListener("keydown", (e) => {
   e.preventDefault();
 });
 
+// ---------- undo and redo: buttons, Ctrl+Z and Ctrl+Shift+Z (or Ctrl+Y); the JSON box keeps its own ----------
+function restore(s) {
+  if (!s) return;
+  scene = s;
+  form.build(); changed(); drawLabels();
+  renderer.edit(0);
+}
+$("undo").addEventListener("click", () => restore(edits.undo()));
+$("redo").addEventListener("click", () => restore(edits.redo()));
+document.addEventListener("keydown", (e) => {
+  if (!(e.ctrlKey || e.metaKey) || e.altKey || e.target === jsonBox) return;
+  const k = e.key.toLowerCase();
+  const redo = (k === "z" && e.shiftKey) || (k === "y" && !e.shiftKey);
+  if (!redo && !(k === "z" && !e.shiftKey)) return;
+  e.preventDefault();
+  restore(redo ? edits.redo() : edits.undo());
+});
+
 // ---------- presets ----------
 let presets = [];
 async function loadPresetList() {
@@ -345,6 +376,8 @@ $("preset").addEventListener("change", async () => {
   if (!r.ok) { showFailure({ text: `The preset ${name} could not be loaded (HTTP ${r.status}).` }); return; }
   scene = await r.json();
   homeCamera = structuredClone(scene.camera ?? null);
+  edits.reset(scene);
+  overlay.draw(scene);
   labelSpec = info && info.labels ? info.labels : null;
   form.pendingImage.clear();
   resetSweep(info && info.sweep);
@@ -576,6 +609,7 @@ async function runCompare(sc, shrunkFrom = null) {
 }
 
 // ---------- start ----------
+overlay.draw(scene);
 form.build();
 showJson();
 equation.update();
