@@ -13,7 +13,7 @@ PORT   ?= 8000
 WORKERS        ?= 2
 LP_NUM_THREADS ?= 0
 
-.PHONY: run test test-quick egl chromium gallery docs venv clean bench bench-peers bench-floor bench-load bench-leave-out bench-versus
+.PHONY: run test test-quick egl chromium gallery docs venv clean bench bench-peers bench-floor bench-load bench-leave-out bench-versus bench-curves bench-readback bench-request-path
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -51,9 +51,9 @@ run: $(RUN_STAMP) egl
 test: $(STAMP) egl chromium container-tools
 	$(BIN)/python -m pytest -q
 
-# The suite without the families that build, install, attack or open a browser: a few minutes.
+# The suite without the slow families (build, install, attack, browser): docs/testing.md.
 test-quick: $(STAMP) egl
-	$(BIN)/python -m pytest -q -m "not (wheel or container or docs or client or hostile or browser)"
+	$(BIN)/python -m pytest -q -m "not slow"
 
 gallery: $(STAMP) egl
 	$(BIN)/python scripts/gallery.py
@@ -77,24 +77,36 @@ $(PEERS)/pyvista/.installed: bench/peers-requirements-pyvista.txt
 	$(PEERS)/pyvista/bin/pip install --quiet -r bench/peers-requirements-pyvista.txt
 	touch $@
 
-BENCH_SCENE ?= ../shared/bench-scene.json
+# The benchmarks run as modules of the bench package, from the repository root.
+BENCH_SCENE ?= bench/scenes/bench-scene.json
 
 bench-peers: $(STAMP) egl $(PEERS)/pyrender/.installed $(PEERS)/pyvista/.installed
-	$(BIN)/python bench/peers/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+	$(BIN)/python -m bench.peers.run $(BENCH_SCENE) $(BENCH_ARGS)
 
 bench-floor: $(STAMP) egl
 	$(BIN)/pip install --quiet -e '.[bench]'
-	$(BIN)/python bench/floor/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+	$(BIN)/python -m bench.floor.run $(BENCH_SCENE) $(BENCH_ARGS)
 
 bench-load: $(STAMP) egl
-	$(BIN)/python bench/load/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+	$(BIN)/python -m bench.load.run $(BENCH_SCENE) $(BENCH_ARGS)
 
 bench-leave-out: $(STAMP) egl
-	$(BIN)/python bench/leave-out/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+	$(BIN)/python -m bench.leave_out.run $(BENCH_SCENE) $(BENCH_ARGS)
 
 # The floor against shaded from other source trees: BENCH_ARGS="--trees /tmp/before,."
 bench-versus: $(STAMP) egl
-	$(BIN)/python bench/versus/run.py $(BENCH_SCENE) $(BENCH_ARGS)
+	$(BIN)/python -m bench.versus.run $(BENCH_SCENE) $(BENCH_ARGS)
+
+# Cost per axis (objects, triangles, pixels, lights, shadow-casting lights), log-log plots with fitted exponents,
+# to bench/results/curves/; BENCH_ARGS=--quick for three points per axis.
+bench-curves: $(STAMP) egl
+	$(BIN)/python -m bench.curves.run $(BENCH_ARGS)
+
+bench-readback: $(STAMP) egl
+	$(BIN)/python -m bench.readback.run $(BENCH_SCENE) $(BENCH_ARGS)
+
+bench-request-path: $(STAMP) egl
+	$(BIN)/python -m bench.request_path.run $(BENCH_SCENE) $(BENCH_ARGS)
 
 bench: bench-floor bench-peers bench-load bench-leave-out
 

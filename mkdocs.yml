@@ -68,5 +68,6 @@ nav:
   - Performance: performance.md
   - Running it:
       - Operations and limits: operations.md
+      - Testing: testing.md
       - Deployment: deploy.md
   - Architecture: architecture.md

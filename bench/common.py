@@ -1,8 +1,9 @@
 """What every benchmark shares: the bench scene, its variants, and statistics.
 
-Every script takes the scene file as its first argument (default
-``../shared/bench-scene.json`` relative to the repository), so that the
-same command re-runs after the renderer changes. This module imports
+Every script runs from the repository root as a module (``python -m
+bench.floor.run``) and takes the scene file as its first argument (default
+``bench/scenes/bench-scene.json``), so that the same command re-runs after
+the renderer changes. This module imports
 nothing beyond the standard library and numpy: the peers' environments
 (pyrender, PyVista) import it too.
 """
@@ -21,7 +22,7 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_SCENE = ROOT.parent / "shared" / "bench-scene.json"
+DEFAULT_SCENE = ROOT / "bench" / "scenes" / "bench-scene.json"
 # What each benchmark printed, kept where the documentation includes it (docs/performance.md).
 RESULTS = ROOT / "bench" / "results"
 
@@ -36,7 +37,7 @@ VARIANTS = {
 
 def scene_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scene", nargs="?", default=str(DEFAULT_SCENE),
-                        help=f"bench scene JSON (default {DEFAULT_SCENE.relative_to(ROOT.parent)} beside the repository)")
+                        help=f"bench scene JSON (default {DEFAULT_SCENE.relative_to(ROOT)})")
 
 
 def frame_arguments(parser: argparse.ArgumentParser, frames: int = 30, warmup: int = 3) -> None:

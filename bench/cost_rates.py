@@ -1,6 +1,6 @@
 """Measure the rates renderer/cost.py prices a scene with, on this machine's GL device.
 
-    .venv/bin/python bench/cost_rates.py            # prints the rates and the constants to paste
+    .venv/bin/python -m bench.cost_rates            # prints the rates and the constants to paste
 
 Each rate is one stage's time over the count cost.py multiplies it by, in a
 scene where that stage dominates (the best of `--repeats` renders, after a

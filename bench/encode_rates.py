@@ -1,6 +1,6 @@
 """Measure the encoder's seconds per megapixel, the rates app/encode_cost.py prices an encode with.
 
-    .venv/bin/python bench/encode_rates.py            # prints the rates and the constants to paste
+    .venv/bin/python -m bench.encode_rates            # prints the rates and the constants to paste
 
 Each rate is the slowest of `--repeats` encodes of a frame over its megapixels, for every
 format and compression the scene's `output` can ask for. The frame is a rendered scene

@@ -16,7 +16,7 @@ import time
 import urllib.request
 from pathlib import Path
 
-from common import ROOT
+from bench.common import ROOT
 
 
 def free_port() -> int:

@@ -23,7 +23,7 @@ ARTIFACTS = ROOT / "test-artifacts"
 # Named by the issue that made these pages work offline; the rest come from the schema itself.
 MUST_LIST = {("POST", "/render"), ("POST", "/render/compare"), ("GET", "/healthz"), ("GET", "/readyz")}
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.gl, pytest.mark.browser]
 
 
 @pytest.fixture(scope="module")

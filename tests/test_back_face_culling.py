@@ -14,6 +14,8 @@ from renderer.geometry.closure import bounds_a_solid
 from renderer.pipeline import Renderer
 from renderer.scene import Scene
 
+pytestmark = pytest.mark.gl
+
 TETRA = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
 TETRA_FACES = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
 

@@ -9,6 +9,8 @@ import pytest
 from support.exact import shade, unit
 from support.texturing import fake_sphere, head_on_plane, lookup, noise, pixel_uv, png_uri, srgb_encode, to_byte
 
+pytestmark = pytest.mark.gl
+
 SHADINGS = ["flat", "gouraud", "phong"]
 N_PIX = 64
 LUM = np.array([0.2126, 0.7152, 0.0722])

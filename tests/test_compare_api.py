@@ -5,11 +5,14 @@ import base64
 import io
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from app.main import create_app
 from app.settings import Settings
 from fastapi.testclient import TestClient
+
+pytestmark = pytest.mark.gl
 
 BOX = {"width": 64, "height": 64, "shading": "flat", "objects": [{"shape": "box"}],
        "lights": [{"type": "directional", "direction": [0, 0, -1]}]}

@@ -18,7 +18,7 @@ import pytest
 
 from support.serving import ROOT, uvicorn_server
 
-pytestmark = pytest.mark.docs
+pytestmark = [pytest.mark.gl, pytest.mark.docs]
 
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 

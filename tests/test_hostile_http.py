@@ -36,7 +36,7 @@ from support.hostile_server import ROOT, Server, hostile_server, measure, post, 
 from renderer.limits import Limits
 from renderer.scene import Scene
 
-pytestmark = pytest.mark.hostile
+pytestmark = [pytest.mark.gl, pytest.mark.hostile]
 
 HEALTHZ_MS = 100.0
 # While 4096² frames render (the WebP case): GL calls holding the interpreter.

@@ -29,7 +29,7 @@ from support.hostile_server import _children, hostile_server, measure, post, req
 from support.metrics_text import metric
 from support.serving import wait_for
 
-pytestmark = pytest.mark.hostile
+pytestmark = [pytest.mark.gl, pytest.mark.hostile]
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results" / "hostile-runtime.json"

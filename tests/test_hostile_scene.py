@@ -21,7 +21,7 @@ import pytest
 from support.hostile_inputs import scene_attacks
 from support.hostile_server import hostile_server, measure, post
 
-pytestmark = pytest.mark.hostile
+pytestmark = [pytest.mark.gl, pytest.mark.hostile]
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results" / "hostile-scene.json"

@@ -8,6 +8,8 @@ import pytest
 
 from support.exact import camera_ray, hit_plane, hit_sphere, pixel_of, shade, to_byte, unit
 
+pytestmark = pytest.mark.gl
+
 W = H = 128
 CAM = {"position": [0, 0, 5], "target": [0, 0, 0], "fov": 45}
 

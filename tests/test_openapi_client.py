@@ -32,6 +32,8 @@ from app.settings import Settings
 from renderer.scene import Scene
 from support.serving import uvicorn_server
 
+pytestmark = pytest.mark.gl
+
 # The generator knows JSON, text and application/octet-stream bodies; the images /render
 # answers are binary strings in the document, read as such through its documented option.
 GENERATOR_CONFIG = {"content_type_overrides": {t: "application/octet-stream"

@@ -29,6 +29,8 @@ from support import dockerfile
 from conftest import render_array
 from support.serving import free_port
 
+pytestmark = pytest.mark.gl
+
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "container.sh"
 IMAGE = "localhost/shaded:latest"

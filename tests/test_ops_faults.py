@@ -22,6 +22,8 @@ from renderer.worker import ContextLost
 from support.metrics_text import metric
 from support.serving import wait_for
 
+pytestmark = pytest.mark.gl
+
 SCENE = {"width": 16, "height": 16, "objects": [{"shape": "sphere", "segments": 8, "rings": 4}]}
 
 

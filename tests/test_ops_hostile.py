@@ -6,6 +6,8 @@ import pytest
 from app.settings import Settings
 from support.hostile_inputs import corpus
 
+pytestmark = pytest.mark.gl
+
 SMALL = {"width": 8, "height": 8, "objects": [{"shape": "box"}]}
 CASES = corpus(Settings().max_body_bytes)
 

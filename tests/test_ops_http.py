@@ -15,6 +15,8 @@ from app.main import create_app
 from app.settings import Settings
 from support.metrics_text import metric
 
+pytestmark = pytest.mark.gl
+
 SCENE = {"width": 24, "height": 16, "objects": [{"shape": "torus"}]}
 SPELT_OUT = {"width": 24, "height": 16, "background": [0, 0, 0], "ambient": 0.2, "shading": "phong",
              "objects": [{"shape": "torus", "radius": 1, "tube": 0.25, "segments": 64}]}

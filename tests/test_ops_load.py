@@ -27,6 +27,8 @@ from support.serving import free_port
 
 from support.metrics_text import metric
 
+pytestmark = pytest.mark.gl
+
 ROOT = Path(__file__).resolve().parents[1]
 WORKERS, QUEUE = 2, 2
 CLIENTS = 2 * WORKERS * (QUEUE + 1)

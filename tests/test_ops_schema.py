@@ -19,6 +19,8 @@ from app.main import create_app
 from app.settings import Settings
 from renderer.limits import get_limits, set_limits
 
+pytestmark = pytest.mark.gl
+
 SMALL = Settings(max_width=32, max_height=32, max_pixels=32 * 32, max_segments=64, max_objects=4,
                  max_triangles_per_mesh=4096, max_triangles_per_scene=8192, max_mesh_bytes=256 * 1024,
                  max_texture_bytes=256 * 1024, max_texture_pixels=64 * 64, max_texture_side=64,

@@ -13,7 +13,7 @@ from playwright.sync_api import expect
 from support.playground_page import (ARTIFACTS, browser, image_pixels, open_playground, open_section, renders, server,
                              wait_next_render)  # noqa: F401 (browser, server: fixtures)
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.gl, pytest.mark.browser]
 
 
 def test_playground_in_chromium(server, browser):

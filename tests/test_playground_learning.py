@@ -12,7 +12,7 @@ from playwright.sync_api import expect
 from support.playground_page import (ARTIFACTS, browser, image_pixels, open_playground, open_section, renders, server,
                              wait_next_render)  # noqa: F401 (browser, server: fixtures)
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.gl, pytest.mark.browser]
 
 DESKTOP = {"width": 1440, "height": 900}
 PHONE = {"width": 390, "height": 844}

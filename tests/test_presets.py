@@ -10,6 +10,8 @@ import pytest
 from app.routes.presets import load_presets
 from conftest import decode_png, render_array
 
+pytestmark = pytest.mark.gl
+
 PRESETS = load_presets()
 LECTURE = ["diffuse-coefficients", "ambient-coefficients", "specular-coefficients", "colored-sphere",
            "ambient-vs-diffuse", "spotlight-cone", "flat-gouraud-phong", "phong-vs-blinn", "texture-tiling",

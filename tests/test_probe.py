@@ -23,6 +23,8 @@ from renderer.reference import render_reference
 from renderer.reference.metrics import interior_mask
 from renderer.scene import Scene
 
+pytestmark = pytest.mark.gl
+
 SIDE = 32
 # Coarse meshes, so that a 32 × 32 image keeps flat facets wider than their masked borders.
 BALL = _uv_sphere_mesh(10, 6)

@@ -8,6 +8,8 @@ from renderer.reference import render_reference
 from renderer.reference.metrics import compare
 from renderer.scene import Scene
 
+pytestmark = pytest.mark.gl
+
 
 def test_the_suite_covers_textures_bump_and_shadows():
     assert len(SUITE) >= 12

@@ -6,6 +6,8 @@ import pytest
 from renderer.pipeline import Renderer
 from renderer.scene import Scene
 
+pytestmark = pytest.mark.gl
+
 LIGHTS = [{"type": "directional", "direction": [-1, -1, -1]},
           {"type": "point", "position": [2, 3, 4]},
           {"type": "spot", "position": [0, 4, 0], "direction": [0, -1, 0], "cutoff": 30, "penumbra": 0.2}]

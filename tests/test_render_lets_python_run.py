@@ -15,6 +15,8 @@ import pytest
 from renderer.pipeline import Renderer
 from renderer.scene import Scene
 
+pytestmark = pytest.mark.gl
+
 HEAVY = {"width": 1536, "height": 1536, "output": {"samples": 4},
          "lights": [{"type": "spot", "position": [3, 6, 3], "direction": [-3, -6, -3], "cast_shadows": True}],
          "shadows": {"map_size": 4096, "filter": "pcf", "pcf_radius": 4},

@@ -4,7 +4,11 @@ from __future__ import annotations
 import csv
 import re
 
+import pytest
+
 from app.cli import main
+
+pytestmark = pytest.mark.gl
 
 
 def test_report_quick_tessellation_slope(tmp_path, capsys):

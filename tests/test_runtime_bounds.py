@@ -31,6 +31,8 @@ from renderer.supervisor import RenderSupervisor
 from support.metrics_text import metric
 from support.serving import wait_for
 
+pytestmark = pytest.mark.gl
+
 ROOT = Path(__file__).resolve().parents[1]
 MiB = 1 << 20
 

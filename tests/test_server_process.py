@@ -9,9 +9,12 @@ import urllib.request
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from support.serving import ROOT, uvicorn_server
+
+pytestmark = pytest.mark.gl
 
 
 def test_uvicorn_serves_renders():

@@ -13,6 +13,8 @@ from renderer.shadows import buffers, participants
 from renderer.pipeline import Renderer
 from renderer.scene import Scene
 
+pytestmark = pytest.mark.gl
+
 SPOT = {"type": "spot", "position": [3, 6, 3], "direction": [-3, -6, -3], "cutoff": 40, "penumbra": 0.25,
         "cast_shadows": True}
 DIRECTIONAL = {"type": "directional", "direction": [-1.0, -2.0, -0.5], "cast_shadows": True}

@@ -11,6 +11,8 @@ import copy
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.gl
+
 SCENE = {
     "width": 160, "height": 160, "ambient": 0.1,
     "camera": {"position": [0, 3, 6], "target": [0, 0.5, 0], "fov": 45},

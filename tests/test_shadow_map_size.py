@@ -9,6 +9,8 @@ from renderer.pipeline import Renderer
 from renderer.scene import Scene
 from renderer.scene.shadows import auto_map_size
 
+pytestmark = pytest.mark.gl
+
 SPOT = {"type": "spot", "position": [1.0, 5.0, 0.5], "direction": [-1.0, -5.0, -0.5], "cutoff": 45,
         "cast_shadows": True}
 POINT = {"type": "point", "position": [0.8, 4.0, 0.6], "cast_shadows": True}

@@ -14,6 +14,8 @@ import pytest
 
 from support.exact import camera_ray, unit
 
+pytestmark = pytest.mark.gl
+
 W = H = 128
 PLANE = 8.0
 

@@ -15,6 +15,8 @@ from support.texturing import (checker, fake_sphere, head_on_plane, lookup, near
                        srgb_decode, srgb_encode, stripes, texel_index, to_byte)
 from renderer.scene import Scene
 
+pytestmark = pytest.mark.gl
+
 RNG = np.random.default_rng(7)
 # A non-power-of-two image, 5 columns × 3 rows of distinct colours; row 0 of TOP_DOWN is the top.
 TOP_DOWN = RNG.integers(0, 256, size=(3, 5, 3), dtype=np.uint8)

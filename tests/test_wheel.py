@@ -23,7 +23,7 @@ from PIL import Image
 from support.serving import free_port
 
 ROOT = Path(__file__).resolve().parents[1]
-pytestmark = pytest.mark.wheel
+pytestmark = [pytest.mark.gl, pytest.mark.wheel]
 
 SCENE = {"width": 48, "height": 32, "objects": [{"shape": "sphere", "material": {"color": [1, 0.5, 0.2]}}]}
 

@@ -1,6 +1,6 @@
 """Raw encoder times on a rendered bench frame: the encode half of the floor.
 
-    python bench/floor/encoders.py [SCENE] [--frames 30]
+    python -m bench.floor.encoders [SCENE] [--frames 30]
 
 The frame is the bench scene from the floor loop (so the picture has the
 bench scene's content and entropy). Every PNG encoder's output is decoded
@@ -16,15 +16,12 @@ import struct
 import sys
 import time
 import zlib
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path[:0] = [str(HERE.parent), str(HERE)]
 
-import numpy as np                                                   # noqa: E402
-from PIL import Image                                                # noqa: E402
+import numpy as np
+from PIL import Image
 
-from common import git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant  # noqa: E402
+from bench.common import git_revision, load_scene, machine, markdown_table, median, scene_argument, spun, variant
 
 
 def pillow(fmt: str, **kw):
@@ -99,7 +96,7 @@ def candidates() -> dict[str, object]:
 
 
 def frames_of(scene: dict, n: int) -> list[np.ndarray]:
-    from gl_loop import FloorLoop
+    from bench.floor.gl_loop import FloorLoop
     loop = FloorLoop(scene)
     out = [np.ascontiguousarray(loop.render(spun(scene, i))[::-1]) for i in range(n)]
     loop.release()

@@ -22,7 +22,7 @@ import sys
 
 import numpy as np
 
-from common import ROOT
+from bench.common import ROOT
 
 VERTEX = """
 #version 410

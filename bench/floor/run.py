@@ -1,6 +1,6 @@
 """The floor of shaded's GL path: the raw moderngl loop and the raw encoders.
 
-    python bench/floor/run.py [SCENE] [--frames 30]
+    python -m bench.floor.run [SCENE] [--frames 30]
 
 The loop (bench/floor/gl_loop.py) renders the bench scene, its no-shadow
 variant and its 1024² variant, one process each, frame by frame in rotating
@@ -12,13 +12,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path[:0] = [str(HERE.parent), str(HERE)]
 
-from common import ROOT, frame_arguments, git_revision, load_scene, machine, markdown_table, median, results_argument, results_to, scene_argument, spun, variant  # noqa: E402
-from worker_client import Worker  # noqa: E402
+from bench.common import ROOT, frame_arguments, git_revision, load_scene, machine, markdown_table, median, results_argument, results_to, scene_argument, spun, variant
+from bench.worker_client import Worker
 
 
 def main() -> int:
@@ -33,7 +30,7 @@ def main() -> int:
         loops = {}
         for name in ("bench", "no-shadow", "1024"):
             for enc in ("shaded", "pillow1"):
-                w = Worker(f"{name}/{enc}", [sys.executable, str(ROOT / "bench/peers/floor_worker.py"), enc],
+                w = Worker(f"{name}/{enc}", [sys.executable, "-m", "bench.peers.floor_worker", enc],
                            env={"PYTHONPATH": str(ROOT)}, cwd=str(ROOT))
                 s = variant(base, name)
                 info = w.call({"op": "setup", "scene": s})["info"]
@@ -63,7 +60,7 @@ def main() -> int:
                               "floor total, shaded PNG (ms)", "Pillow level 1 (ms)", "floor total, Pillow 1 (ms)"], rows))
         print()
         sys.stdout.flush()
-        import encoders
+        from bench.floor import encoders
         sys.argv = [sys.argv[0], args.scene, "--frames", str(args.frames)]
         return encoders.main()
 

@@ -1,6 +1,6 @@
 """Sustained throughput and latency of a real shaded server, against the floor's aggregate.
 
-    python bench/load/run.py [SCENE] [--seconds 6] [--clients 1,2,4,8]
+    python -m bench.load.run [SCENE] [--seconds 6] [--clients 1,2,4,8]
 
 For each server set-up (one worker process with llvmpipe's own threads,
 or several worker processes each rasterising on its one thread with
@@ -27,12 +27,10 @@ import threading
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
 
-from common import ROOT, git_revision, load_scene, machine, markdown_table, median, p99, results_argument, results_to, scene_argument, spun, variant  # noqa: E402
-from http_server import ShadedServer, encode_scene, post_render  # noqa: E402
-from worker_client import Worker  # noqa: E402
+from bench.common import ROOT, git_revision, load_scene, machine, markdown_table, median, p99, results_argument, results_to, scene_argument, spun, variant
+from bench.http_server import ShadedServer, encode_scene, post_render
+from bench.worker_client import Worker
 
 MAX_REQUESTS = 5000     # per client and step, whatever the time says
 
@@ -89,7 +87,7 @@ def floor_aggregate(scene: dict, loops: int, env: dict, seconds: float, lean: bo
 
     lean: the loop's lean variant (back faces culled, no ground in the depth pass).
     """
-    argv = [sys.executable, str(ROOT / "bench/peers/floor_worker.py"), "shaded"] + (["lean"] if lean else [])
+    argv = [sys.executable, "-m", "bench.peers.floor_worker", "shaded"] + (["lean"] if lean else [])
     workers = [Worker(f"floor{k}", argv,
                       env={"PYTHONPATH": str(ROOT), **env}, cwd=str(ROOT)) for k in range(loops)]
     counts = [0] * loops

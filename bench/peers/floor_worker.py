@@ -9,12 +9,10 @@ from __future__ import annotations
 
 import io
 import sys
-from pathlib import Path
 
-sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[1] / "floor")]
 
-from gl_loop import FloorLoop          # noqa: E402
-from stdio_worker import serve         # noqa: E402
+from bench.floor.gl_loop import FloorLoop
+from bench.stdio_worker import serve
 
 
 class Floor:

@@ -11,17 +11,14 @@ from __future__ import annotations
 
 import math
 import os
-import sys
-from pathlib import Path
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[1] / "floor")]
 
-import numpy as np                                           # noqa: E402
+import numpy as np
 
-from common import casts_shadows                             # noqa: E402
-from gl_loop import _primitives, look_at, model_matrix, surface_for  # noqa: E402
-from stdio_worker import pillow_png_level1, serve                               # noqa: E402
+from bench.common import casts_shadows
+from bench.floor.gl_loop import _primitives, look_at, model_matrix, surface_for
+from bench.stdio_worker import pillow_png_level1, serve
 
 
 class PyrenderPeer:

@@ -10,17 +10,14 @@ at zlib level 1.
 from __future__ import annotations
 
 import os
-import sys
-from pathlib import Path
 
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[1] / "floor")]
 
-import numpy as np                                      # noqa: E402
+import numpy as np
 
-from common import casts_shadows                        # noqa: E402
-from gl_loop import _primitives, surface_for            # noqa: E402
-from stdio_worker import pillow_png_level1, serve                          # noqa: E402
+from bench.common import casts_shadows
+from bench.floor.gl_loop import _primitives, surface_for
+from bench.stdio_worker import pillow_png_level1, serve
 
 
 def _orientation(obj):

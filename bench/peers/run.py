@@ -1,6 +1,6 @@
 """shaded against the raw floor, pyrender and PyVista on the bench scene.
 
-    python bench/peers/run.py [SCENE] [--frames 30] [--variants bench,no-shadow,1024] [--http-trees DIR,…]
+    python -m bench.peers.run [SCENE] [--frames 30] [--variants bench,no-shadow,1024] [--http-trees DIR,…]
 
 Every contender runs in its own process (pyrender and PyVista in their own
 environments under bench/.venvs/, made by `make bench-peers`); shaded over
@@ -20,12 +20,10 @@ import os
 import sys
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
 
-from common import ROOT, casts_shadows, frame_arguments, git_revision, load_scene, machine, markdown_table, median, results_argument, results_to, scene_argument, spun, variant  # noqa: E402
-from http_server import ShadedServer, encode_scene, post_render, server_timing  # noqa: E402
-from worker_client import Worker, WorkerError  # noqa: E402
+from bench.common import ROOT, casts_shadows, frame_arguments, git_revision, load_scene, machine, markdown_table, median, results_argument, results_to, scene_argument, spun, variant
+from bench.http_server import ShadedServer, encode_scene, post_render, server_timing
+from bench.worker_client import Worker, WorkerError
 
 VENVS = ROOT / "bench" / ".venvs"
 # The floor loop leaving out what shaded's renderer leaves out on the bench scene.
@@ -35,13 +33,13 @@ LEAN_FLOOR = "lean floor (back faces culled, no ground in the depth pass)"
 def contenders(python: str) -> dict[str, list[str] | str]:
     """name → argv of its worker, or the reason it cannot run here."""
     out: dict[str, list[str] | str] = {
-        "floor (raw moderngl + shaded's PNG)": [python, str(HERE / "floor_worker.py"), "shaded"],
-        LEAN_FLOOR: [python, str(HERE / "floor_worker.py"), "shaded", "lean"],
-        "shaded in process": [python, str(HERE / "shaded_worker.py")],
+        "floor (raw moderngl + shaded's PNG)": [python, "-m", "bench.peers.floor_worker", "shaded"],
+        LEAN_FLOOR: [python, "-m", "bench.peers.floor_worker", "shaded", "lean"],
+        "shaded in process": [python, "-m", "bench.peers.shaded_worker"],
     }
-    for name, script in (("pyrender", "pyrender_worker.py"), ("PyVista", "pyvista_worker.py")):
+    for name, module in (("pyrender", "bench.peers.pyrender_worker"), ("PyVista", "bench.peers.pyvista_worker")):
         py = VENVS / name.lower() / "bin" / "python"
-        out[name] = [str(py), str(HERE / script)] if py.exists() else f"{py} is missing: run `make bench-peers`"
+        out[name] = [str(py), "-m", module] if py.exists() else f"{py} is missing: run `make bench-peers`"
     return out
 
 
@@ -128,12 +126,12 @@ def main() -> int:
     frame_arguments(ap, frames=30, warmup=5)
     ap.add_argument("--variants", default="bench,no-shadow,1024")
     ap.add_argument("--http-trees", default="", help="other source trees served over HTTP in the same rotation")
-    ap.add_argument("--out", default=str(ROOT / "bench" / "out"), help="where the last frame of each contender goes")
+    ap.add_argument("--frames-dir", default=str(ROOT / "bench" / "out"), help="where the last frame of each contender goes")
     results_argument(ap, "peers")
     args = ap.parse_args()
     with results_to(args.out):
         base = load_scene(args.scene)
-        out_dir = Path(args.out)
+        out_dir = Path(args.frames_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
         print(f"# bench/peers — {machine()}, commit {git_revision()}, medians of {args.frames} frames, "
               f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', 'unset')}\n")

@@ -5,12 +5,9 @@ thread and encodes it as the scene's `output` asks (PNG, compression fast).
 """
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
-sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[2])]
 
-from stdio_worker import serve   # noqa: E402
+from bench.stdio_worker import serve
 
 
 class ShadedInProcess:

@@ -1,6 +1,6 @@
 """The floor against shaded from one or more source trees, frame by frame, in one run.
 
-    python bench/versus/run.py [SCENE] [--trees DIR,DIR…] [--frames 60] [--variant bench]
+    python -m bench.versus.run [SCENE] [--trees DIR,DIR…] [--frames 60] [--variant bench]
 
 Made to measure a change: unpack the commit before it somewhere
 (`mkdir /tmp/before && git archive HEAD~1 | tar -x -C /tmp/before`) and
@@ -24,10 +24,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
 
-from common import ROOT, frame_arguments, machine, results_argument, results_to, scene_argument  # noqa: E402
+from bench.common import ROOT, frame_arguments, machine, results_argument, results_to, scene_argument
 
 
 def main() -> int:
@@ -41,7 +39,7 @@ def main() -> int:
     with results_to(args.out):
         env = dict(os.environ, VERSUS_SCENE=str(Path(args.scene).resolve()))
         names = ["floor", "floor-lean"] + [str(Path(t).resolve()) for t in args.trees.split(",")]
-        procs = {n: subprocess.Popen([sys.executable, str(HERE / "worker.py"), n, args.variant], cwd=str(ROOT),
+        procs = {n: subprocess.Popen([sys.executable, "-m", "bench.versus.worker", n, args.variant], cwd=str(ROOT),
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
                  for n in names}
         results: dict[str, list[dict]] = {n: [] for n in names}

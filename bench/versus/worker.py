@@ -1,6 +1,6 @@
 """One contender of bench/versus: shaded's Renderer from a given source tree, or the floor loop.
 
-    python worker.py SOURCE_TREE VARIANT      (SOURCE_TREE "floor" or "floor-lean": bench/floor/gl_loop.py)
+    python -m bench.versus.worker SOURCE_TREE VARIANT      (SOURCE_TREE "floor" or "floor-lean": bench/floor/gl_loop.py)
 
 Reads one frame number per line on standard input and answers one JSON line:
 the stage timings of the frame (shaded) and `total` = render + readback +
@@ -12,16 +12,15 @@ import json
 import os
 import sys
 import time
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
+from bench.common import DEFAULT_SCENE, load_scene, spun, variant
+
 tree = sys.argv[1]
 FLOOR = tree in ("floor", "floor-lean")
 if not FLOOR:
-    sys.path.insert(0, tree)                       # that tree's renderer, before this one's
-sys.path[1:1] = [str(HERE.parent), str(HERE.parent / "floor")]
-
-from common import DEFAULT_SCENE, load_scene, spun, variant  # noqa: E402
+    # The tree under measure is the point of this benchmark: its `renderer` is imported before
+    # this checkout's (installed editable, found after every sys.path entry).
+    sys.path.insert(0, tree)
 
 
 def main() -> None:
@@ -29,7 +28,7 @@ def main() -> None:
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)
     if FLOOR:
-        from gl_loop import FloorLoop
+        from bench.floor.gl_loop import FloorLoop
         loop = FloorLoop(scene, lean=tree == "floor-lean")
     else:
         from renderer.pipeline import Renderer

@@ -8,6 +8,8 @@ from support.judge import SPHERE, assert_matches_reference, render_twice
 from renderer.geometry import build_surface
 from renderer.scene import Scene
 
+pytestmark = pytest.mark.gl
+
 W = 48
 LIGHT = [{"type": "point", "position": [2, 2, 5]}]
 TRI = {"vertices": [[-1, -1, 0], [1, -1, 0], [0, 1, 0]], "faces": [[0, 1, 2]]}

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import pytest
 
+pytestmark = pytest.mark.gl
+
 SPHERE_OBJ = '{"shape": "sphere"}'
 
 

@@ -6,6 +6,8 @@ import pytest
 
 from support.judge import SPHERE, assert_matches_reference, normal_band
 
+pytestmark = pytest.mark.gl
+
 W = 64
 POINT = {"type": "point", "position": [2, 2, 5]}
 

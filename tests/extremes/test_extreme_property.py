@@ -5,8 +5,11 @@ import io
 import json
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 from PIL import Image
+
+pytestmark = pytest.mark.gl
 
 MAGS = st.sampled_from([0.0, 1e-30, 1e-12, 1e-6, 1e-3, 0.5, 1.0, 3.0, 1e3, 1e6, 1e12, 1e15])
 SIGNED = st.builds(lambda m, s: m * s, MAGS, st.sampled_from([-1.0, 1.0]))

@@ -6,6 +6,8 @@ import pytest
 
 from support.judge import SPHERE, assert_equal_within, assert_matches_reference, render_twice
 
+pytestmark = pytest.mark.gl
+
 W = 64
 
 

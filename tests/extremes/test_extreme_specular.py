@@ -6,6 +6,8 @@ import pytest
 
 from support.judge import SPHERE, assert_matches_reference, normal_band, reference, render_twice
 
+pytestmark = pytest.mark.gl
+
 W = 64
 TO_LIGHT = [1.0, 1.0, 2.0]          # a directional light from the upper right, in front
 

@@ -8,6 +8,8 @@ from support.texturing import head_on_plane, png_uri
 
 from support.judge import SPHERE, assert_matches_reference, render_twice
 
+pytestmark = pytest.mark.gl
+
 W = 48
 IMG = (np.arange(4 * 4 * 3).reshape(4, 4, 3) * 5).astype(np.uint8)
 

@@ -1,6 +1,6 @@
 """What each feature costs: the bench scene with features switched on one at a time.
 
-    python bench/leave_out/run.py [SCENE] [--frames 30]
+    python -m bench.leave_out.run [SCENE] [--frames 30]
 
 The base is the bench scene with no light casting shadows and no
 specular term; each row adds one feature to that base (shadows, PCF
@@ -17,12 +17,9 @@ import argparse
 import copy
 import sys
 import time
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path[:0] = [str(HERE.parent), str(HERE.parents[1])]
 
-from common import first, frame_arguments, git_revision, load_scene, machine, markdown_table, median, results_argument, results_to, scene_argument, spun, variant  # noqa: E402
+from bench.common import first, frame_arguments, git_revision, load_scene, machine, markdown_table, median, results_argument, results_to, scene_argument, spun, variant
 
 
 def base_of(scene: dict) -> dict:
@@ -74,7 +71,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     scene_argument(ap)
     frame_arguments(ap)
-    results_argument(ap, "leave-out")
+    results_argument(ap, "leave_out")
     args = ap.parse_args()
     with results_to(args.out):
         from renderer.encode import encode_image
@@ -110,7 +107,7 @@ def main() -> int:
                 continue
             rows.append([n, f"{median(times[n]['render']):.1f}", f"{tot:.1f}",
                          "–" if n == names[0] else f"{tot - b:+.1f}", f"{tot / b:.2f}×"])
-        print(f"# bench/leave-out — {machine()}, commit {git_revision()}, in process, "
+        print(f"# bench/leave_out — {machine()}, commit {git_revision()}, in process, "
               f"{base['width']}×{base['height']}, medians of {args.frames} frames\n")
         print(markdown_table(["scene", "render (ms)", "render + PNG (ms)", "cost of the feature (ms)", "vs base"], rows))
         return 0
