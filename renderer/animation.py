@@ -176,6 +176,24 @@ def frame_scene(scene: dict, tracks: Sequence[tuple[str, Sequence[tuple[float, V
 # ---------- the animated image ----------
 
 MIME = {"webp": "image/webp", "apng": "image/apng", "gif": "image/gif"}
+
+# Seconds per megapixel of all frames together, by (format, lossless or lossy, compression): one
+# measurement of `encode_animation` on the 36 frames of docs/animation-request.json (240×160, 1.4 Mpx)
+# on the 2-core box, shared, the README's figures come from, rounded up. WebP at compression small
+# (method 6) searches each frame's difference to the last exhaustively: forty times fast's time. GIF has
+# no compression knob (its cost is the palette search).
+SECONDS_PER_MPIXEL = {
+    ("webp", "lossless", "fast"): 0.5, ("webp", "lossless", "small"): 16.0,
+    ("webp", "lossy", "fast"): 0.3, ("webp", "lossy", "small"): 14.0,
+    ("apng", "lossless", "fast"): 0.3, ("apng", "lossless", "small"): 2.0,
+    ("gif", "lossy", "fast"): 1.5, ("gif", "lossy", "small"): 1.5,
+}
+
+
+def encode_cost_s(fmt: str, quality, compression: str, frames: int, width: int, height: int) -> float:
+    """Estimated seconds to write `frames` frames of width × height as `encode_animation` does."""
+    kind = "lossless" if fmt == "apng" or (fmt == "webp" and quality is None) else "lossy"
+    return SECONDS_PER_MPIXEL[fmt, kind, compression] * frames * width * height / 1e6
 _PNG_LEVEL = {"fast": 1, "small": 9}
 _WEBP_METHOD = {"fast": 0, "small": 6}
 

@@ -60,6 +60,8 @@ export class AnimationPlayer {
     const w = Number(scene.width) || 512, h = Number(scene.height) || 512;
     const k = Math.min(1, SIDE / Math.max(w, h));
     scene.width = Math.max(1, Math.round(w * k)); scene.height = Math.max(1, Math.round(h * k));
+    // A preview: WebP's fast effort (its small one takes some forty times as long over many frames).
+    scene.output = { ...(scene.output || {}), compression: "fast" };
     const body = { scene, frames: FRAMES, fps: FPS, format: "webp", tracks: [{ path, keys }] };
     this.img.dataset.state = "loading";
     this.status.textContent = `Rendering ${FRAMES} frames of ${path} from ${values[0]} to ${values[values.length - 1]}…`;

@@ -180,6 +180,15 @@ def test_a_render_cost_over_the_limit_is_422_before_any_render(client):
     assert renderer_stats(client)["frames"] == before
 
 
+def test_an_encode_over_the_time_limit_is_422_naming_the_compression(client):
+    before = renderer_stats(client)["frames"]
+    slow = {**SCENE, "width": 256, "height": 256, "output": {"compression": "small"}}
+    r = animate(client, {"scene": slow, "frames": 100, "format": "webp"}, 422)
+    (err,) = r.json()["detail"]
+    assert err["loc"] == ["body", "scene", "output", "compression"] and err["type"] == "encode_cost"
+    assert renderer_stats(client)["frames"] == before
+
+
 @pytest.mark.parametrize("path,part", [("objects.0.material.shinyness", "path"),
                                        ("objects.7.material.shininess", "path"),
                                        ("width.x", "path")])

@@ -10,7 +10,7 @@ The request path, each step before the work it bounds:
    estimated render cost summed (renderer/cost.py: each frame priced as /render prices it) against
    `max_render_cost_s`, in a thread: a track that makes a frame invalid is a 422 naming the track and
    the frame;
-4. the encode is priced (frames × the single-image rates of app/encoder.py) against
+4. the encode is priced (renderer/animation.py's rates per megapixel of all frames) against
    `encode_timeout_s`;
 5. the frames render one render-thread job each, through the render queue (other requests' renders
    take turns between them), with the renderer's caches: only what changes from frame to frame is
@@ -28,14 +28,14 @@ import numpy as np
 from fastapi import APIRouter, FastAPI, HTTPException, Request, Response
 from fastapi.exceptions import RequestValidationError
 
-from renderer.animation import MIME, TrackError, encode_animation, frame_scene, frame_times, path_parts
+from renderer.animation import (MIME, TrackError, encode_animation, encode_cost_s, frame_scene, frame_times,
+                                path_parts)
 from renderer.cost import estimate
-from renderer.scene import Output, Scene
+from renderer.scene import Scene
 
 from ..animation_models import AnimationRequest
 from ..body import validate_scene
 from ..deps import RenderDep, SettingsDep
-from ..encoder import encode_cost_s
 from ..http_errors import server_timing, unavailable
 from ..openapi_responses import BODY_RESPONSES
 from ..recycle import supervised
@@ -196,19 +196,18 @@ def plan_frames(req: AnimationRequest, max_cost_s: float) -> list[Scene]:
 
 
 def check_encode_cost(req: AnimationRequest, settings) -> None:
-    """422 when the encode is estimated past encode_timeout_s: frames × the single-image rate of the
-    nearest format app/encoder.py prices (GIF's palette search as a small PNG)."""
-    out = req.scene.output
-    like = "webp" if req.format == "webp" else "png"
-    compression = "small" if req.format == "gif" else out.compression
-    one = encode_cost_s(Output(format=like, compression=compression, alpha=out.alpha),
-                        req.scene.width, req.scene.height)
-    cost = one * req.frames
+    """422 naming the knob when the encode is estimated past encode_timeout_s (renderer/animation.py's
+    rates)."""
+    out, n, w, h = req.scene.output, req.frames, req.scene.width, req.scene.height
+    cost = encode_cost_s(req.format, req.quality, out.compression, n, w, h)
     if cost > settings.encode_timeout_s:
-        raise _refuse("encode_cost", ("frames",),
-                      f"encoding {req.frames} frames of {req.scene.width}×{req.scene.height} as {req.format} takes "
-                      f"about {cost:.3g} s here, over the encoder's time limit of {settings.encode_timeout_s:g} s: "
-                      "fewer frames or a smaller image", estimate_s=round(cost, 3), limit_s=settings.encode_timeout_s)
+        loc = ("scene", "output", "compression") if out.compression == "small" and req.format != "gif" else ("frames",)
+        advice = "compression fast, fewer frames or a smaller image" if loc[-1] == "compression" else \
+            "fewer frames or a smaller image"
+        raise _refuse("encode_cost", loc,
+                      f"encoding {n} frames of {w}×{h} as {req.format} at compression {out.compression} takes about "
+                      f"{cost:.3g} s here, over the encoder's time limit of {settings.encode_timeout_s:g} s: {advice}",
+                      estimate_s=round(cost, 3), limit_s=settings.encode_timeout_s)
 
 
 @router.post("/render/animation", openapi_extra=_BODY, responses=_RESPONSES, response_class=Response,
