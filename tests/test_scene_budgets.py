@@ -194,7 +194,8 @@ def test_identical_images_count_once_against_the_budget(limits):
     Scene.model_validate({"objects": [{"shape": "box", "texture": {"image": img}}] * 16})
 
 
-def test_counts_come_before_any_image_is_read(calls):
+def test_counts_come_before_any_image_is_read(calls, limits):
+    limits(max_objects=256)
     reads = calls(budget, "read_image")
     e = only({"objects": [{"shape": "box", "texture": {"image": uri(H.bilevel_png(mark=i))}} for i in range(300)]})
     assert e["msg"] == "300 objects is over the limit of 256" and reads == []
@@ -266,7 +267,7 @@ def test_the_same_mesh_file_parses_once(calls):
 def test_a_failing_mesh_file_parses_once_and_fails_at_each_use(calls):
     loads = calls(mesh_files, "load_mesh_file")
     errs = errors({"objects": [mesh(H.obj_vertex_at(1e308), "obj")] * 5})
-    assert len(loads) == 1 and [e["loc"] for e in errs] == [("objects", i, "mesh") for i in range(5)]
+    assert len(loads) == 1 and [e["loc"] for e in errs] == [("objects", i, "mesh", "data") for i in range(5)]
 
 
 @pytest.mark.parametrize("raw,what", [
@@ -279,7 +280,7 @@ def test_a_failing_mesh_file_parses_once_and_fails_at_each_use(calls):
 def test_numbers_in_mesh_files_follow_the_rules_of_inline_data(raw, what):
     fmt = "stl" if raw[:4] == b"\0\0\0\0" else "obj"
     e = only({"objects": [mesh(raw, fmt)]})
-    assert e["msg"] == f"Value error, {what} must hold finite numbers of magnitude ≤ 1e+15"
+    assert e["msg"] == f"{what} must hold finite numbers of magnitude ≤ 1e+15"
 
 
 def test_an_obj_with_material_groups_is_one_part_with_every_vertex_in_order():
@@ -336,7 +337,7 @@ def test_mesh_files_are_checked_before_trimesh_parses_them(name, limits, trimesh
     limits(max_triangles_per_mesh=500_000)
     raw, fmt, message = REFUSED_FILES[name]
     e = only({"objects": [mesh(raw, fmt)]})
-    assert e["loc"] == ("objects", 0, "mesh") and message in e["msg"], e["msg"]
+    assert e["loc"] == ("objects", 0, "mesh", "data") and message in e["msg"], e["msg"]
 
 
 def test_glb_nodes_placing_a_mesh_count_its_triangles_each_time(limits, trimesh_never_called):

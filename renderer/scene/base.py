@@ -9,12 +9,13 @@ error echoes the tag, twice; ours names a bounded prefix of it, once.
 """
 from __future__ import annotations
 
+import contextlib
 import itertools
 import reprlib
-from typing import Any, Iterable
+from typing import Any, Iterable, Iterator
 
-from pydantic import BaseModel, ConfigDict, model_validator
-from pydantic_core import PydanticCustomError
+from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 # Unknown keys named in the error, and the characters shown of each key or tag a client sent.
 NAMED_KEYS = 5
@@ -47,6 +48,19 @@ def known_tag(data: Any, key: str, tags: Iterable[str], what: str) -> None:
     raise PydanticCustomError("union_tag_invalid",
                               f"unknown {what} {echo(tag)}: expected one of: {', '.join(tags)}",
                               {"discriminator": repr(key), "expected_tags": expected})
+
+
+@contextlib.contextmanager
+def errors_of(field: str, value: Any) -> Iterator[None]:
+    """A ValueError raised within is the error of `field` (a model validator reading that one field, such as
+    a payload it decodes), so that the 422 names the field the client wrote, not the object around it."""
+    try:
+        yield
+    except ValidationError:
+        raise
+    except ValueError as exc:
+        raise ValidationError.from_exception_data("field", [InitErrorDetails(
+            type=PydanticCustomError("value_error", str(exc)), loc=(field,), input=value)]) from None
 
 
 class StrictModel(BaseModel):

@@ -11,7 +11,7 @@ from pydantic import BeforeValidator, Field, PlainSerializer, PlainValidator, Pr
 from ..limits import Limits, get_limits
 from .alternatives import Alternative, OneOfSchema
 from . import budget
-from .base import StrictModel, known_tag
+from .base import StrictModel, errors_of, known_tag
 from .material import Material
 from .texture import Bump, Texture
 from .transform import Transform
@@ -199,7 +199,8 @@ class Mesh(OneOfSchema, ObjectBase):
         if self.data is not None:
             if self.vertices is not None or self.faces is not None or self.normals is not None or self.uvs is not None:
                 raise ValueError("give either `data` or `vertices`/`faces`, not both")
-            self._arrays, self._digest = _mesh_file(self.data, self.format)
+            with errors_of("data", self.data):
+                self._arrays, self._digest = _mesh_file(self.data, self.format)
         else:
             if self.vertices is None or self.faces is None:
                 raise ValueError("a mesh needs `data`, or `vertices` and `faces`")

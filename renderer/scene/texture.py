@@ -17,7 +17,7 @@ from pydantic import Field, PrivateAttr, model_validator
 
 from . import budget
 from .alternatives import Alternative, OneOfSchema
-from .base import StrictModel
+from .base import StrictModel, errors_of
 from .images import EncodedImage, read_image
 from .types import Color, Finite, Positive, Vec2
 
@@ -66,10 +66,11 @@ class TextureSource(OneOfSchema):
             raise ValueError("give exactly one of `image` and `procedural`")
         if self.image is not None:
             scene = budget.current()
-            if scene is None:
-                self.take_pixels(*read_image(self.image).decode())
-            else:  # the scene decodes it once its budget is known to hold
-                self._pending = scene.image(self.image)
+            with errors_of("image", self.image):
+                if scene is None:
+                    self.take_pixels(*read_image(self.image).decode())
+                else:  # the scene decodes it once its budget is known to hold
+                    self._pending = scene.image(self.image)
         return self
 
     @property
