@@ -65,6 +65,7 @@ nav:
       - Shadows: shadows.md
   - Accuracy: accuracy.md
   - Explaining a pixel: probe.md
+  - Animations: animation.md
   - Performance: performance.md
   - Running it:
       - Operations and limits: operations.md

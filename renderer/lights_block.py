@@ -13,6 +13,11 @@ import numpy as np
 from .scene import DirectionalLight, PointLight, Scene, SpotLight
 from .vectors import unit
 
+# The light types in the order of the block's arrays, each with its name in the shaders'
+# defines (NUM_<NAME>_LIGHTS, NUM_<NAME>_LIGHT_SHADOWS). The global shadow index k runs over the
+# shadowed lights in the same order (`gpu.shader_source.SPEC_DEFINES`, SHADOW_BASE_<NAME>).
+LIGHT_TYPES = (("DIR", DirectionalLight), ("POINT", PointLight), ("SPOT", SpotLight))
+
 # Intensities are bounded here so that products in the shader stay finite in float32.
 _MAX_INTENSITY = 1e15
 
@@ -29,7 +34,7 @@ def grouped_lights(scene: Scene) -> tuple[list, list, list]:
     """
     def group(kind):
         return sorted((l for l in scene.lights if isinstance(l, kind)), key=lambda l: not l.cast_shadows)
-    return group(DirectionalLight), group(PointLight), group(SpotLight)
+    return tuple(group(kind) for _, kind in LIGHT_TYPES)
 
 
 def one_minus_cos(deg: float) -> float:

@@ -21,7 +21,6 @@ void main() {
 #include <bump_fragment>
 #include <shadowmap_fragment>
 #include <lights_fragment>
-#include <shadowmap_gouraud_fragment>
 #include <texture_fragment>
 #include <layer_fragment>
 #include <output_fragment>

@@ -18,5 +18,4 @@ void main() {
 #include <uv_vertex>
 #include <bump_vertex>
 #include <gouraud_vertex>
-#include <shadowmap_gouraud_vertex>
 }

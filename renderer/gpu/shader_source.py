@@ -13,6 +13,7 @@ import re
 from pathlib import Path
 
 from .. import encode
+from ..lights_block import LIGHT_TYPES
 from ..package_data import package_folder
 from ..shadows.buffers import CUBE_FACES
 
@@ -87,9 +88,20 @@ def _vec3s(rows) -> str:
     return ", ".join("vec3(" + ", ".join(repr(float(x)) for x in row) + ")" for row in rows)
 
 
+def _shadow_index_defines() -> dict[str, str]:
+    """The global shadow index k of the shadowed lights, in the order of `LIGHT_TYPES`: type T's
+    shadowed lights are k = SHADOW_BASE_T + i, i < NUM_T_LIGHT_SHADOWS (chunks/shadow_count.glsl)."""
+    counts = [f"NUM_{name}_LIGHT_SHADOWS" for name, _ in LIGHT_TYPES]
+    out = {f"SHADOW_BASE_{name}": "(" + (" + ".join(counts[:i]) or "0") + ")"
+           for i, (name, _) in enumerate(LIGHT_TYPES)}
+    out["NUM_LIGHT_SHADOWS"] = "(" + " + ".join(counts) + ")"
+    return out
+
+
 # The spec's numbers that the shaders read, generated from the Python that decides them: the
-# sRGB curve (`encode`) and the point-light atlas's faces (`shadows.buffers.CUBE_FACES`). The same
-# for every program, so no part of the program-cache key.
+# sRGB curve (`encode`), the point-light atlas's faces (`shadows.buffers.CUBE_FACES`) and the
+# order of the shadowed lights (`lights_block.LIGHT_TYPES`). The same for every program, so no
+# part of the program-cache key.
 SPEC_DEFINES = {
     "SRGB_LINEAR_LIMIT": repr(encode.SRGB_LINEAR_LIMIT),
     "SRGB_SLOPE": repr(encode.SRGB_SLOPE),
@@ -98,6 +110,7 @@ SPEC_DEFINES = {
     "SRGB_OFFSET": repr(encode.SRGB_OFFSET),
     "CUBE_FORWARD_TABLE": _vec3s(forward for forward, _ in CUBE_FACES),
     "CUBE_UP_TABLE": _vec3s(up for _, up in CUBE_FACES),
+    **_shadow_index_defines(),
 }
 
 

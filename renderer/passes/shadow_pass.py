@@ -46,10 +46,6 @@ class ShadowFrame:
         """Write the shadow uniforms `program` reads (programs of non-receivers read none)."""
         n = len(self.lights)
         write_array(program, "u_shadow_light", self.light_vectors.astype(np.float32), 16)
-        write_array(program, "u_shadow_light_diffuse",
-                    np.array([l.diffuse_intensity() for l in self.lights], dtype=np.float32).clip(0, 1e15), 12)
-        write_array(program, "u_shadow_light_specular",
-                    np.array([l.specular_intensity() for l in self.lights], dtype=np.float32).clip(0, 1e15), 12)
         if self.technique == "planar":
             write_array(program, "u_planar_mask",
                         np.arange(SHADOW_UNIT_BASE, SHADOW_UNIT_BASE + len(self.textures), dtype=np.int32), 4)

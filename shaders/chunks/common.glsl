@@ -6,6 +6,11 @@
 #if NUM_LIGHTS > 0 && ((defined(SHADING_GOURAUD) && defined(SHADER_STAGE_VERTEX)) || (!defined(SHADING_GOURAUD) && defined(SHADER_STAGE_FRAGMENT)))
 #define LIGHTING_IN_THIS_STAGE
 #endif
+// Gouraud with shadowed lights: the vertex stage keeps each shadowed light's terms apart and
+// the fragment stage weighs them with its visibility, reading the lights' colours for it.
+#if defined(SHADING_GOURAUD) && NUM_LIGHTS > 0 && NUM_LIGHT_SHADOWS > 0
+#define GOURAUD_SHADOWED_LIGHTS
+#endif
 
 float max3(vec3 v) { return max(max(v.x, v.y), v.z); }
 

@@ -6,15 +6,8 @@ out vec3 v_diffuse_front;
 out vec3 v_specular_front;
 out vec3 v_diffuse_back;
 out vec3 v_specular_back;
-
-// The unit normal and view vector a vertex is lit with (by gouraud_vertex and
-// shadowmap_gouraud_vertex alike).
-void gouraud_frame(out vec3 n, out vec3 V) {
-    n = safe_normalize(v_normal, vec3(0.0, 1.0, 0.0));
-#ifdef PROJECTION_ORTHOGRAPHIC
-    V = -u_view_forward;
-#else
-    V = safe_normalize(-v_position, n);
+#ifdef GOURAUD_SHADOWED_LIGHTS
+// Shadowed light k's factors of its colours (DirectTerms.shadowed): xy front, zw back.
+out vec4 v_shadowed_terms[NUM_LIGHT_SHADOWS];
 #endif
-}
 #endif

@@ -1,6 +1,6 @@
 // The light uniform block (std140, vec4 members only). Positions and
 // directions are camera-relative world coordinates (world minus eye).
-#if NUM_LIGHTS > 0 && defined(LIGHTING_IN_THIS_STAGE)
+#if NUM_LIGHTS > 0 && (defined(LIGHTING_IN_THIS_STAGE) || defined(GOURAUD_SHADOWED_LIGHTS))
 #if NUM_DIR_LIGHTS > 0
 struct DirLight {
     vec4 to_light;     // xyz: unit L, towards the light

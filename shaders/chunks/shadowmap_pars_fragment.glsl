@@ -1,6 +1,6 @@
 // Per-light, per-pixel shadow visibility vis_k ∈ [0, 1] of the shadowed lights:
 // shadow buffers (SHADOW_TECHNIQUE_MAP) or the planar screen-space masks
-// (SHADOW_TECHNIQUE_PLANAR). Defines LIGHT_VISIBILITY for lighting_pars.
+// (SHADOW_TECHNIQUE_PLANAR), as shadow_visibility(k, P) for lighting_pars and lights_fragment.
 #include <shadow_count>
 #if NUM_LIGHT_SHADOWS > 0
 // xyz: camera-relative light position (w = 1) or unit vector towards the light (w = 0).
@@ -75,7 +75,7 @@ vec3 normal_offset(vec3 L, vec3 axis, float texel) {
 // Light-clip position M·(P, 1) of the pixel's surface point for matrix light k.
 vec4 shadow_light_clip(int k, vec3 P) {
 #ifdef SHADOW_CLIP_PER_VERTEX
-    return v_shadow_clip[k < NUM_DIR_LIGHT_SHADOWS ? k : k - NUM_POINT_LIGHT_SHADOWS];
+    return v_shadow_clip[SHADOW_MATRIX_INDEX(k)];
 #else
     return u_shadow_matrix[k] * vec4(P, 1.0);
 #endif
@@ -85,10 +85,9 @@ vec4 shadow_light_clip(int k, vec3 P) {
 float shadow_visibility(int k, vec3 P) {
     vec4 light = u_shadow_light[k];
     vec4 prm = u_shadow_params[k];
-    // Directional lights come first (w = 0: xyz is already the unit vector towards the light).
-    vec3 L = k < NUM_DIR_LIGHT_SHADOWS ? light.xyz : safe_normalize(light.xyz - P, shadow_normal);
-    bool point = k >= NUM_DIR_LIGHT_SHADOWS && k < NUM_DIR_LIGHT_SHADOWS + NUM_POINT_LIGHT_SHADOWS;
-    if (point) {
+    // A directional light's xyz is already the unit vector towards the light (w = 0).
+    vec3 L = SHADOW_IS(DIR, k) ? light.xyz : safe_normalize(light.xyz - P, shadow_normal);
+    if (SHADOW_IS(POINT, k)) {
         vec3 r = P - light.xyz;
 #if defined(SHADOW_OFFSET_NORMAL)
         vec3 d = r + normal_offset(L, CUBE_FORWARD[cube_face(r)], prm.x * prm.y * max3(abs(r)));
@@ -145,23 +144,6 @@ uniform sampler2D u_planar_mask[(NUM_LIGHT_SHADOWS + 3) / 4];
 float shadow_visibility(int k, vec3 P) {
     return texelFetch(u_planar_mask[k / 4], ivec2(gl_FragCoord.xy), 0)[k % 4];
 }
-#endif
-
-#ifdef SHADING_GOURAUD
-#if NUM_LIGHTS > 0
-in vec4 v_shadowed_terms[NUM_LIGHT_SHADOWS];
-uniform vec3 u_shadow_light_diffuse[NUM_LIGHT_SHADOWS];    // I_d of each shadowed light
-uniform vec3 u_shadow_light_specular[NUM_LIGHT_SHADOWS];   // I_s
-#endif
-#else
-float light_visibility_DIR(int i, vec3 p) { return i < NUM_DIR_LIGHT_SHADOWS ? shadow_visibility(i, p) : 1.0; }
-float light_visibility_POINT(int i, vec3 p) {
-    return i < NUM_POINT_LIGHT_SHADOWS ? shadow_visibility(NUM_DIR_LIGHT_SHADOWS + i, p) : 1.0;
-}
-float light_visibility_SPOT(int i, vec3 p) {
-    return i < NUM_SPOT_LIGHT_SHADOWS ? shadow_visibility(NUM_DIR_LIGHT_SHADOWS + NUM_POINT_LIGHT_SHADOWS + i, p) : 1.0;
-}
-#define LIGHT_VISIBILITY(kind, i, shadow_pos) light_visibility_##kind(i, shadow_pos)
 #endif
 
 // The shadow layer: the mean visibility of the shadowed lights.

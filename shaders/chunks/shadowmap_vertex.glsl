@@ -1,4 +1,4 @@
 #ifdef SHADOW_CLIP_PER_VERTEX
-    for (int j = 0; j < NUM_MATRIX_LIGHT_SHADOWS; ++j)
-        v_shadow_clip[j] = u_shadow_matrix[j < NUM_DIR_LIGHT_SHADOWS ? j : j + NUM_POINT_LIGHT_SHADOWS] * world;
+    for (int k = 0; k < NUM_LIGHT_SHADOWS; ++k)
+        if (!SHADOW_IS(POINT, k)) v_shadow_clip[SHADOW_MATRIX_INDEX(k)] = u_shadow_matrix[k] * world;
 #endif
