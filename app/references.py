@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import concurrent.futures
+import math
 import threading
 from typing import Optional
 
@@ -46,6 +47,15 @@ class ReferencePool:
         self._executor.shutdown(wait=False, cancel_futures=True)
 
 
+def largest_fit(width: int, height: int, pixels: int) -> tuple[int, int]:
+    """The largest width × height of about width:height's proportions holding at most `pixels` pixels (≥ 1 each)."""
+    scale = math.sqrt(pixels / (width * height))
+    w, h = max(1, math.floor(width * scale)), max(1, math.floor(height * scale))
+    while w * h > pixels and (w > 1 or h > 1):     # rounding at the edge: shrink the longer side
+        w, h = (w - 1, h) if w >= h else (w, h - 1)
+    return w, h
+
+
 class References:
     """The reference pool of one application (in `app.state` through the render service) and its bounds."""
 
@@ -54,14 +64,22 @@ class References:
         self.pool = ReferencePool(settings.reference_workers, settings.reference_queue_size)
 
     def check_rays(self, scene: Scene, k: int) -> None:
-        """422 when the scene's pixels × k² supersamples pass reference_max_rays."""
-        rays = scene.width * scene.height * k * k
-        limit = self.settings.reference_max_rays
+        """422 when the scene's pixels × k² supersamples pass reference_max_rays: by how much, and in `ctx`
+        the largest width × height of the scene's proportions that fits (`fit_width`, `fit_height`)."""
+        w, h, per_pixel = scene.width, scene.height, k * k
+        rays, limit = w * h * per_pixel, self.settings.reference_max_rays
         if rays > limit:
+            ctx = {"limit": "reference_max_rays", "max_rays": limit, "rays": rays, "over": rays - limit,
+                   "rays_per_pixel": per_pixel}
+            fits = "no image fits at these samples"
+            if limit >= per_pixel:
+                ctx["fit_width"], ctx["fit_height"] = largest_fit(w, h, limit // per_pixel)
+                fits = f"{ctx['fit_width']} × {ctx['fit_height']} fits"
             raise HTTPException(422, [{
-                "type": "reference_too_large", "loc": ["body", "width"],
-                "msg": f"the reference renderer traces at most {limit} rays; this scene needs "
-                       f"{scene.width}×{scene.height} pixels × {k * k} samples = {rays} (make it smaller)"}])
+                "type": "reference_too_large", "loc": ["body", "width"], "ctx": ctx,
+                "msg": f"the reference renderer traces at most {limit} rays; this scene needs {w} × {h} pixels × "
+                       f"{per_pixel} ray{'s' * (per_pixel > 1)} per pixel = {rays}, {rays - limit} over the limit; "
+                       f"{fits}"}])
 
     def check_triangles(self, scene: Scene, loc: tuple = ("body",)) -> None:
         """422 when the scene's meshes pass reference_max_triangles; loc: where the scene is in the body."""
