@@ -1,14 +1,16 @@
 """Where each microsecond of a request goes between the socket and the render thread, in process.
 
-    python -m bench.request_path.run [SCENE] [--seconds 0.3] [--out bench/results/request-path.md]
+    python -m bench.request_path.run [SCENE] [--rounds 25] [--batch-ms 40] [--frames 15]
+                                     [--out bench/results/request-path.md]
 
 For the bench scene's body (the file's bytes as a client sends them) it
-times, each alone and as a median over batches of calls (µs per call):
+times each of these alone, µs per call, in rounds that time one batch of
+every row in turn (so that the machine's load reaches every row alike):
 
 * parsing: `json.loads` (what app/body.py uses), `pydantic_core.from_json`,
   and orjson and msgspec where they are installed (a row says when not);
 * validation: `Scene.model_validate` of the parsed value, the admission
-  price (`renderer.cost.estimate`) that its limits validator computes, and
+  price (`renderer.cost.estimate`) alone, and
   `Scene.model_validate_json` of the bytes (parse and validate in one);
 * the body scanner: `ShapeScanner.feed` of the body (app/json_bounds.py);
 * the ETag: `scene_etag` (app/result_cache.py): the model's canonical
@@ -47,37 +49,41 @@ from bench.common import git_revision, load_scene, machine, markdown_table, medi
     scene_argument, spun
 
 
-def per_call_us(fn: Callable[[], object], seconds: float) -> float:
-    """Median µs per call over batches; a batch is sized to take about a tenth of `seconds`."""
-    fn()
-    t0 = time.perf_counter()
-    fn()
-    one = max(time.perf_counter() - t0, 1e-7)
-    n = max(1, int(seconds / 10 / one))
-    batches = []
-    deadline = time.perf_counter() + seconds
-    while len(batches) < 5 or time.perf_counter() < deadline:
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        batches.append((time.perf_counter() - t0) / n * 1e6)
-    return statistics.median(batches)
+class Timings:
+    """Rows timed in rotation: every round times one batch of each row, so that a change in the machine's
+    load reaches every row alike; a row's figure is the median over rounds of µs per call."""
 
+    def __init__(self, rounds: int, batch_s: float):
+        self.rounds, self.batch_s = rounds, batch_s
+        self.rows: dict[str, tuple[Callable[[], object], bool]] = {}
 
-async def per_call_us_async(fn: Callable[[], Awaitable[object]], seconds: float) -> float:
-    await fn()
-    t0 = time.perf_counter()
-    await fn()
-    one = max(time.perf_counter() - t0, 1e-7)
-    n = max(1, int(seconds / 10 / one))
-    batches = []
-    deadline = time.perf_counter() + seconds
-    while len(batches) < 5 or time.perf_counter() < deadline:
+    def add(self, key: str, fn: Callable[[], object], is_async: bool = False) -> None:
+        self.rows[key] = (fn, is_async)
+
+    @staticmethod
+    async def _batch(fn, is_async: bool, n: int) -> float:
         t0 = time.perf_counter()
-        for _ in range(n):
-            await fn()
-        batches.append((time.perf_counter() - t0) / n * 1e6)
-    return statistics.median(batches)
+        if is_async:
+            for _ in range(n):
+                await fn()
+        else:
+            for _ in range(n):
+                fn()
+        return (time.perf_counter() - t0) / n * 1e6
+
+    async def run(self) -> dict[str, float]:
+        sizes = {}
+        for key, (fn, is_async) in self.rows.items():
+            await self._batch(fn, is_async, 1)                       # warm
+            one = max(await self._batch(fn, is_async, 3), 0.1) / 1e6
+            sizes[key] = max(1, int(self.batch_s / one))
+        keys = list(self.rows)
+        times: dict[str, list[float]] = {k: [] for k in keys}
+        for r in range(self.rounds):
+            for key in keys[r % len(keys):] + keys[:r % len(keys)]:
+                fn, is_async = self.rows[key]
+                times[key].append(await self._batch(fn, is_async, sizes[key]))
+        return {k: statistics.median(v) for k, v in times.items()}
 
 
 def _optional(module: str):
@@ -94,21 +100,25 @@ def _version(module) -> str:
     return f" ({module.__name__} {getattr(module, '__version__', '?')}, from {os.path.dirname(os.path.dirname(module.__file__))})"
 
 
-def parse_rows(body: bytes, seconds: float) -> list[list[str]]:
+def add_parsers(t: Timings, body: bytes) -> list[tuple[str, str, str]]:
+    """(stage, what, key) of the parsing rows, each registered with `t` (or "not installed")."""
     from pydantic_core import from_json
-    rows = [["parse", "`json.loads` (app/body.py today)", f"{per_call_us(lambda: json.loads(body), seconds):.1f}"],
-            ["parse", "`pydantic_core.from_json` (installed with pydantic)",
-             f"{per_call_us(lambda: from_json(body), seconds):.1f}"]]
-    orjson = _optional("orjson")
-    rows.append(["parse", f"`orjson.loads`{_version(orjson)}",
-                 f"{per_call_us(lambda: orjson.loads(body), seconds):.1f}" if orjson else "not installed"])
-    msgspec = _optional("msgspec")
-    rows.append(["parse", f"`msgspec.json.decode`{_version(msgspec)}",
-                 f"{per_call_us(lambda: msgspec.json.decode(body), seconds):.1f}" if msgspec else "not installed"])
+    t.add("json", lambda: json.loads(body))
+    t.add("from_json", lambda: from_json(body))
+    rows = [("parse", "`json.loads` (app/body.py today)", "json"),
+            ("parse", "`pydantic_core.from_json` (installed with pydantic)", "from_json")]
+    orjson, msgspec = _optional("orjson"), _optional("msgspec")
+    if orjson:
+        t.add("orjson", lambda: orjson.loads(body))
+    if msgspec:
+        t.add("msgspec", lambda: msgspec.json.decode(body))
+    rows.append(("parse", f"`orjson.loads`{_version(orjson)}", "orjson" if orjson else ""))
+    rows.append(("parse", f"`msgspec.json.decode`{_version(msgspec)}", "msgspec" if msgspec else ""))
     return rows
 
 
-def model_rows(body: bytes, seconds: float) -> tuple[list[list[str]], object]:
+def add_model(t: Timings, body: bytes) -> list[tuple[str, str, str]]:
+    """The validation, scan and ETag rows."""
     from app.json_bounds import ShapeScanner
     from app.result_cache import scene_etag
     from renderer import cost
@@ -128,19 +138,20 @@ def model_rows(body: bytes, seconds: float) -> tuple[list[list[str]], object]:
         h.update(dump)
         return h.hexdigest()
 
-    rows = [
-        ["validate", "`Scene.model_validate` of the parsed value", f"{per_call_us(lambda: Scene.model_validate(value), seconds):.1f}"],
-        ["validate", "… of which `renderer.cost.estimate` (the admission price its limits validator computes)",
-         f"{per_call_us(lambda: cost.estimate(scene), seconds):.1f}"],
-        ["validate", "`Scene.model_validate_json` of the bytes (parse included)",
-         f"{per_call_us(lambda: Scene.model_validate_json(body), seconds):.1f}"],
-        ["scan", "`ShapeScanner.feed` of the body (app/json_bounds.py)",
-         f"{per_call_us(lambda: ShapeScanner(limits).feed(body), seconds):.1f}"],
-        ["ETag", "`scene_etag` (app/result_cache.py), all of it", f"{per_call_us(lambda: scene_etag(scene, salt), seconds):.1f}"],
-        ["ETag", "… its `model_dump_json` alone", f"{per_call_us(lambda: scene.model_dump_json(), seconds):.1f}"],
-        ["ETag", f"… its BLAKE2b of the {len(dump):,}-byte dump alone", f"{per_call_us(blake, seconds):.1f}"],
-    ]
-    return rows, scene
+    t.add("validate", lambda: Scene.model_validate(value))
+    t.add("cost", lambda: cost.estimate(scene))
+    t.add("validate_json", lambda: Scene.model_validate_json(body))
+    t.add("scan", lambda: ShapeScanner(limits).feed(body))
+    t.add("etag", lambda: scene_etag(scene, salt))
+    t.add("dump", lambda: scene.model_dump_json())
+    t.add("blake", blake)
+    return [("validate", "`Scene.model_validate` of the parsed value", "validate"),
+            ("validate", "`renderer.cost.estimate` of the scene (the admission price)", "cost"),
+            ("validate", "`Scene.model_validate_json` of the bytes (parse included)", "validate_json"),
+            ("scan", "`ShapeScanner.feed` of the body (app/json_bounds.py)", "scan"),
+            ("ETag", "`scene_etag` (app/result_cache.py), all of it", "etag"),
+            ("ETag", "… its `model_dump_json` alone", "dump"),
+            ("ETag", f"… its BLAKE2b of the {len(dump):,}-byte dump alone", "blake")]
 
 
 def _quiet_access_log() -> None:
@@ -152,7 +163,8 @@ def _quiet_access_log() -> None:
         h.setStream(sink)
 
 
-async def middleware_rows(body: bytes, seconds: float) -> list[list[str]]:
+def add_middleware(t: Timings, body: bytes) -> None:
+    """`bare` (an ASGI app that only answers) and `middleware` (it inside RequestContext)."""
     from app.middleware import RequestContext
     _quiet_access_log()
 
@@ -170,26 +182,20 @@ async def middleware_rows(body: bytes, seconds: float) -> list[list[str]]:
     async def send(message):
         pass
 
-    alone = await per_call_us_async(lambda: bare(scope, receive, send), seconds)
-    with_mw = await per_call_us_async(lambda: wrapped(scope, receive, send), seconds)
-    return [["middleware", "`RequestContext` (ids, access log, metrics, common headers)", f"{with_mw - alone:.1f}"]]
+    t.add("bare", lambda: bare(scope, receive, send), is_async=True)
+    t.add("middleware", lambda: wrapped(scope, receive, send), is_async=True)
 
 
-async def hop_rows(seconds: float) -> tuple[list[list[str]], object]:
-    from app.render_queue import RenderQueue
+def add_hops(t: Timings, queue, pool) -> list[tuple[str, str, str]]:
     loop = asyncio.get_running_loop()
-    pool = concurrent.futures.ThreadPoolExecutor(2)
-    queue = RenderQueue(16, 10.0)
 
     def noop(*_):
         return None
 
-    rows = [["hop", "asyncio → thread pool → asyncio (`run_in_executor` of a no-op)",
-             f"{await per_call_us_async(lambda: loop.run_in_executor(pool, noop), seconds):.1f}"],
-            ["hop", "asyncio → render thread → asyncio (`RenderQueue.call` of a no-op)",
-             f"{await per_call_us_async(lambda: queue.call(noop), seconds):.1f}"]]
-    pool.shutdown()
-    return rows, queue
+    t.add("pool_hop", lambda: loop.run_in_executor(pool, noop), is_async=True)
+    t.add("render_hop", lambda: queue.call(noop), is_async=True)
+    return [("hop", "asyncio → thread pool → asyncio (`run_in_executor` of a no-op)", "pool_hop"),
+            ("hop", "asyncio → render thread → asyncio (`RenderQueue.call` of a no-op)", "render_hop")]
 
 
 class _Client:
@@ -225,16 +231,16 @@ class _Client:
         return out["status"], out["headers"], b"".join(out["body"])
 
 
-async def app_rows(scene_dict: dict, seconds: float, frames: int) -> list[list[str]]:
-    """The whole request path in process: 304 by ETag, and full renders against the render thread alone."""
+async def measure(body: bytes, scene_dict: dict, rounds: int, batch_s: float, frames: int) -> list[list[str]]:
+    """Every row, inside one running app (its render queue is the one the hop rows use)."""
     from app.main import create_app
     from app.settings import Settings
     from renderer.encode import encode_image
     from renderer.scene import Scene
     app = create_app(Settings(result_cache_bytes=0))
     client = _Client(app)
-    body = json.dumps(scene_dict).encode()
-    rows = []
+    pool = concurrent.futures.ThreadPoolExecutor(2)
+    t = Timings(rounds, batch_s)
     async with app.router.lifespan_context(app):
         _quiet_access_log()
         status, headers, _ = await client.post("/render", body)
@@ -244,9 +250,20 @@ async def app_rows(scene_dict: dict, seconds: float, frames: int) -> list[list[s
         async def not_modified():
             s, _, _ = await client.post("/render", body, [(b"if-none-match", etag.encode())])
             assert s == 304, s
-        rows.append(["whole path", "POST /render answered 304 by its ETag (all but render and encode)",
-                     f"{await per_call_us_async(not_modified, seconds):.1f}"])
 
+        spec = add_parsers(t, body) + add_model(t, body)
+        add_middleware(t, body)
+        spec += add_hops(t, app.state.render.queue, pool)
+        t.add("not_modified", not_modified, is_async=True)
+        us = await t.run()
+        rows = [[stage, what, f"{us[key]:.1f}" if key else "not installed"] for stage, what, key in spec]
+        rows.insert(len(spec) - 2, ["middleware", "`RequestContext` (ids, access log, metrics, common headers), "
+                                    "less the app inside it", f"{us['middleware'] - us['bare']:.1f}"])
+        rows.append(["whole path", "POST /render answered 304 by its ETag (all but the render and the encode)",
+                     f"{us['not_modified']:.1f}"])
+
+        # Full renders: each body a new spin of the sphere (no cache can answer), over the app and on the
+        # render thread directly, alternating frame by frame.
         queue = app.state.render.queue
         bodies = [json.dumps(spun(scene_dict, i)).encode() for i in range(frames + 1)]
         scenes = [Scene.model_validate_json(b) for b in bodies]
@@ -267,13 +284,15 @@ async def app_rows(scene_dict: dict, seconds: float, frames: int) -> list[list[s
                      f"{median(direct):.0f}"])
         rows.append(["whole path", "… the difference: the request path around the render",
                      f"{median(http) - median(direct):.0f}"])
+    pool.shutdown()
     return rows
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     scene_argument(ap)
-    ap.add_argument("--seconds", type=float, default=0.3, help="time spent on each row (default 0.3)")
+    ap.add_argument("--rounds", type=int, default=25, help="rounds of one batch per row (default 25)")
+    ap.add_argument("--batch-ms", type=float, default=40.0, help="a batch's length (default 40 ms)")
     ap.add_argument("--frames", type=int, default=15, help="full renders timed each way (default 15)")
     results_argument(ap, "request-path")
     args = ap.parse_args()
@@ -281,20 +300,12 @@ def main() -> int:
         body = f.read()
     scene_dict = load_scene(args.scene)
     with results_to(args.out):
-        rows = parse_rows(body, args.seconds)
-        more, _ = model_rows(body, args.seconds)
-        rows += more
-
-        async def run_async():
-            r = await middleware_rows(body, args.seconds)
-            hops, queue = await hop_rows(args.seconds)
-            queue.close()
-            return r + hops + await app_rows(scene_dict, args.seconds, args.frames)
-        rows += asyncio.run(run_async())
+        rows = asyncio.run(measure(body, scene_dict, args.rounds, args.batch_ms / 1e3, args.frames))
         load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
         print(f"# bench/request_path — {machine()}, commit {git_revision()}, load average {load}\n")
-        print(f"The bench scene's body ({len(body):,} bytes, `{os.path.relpath(args.scene)}`); µs per call, medians "
-              f"of batches (`python -m bench.request_path.run`).\n")
+        print(f"The bench scene's body ({len(body):,} bytes, `{os.path.relpath(args.scene)}`); µs per call, the median "
+              f"over {args.rounds} rounds that each time one batch of every row in turn "
+              f"(`python -m bench.request_path.run`).\n")
         print(markdown_table(["stage", "what", "µs"], rows))
         print()
     return 0
