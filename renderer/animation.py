@@ -132,8 +132,11 @@ def _camera_point(camera: dict, name: str) -> list[float]:
 
 def orbit(camera: dict, degrees: float) -> None:
     """Turn camera["position"] about the line through camera["target"] along camera["up"] by `degrees`
-    (Rodrigues' rotation; right-handed about up). A camera whose values are not three numbers is left for
-    the scene's validation to refuse."""
+    (Rodrigues' rotation; right-handed about up). A turn of 0 leaves the camera as written (target +
+    (position - target) need not round back to position); a camera whose values are not three numbers is
+    left for the scene's validation to refuse."""
+    if degrees == 0:
+        return
     try:
         p, c, k = (_camera_point(camera, n) for n in ("position", "target", "up"))
     except (TypeError, ValueError):

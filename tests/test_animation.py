@@ -114,6 +114,16 @@ def test_first_frame_is_the_render_of_the_scene_at_time_zero(client, fmt):
     assert np.array_equal(frames[0], np.asarray(Image.open(io.BytesIO(plain.content)).convert("RGB")))
 
 
+def test_one_frame_is_the_scene_at_time_zero(client):
+    off_centre = {**SCENE, "camera": {"position": [0.3, 1.1, 4.7], "target": [0.1, 0.2, 0.3]}}
+    r = animate(client, {"scene": off_centre, "frames": 1, "format": "apng", "turntable": {"degrees": 90},
+                         "tracks": [{"path": "ambient", "keys": [[0, 0.3], [1, 0.9]]}]})
+    _, frames = frames_of(r.content)
+    plain = client.post("/render", json={**off_centre, "ambient": 0.3})
+    assert len(frames) == 1
+    assert np.array_equal(frames[0], np.asarray(Image.open(io.BytesIO(plain.content)).convert("RGB")))
+
+
 def test_a_colour_track_interpolates_the_array(client):
     track = {"path": "objects.0.material.color", "keys": [[0, [1, 0, 0]], [1, [0, 0, 1]]]}
     r = animate(client, {"scene": SCENE, "frames": 3, "format": "apng", "tracks": [track]})
