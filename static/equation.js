@@ -81,6 +81,8 @@ export function lightValues(scene) {
 export const globalAmbient = (scene) => triple(scene.ambient, def(SCENE, "ambient"));
 export const lightingModel = (scene) => scene.lighting || def(SCENE, "lighting");
 const mul = (a, b) => a.map((x, j) => x * b[j]);
+// Whether light `l` (of lightValues) can shadow anything: it casts and a technique is on.
+const castsShadow = (scene, l) => l.casts && (getPath(scene, "shadows.technique") ?? def(SHADOWS, "technique")) !== "none";
 
 // f_att's formula with the light's c, l, q: "1" when c = 1 and l = q = 0, else 1/(c + l·d + q·d²)
 // with d substituted where it is known.
@@ -128,14 +130,14 @@ export function equationView(scene, index) {
       lineOf(sym("f", "att", n), " = ", attenuationText(l.att, null)),
       lineOf(sym("f", "spot", n), " = ", l.type === "spot"
         ? `(cos β)^${num(l.exponent)} inside the cone (β ≤ ${num(l.cutoff)}°), 0 outside` : "1"),
-      lineOf(sym("vis", null, n), " = ", l.casts && (getPath(scene, "shadows.technique") ?? def(SHADOWS, "technique")) !== "none"
-        ? "1 lit, 0 in its shadow" : "1 (it casts no shadow)"));
+      lineOf(sym("vis", null, n), " = ", castsShadow(scene, l) ? "1 lit, 0 in its shadow" : "1 (it casts no shadow)"));
   });
   // The sum with the numbers in: products that are known are multiplied out.
   const kaIa = mul(co.k_a.value, Ia);
   const filled = lineOf(sym("I"), " = ", rgb(co.emission), " + ", rgb(kaIa), ...lights.flatMap((l, j) => {
     const n = j + 1;
-    return [" + [ ", rgb(mul(co.k_a.value, l.A)), " + ", sym("vis", null, n), " · ", l.att ? sym("f", "att", n) : "1", " · ",
+    return [" + [ ", rgb(mul(co.k_a.value, l.A)), " + ", castsShadow(scene, l) ? sym("vis", null, n) : "1", " · ",
+      l.att && !trivialAttenuation(l.att) ? sym("f", "att", n) : "1", " · ",
       l.type === "spot" ? sym("f", "spot", n) : "1", " · ( ", rgb(mul(co.k_d.value, l.I_d)), " · max(N·", sym("L", null, n), ", 0) + ",
       rgb(mul(co.k_s, l.I_s)), " · max(", ...specDot(lighting, n), ", 0)", el("sup", {}, num(co.k)), " ) ]"];
   }));

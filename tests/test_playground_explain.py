@@ -86,7 +86,7 @@ def shadowed_floor_pixel(server: str, scene: dict) -> list[int]:
     """A floor pixel of `scene` well inside the light's shadow: the middle of the shadowed run the
     probe finds along a row below the sphere (its ends are shadow edges, where the GPU may differ)."""
     w, h = scene["width"], scene["height"]
-    candidates = [[x, int(h * 0.62)] for x in range(0, w, 6)][:64]
+    candidates = [[x, int(h * 0.52)] for x in range(0, w, 6)][:64]
     run = [p["pixel"] for p in probe(server, scene, candidates)["pixels"]
            if p["hit"] and p["hit"]["object"] == 1 and p["terms"]["lights"][0]["visibility"] == 0]
     assert len(run) >= 5, "no shadow on the floor along the row"
@@ -141,14 +141,25 @@ def test_a_shadowed_pixel_says_so(server, browser):
                      box["y"] + (pixel[1] + 0.5) * box["height"] / scene["height"])
     wait_explained(page)
     assert column_pixel(page) == pixel
-    answer = probe(server, scene, [pixel])["pixels"][0]
+    full = probe(server, scene, [pixel])
+    answer = full["pixels"][0]
     assert float(shown(page, "visibility", light=0)) == 0
     assert shown(page, "state", light=0) == "in shadow"
     assert shown(page, "diffuse", light=0) == "0"
     assert ints(shown(page, "value")) == answer["value"]
-    assert max(abs(a - b) for a, b in zip(answer["value"], answer["gpu"])) <= answer["tolerance"]
+    assert max(abs(a - b) for a, b in zip(answer["value"], answer["gpu"])) <= full["tolerance"]
     assert ints(shown(page, "gpu")) == answer["gpu"]
     shot(page, "explain-shadowed")
+    # Beside it, a lit pixel of the sphere: the picture of docs/explain.md (docs/images/explain.png).
+    click_image(page, 0.52, 0.4, shift=True)
+    wait_explained(page, 2)
+    assert shown(page, "state", 2, light=0) == "lit"
+    scroll = page.evaluate("[scrollX, scrollY]")
+    boxes = [page.locator(s).bounding_box() for s in ("#stage", "#explain")]
+    left, top = min(b["x"] for b in boxes) + scroll[0], min(b["y"] for b in boxes) + scroll[1]
+    shot(page, "explain-docs", full_page=True, clip={
+        "x": left - 8, "y": top - 8, "width": max(b["x"] + b["width"] for b in boxes) + scroll[0] - left + 16,
+        "height": max(b["y"] + b["height"] for b in boxes) + scroll[1] - top + 16})
     assert problems == [], problems
     page.close()
 
@@ -242,6 +253,9 @@ def test_the_keyboard_explains_under_a_crosshair(server, browser):
 
 def test_the_equation_panel_follows_the_controls(server, browser):
     page, problems = open_playground(browser, server, **DESKTOP)
+    click_image(page, 0.47, 0.43)
+    wait_explained(page)
+    diffuse = shown(page, "diffuse", light=0)
     page.locator("#equation-panel > summary").click()
     scene = sent(page)
     C = scene["objects"][0]["material"]["color"]
@@ -251,6 +265,13 @@ def test_the_equation_panel_follows_the_controls(server, browser):
     page.wait_for_function("() => document.querySelector('#equation [data-q=\"k_d\"]').textContent.startsWith('(0.27')",
                            timeout=10000)
     assert k_d.inner_text() == "(" + ", ".join(f"{round(0.3 * c, 3):g}" for c in C) + ")"
+    # The marked pixel is explained again for the changed scene, with the new k_d's numbers.
+    page.wait_for_function(
+        "(before) => { const o = document.getElementById('explain-out'); return o.dataset.state === 'ok'"
+        " && o.querySelector('.eq-light [data-q=\"diffuse\"]').textContent !== before; }", arg=diffuse, timeout=60000)
+    pixel = column_pixel(page)
+    light = probe(server, sent(page), [pixel])["pixels"][0]["terms"]["lights"][0]
+    assert shown(page, "diffuse", light=0) == "(" + ", ".join(f"{round(v, 3):g}" for v in light["diffuse"]) + ")"
     # The light's intensities come from its controls; the dot products stay symbols.
     open_section(page, "lights")
     open_section(page, "lights.0")
