@@ -66,6 +66,7 @@ nav:
   - Accuracy: accuracy.md
   - Explaining a pixel: probe.md
   - Animations: animation.md
+  - The equation in the playground: explain.md
   - Performance: performance.md
   - Running it:
       - Operations and limits: operations.md
