@@ -227,6 +227,8 @@ async def render_animation(request: Request, service: RenderDep, settings: Setti
         scenes = await asyncio.wait_for(asyncio.to_thread(plan_frames, req, settings.max_render_cost_s),
                                         settings.validation_timeout_s)
     except TimeoutError:
+        # A thread cannot be stopped; it finishes on its own (N validations of a scene the body's bounds
+        # bound), the client is not kept waiting for it.
         raise HTTPException(504, f"validating the frames passed the time limit of "
                                  f"{settings.validation_timeout_s:g} s") from None
     frames_ms = (time.perf_counter() - t0) * 1e3
