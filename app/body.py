@@ -16,6 +16,7 @@ from fastapi import HTTPException, Request
 from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 
+from renderer import admission
 from renderer.limits import Limits
 from renderer.scene import Scene
 
@@ -188,7 +189,7 @@ def parse_json(raw: bytes | bytearray) -> Any:
 def validate_scene(data: Any, model: type = Scene):
     """data validated as a Scene, or as `model` (a request model around one, app/probe_models.py)."""
     try:
-        return model.model_validate(data)
+        return admission.validate(data, model)
     except ValidationError as exc:
         raise RequestValidationError(readable_errors(exc, data, model)) from None
     except RecursionError:

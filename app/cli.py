@@ -41,7 +41,7 @@ def _render(args) -> int:
 
     from renderer import render_frame
     from renderer.encode import encode_image
-    from renderer.scene import Scene
+    from renderer import admission
 
     try:
         text = sys.stdin.read() if args.scene == "-" else Path(args.scene).read_text(encoding="utf-8")
@@ -64,7 +64,7 @@ def _render(args) -> int:
         if problem is not None:
             return _fail(problem)
     try:
-        scene = Scene.model_validate(data)
+        scene = admission.validate(data)
     except ValidationError as exc:
         return _fail(f"invalid scene: {exc}")
     frame = render_frame(scene)

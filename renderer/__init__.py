@@ -14,13 +14,16 @@ from typing import Any, Union
 
 import numpy as np
 
+from . import admission
 from .scene import Scene
 
 __all__ = ["Scene", "render", "render_frame", "render_png"]
 
 
 def _scene(scene: Union[Scene, dict, Any]) -> Scene:
-    return scene if isinstance(scene, Scene) else Scene.model_validate(scene)
+    if isinstance(scene, Scene):
+        return scene
+    return admission.validate(scene)   # priced as the service prices it
 
 
 def render_frame(scene):

@@ -316,7 +316,7 @@ def _shadow_terms(scene: Scene, boxes: np.ndarray, tris: np.ndarray, covered: np
 def check_cost(scene: Scene, limit_s: Optional[float]) -> None:
     """Raise a pydantic ValidationError naming the largest term when `scene` is priced over `limit_s`.
 
-    Called from the scene model's validator: the error's `loc` points at the
+    Called through renderer.admission, from the scene model's last validator: the error's `loc` points at the
     field that drives the largest term, its message gives the numbers, its
     `ctx` the estimate, the limit and the term. None: no limit.
     """

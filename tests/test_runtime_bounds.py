@@ -18,7 +18,7 @@ from pydantic import ValidationError
 
 from app.main import create_app
 from app.settings import Settings
-from renderer import cost
+from renderer import admission, cost
 from renderer.gpu.cache import LRU
 from renderer.limits import get_limits, set_limits
 from renderer.pipeline import Renderer
@@ -216,8 +216,9 @@ def test_every_cache_is_bounded_and_on_metrics():
 # ---------------------------------------------------------------------------- admission by cost
 def test_the_enormous_scene_is_refused_naming_its_largest_term():
     t0 = time.perf_counter()
+    assert Scene.model_validate(enormous()).shadows.pcf_radius > 0, "the model alone does not price"
     with pytest.raises(ValidationError) as info:
-        Scene.model_validate(enormous())
+        admission.validate(enormous())
     elapsed = time.perf_counter() - t0
     (err,) = info.value.errors()
     assert err["type"] == "render_cost" and err["loc"] == ("shadows", "pcf_radius")
@@ -250,7 +251,7 @@ def test_the_422_over_http_points_at_the_field():
 ])
 def test_each_term_names_its_field(data, loc, term):
     with pytest.raises(ValidationError) as info:
-        Scene.model_validate(data)
+        admission.validate(data)
     (err,) = info.value.errors()
     assert err["loc"] == loc and err["ctx"]["term"] == term, err["msg"]
 

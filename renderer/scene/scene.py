@@ -16,6 +16,10 @@ from .output import Output
 from .shadows import Shadows, auto_map_size
 from .types import Color
 
+# The validation context's key for the admission check (renderer.admission.price): the scene's price
+# depends on the renderer's frame plan, which imports this model.
+ADMIT = "admit"
+
 
 class Scene(StrictModel):
     """A complete scene. Every field has a default: `{"objects": [{"shape": "sphere"}]}` renders."""
@@ -61,7 +65,7 @@ class Scene(StrictModel):
         return v
 
     @model_validator(mode="after")
-    def _limits(self) -> "Scene":
+    def _limits(self, info: ValidationInfo) -> "Scene":
         lim = get_limits()
         if self.width * self.height > lim.max_pixels:
             raise ValueError(f"width × height = {self.width * self.height} is over the limit of {lim.max_pixels} pixels")
@@ -74,8 +78,10 @@ class Scene(StrictModel):
             if texels > lim.max_shadow_texels:
                 raise ValueError(f"the shadow buffers of the casting lights need {texels} texels at map_size "
                                  f"{sh.map_size}, over the limit of {lim.max_shadow_texels}")
-        from ..cost import check_cost  # imported here: renderer.cost imports the scene model
-        check_cost(self, lim.max_render_cost_s)
+        # The price comes last, before any image is decoded (renderer/admission.py puts the check in).
+        admit = (info.context or {}).get(ADMIT)
+        if admit is not None:
+            admit(self)
         return self
 
     @model_validator(mode="wrap")
