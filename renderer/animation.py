@@ -24,6 +24,7 @@ import io
 import math
 from typing import Any, Sequence, Union
 
+from .encode import _PNG_LEVEL, _WEBP_METHOD      # output.compression's efforts, written once there
 from .scene import Camera
 
 Number = Union[int, float]
@@ -197,8 +198,6 @@ def encode_cost_s(fmt: str, quality, compression: str, frames: int, width: int, 
     """Estimated seconds to write `frames` frames of width × height as `encode_animation` does."""
     kind = "lossless" if fmt == "apng" or (fmt == "webp" and quality is None) else "lossy"
     return SECONDS_PER_MPIXEL[fmt, kind, compression] * frames * width * height / 1e6
-_PNG_LEVEL = {"fast": 1, "small": 9}
-_WEBP_METHOD = {"fast": 0, "small": 6}
 
 
 def encode_animation(frames: "np.ndarray", fmt: str, duration_ms: int, quality, compression: str) -> bytes:
