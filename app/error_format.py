@@ -48,7 +48,8 @@ _FORM = frozenset({
     "float_type", "float_parsing", "int_type", "int_parsing", "int_from_float", "bool_type", "bool_parsing",
     "string_type", "bytes_type", "tuple_type", "list_type", "dict_type", "model_type", "model_attributes_type",
     "finite_number", "literal_error", "enum", "greater_than", "greater_than_equal", "less_than",
-    "less_than_equal", "multiple_of", "string_too_short", "string_too_long", "none_required", "is_instance_of",
+    "less_than_equal", "multiple_of", "string_too_short", "string_too_long", "string_pattern_mismatch",
+    "none_required", "is_instance_of",
     "union_tag_not_found"})
 
 # What the elements of a fixed-length list are called, by the field's name (and length where it varies).
@@ -140,8 +141,11 @@ class _Schema:
 
     # ------------------------------------------------------------ what a node accepts, in words
 
-    def accepts(self, node: Optional[dict], name: Any = None) -> str:
-        """What a value of `node` may be, as a phrase ("a number ≥ 0, or three numbers r, g, b")."""
+    def accepts(self, node: Optional[dict], name: Any = None, named: bool = True) -> str:
+        """What a value of `node` may be, as a phrase ("a number ≥ 0, or three numbers r, g, b").
+
+        name: the field's name (it names a triple's elements, and a list's items where `named`: the
+        value is the field itself, not an element of it)."""
         node = self.resolve(node)
         if node is None:
             return "a known field"
@@ -152,16 +156,18 @@ class _Schema:
         elif self.branches(node) and "properties" not in node:
             alternatives = self.branches(node)
             if all(b.get("type") == "object" for b in alternatives):   # a mesh: a file or arrays
-                text = self._single({"type": "object", "properties": self.properties(node)}, name)
+                text = self._single({"type": "object", "properties": self.properties(node)}, name, named)
             else:
-                text = self._union(alternatives, name)
+                text = self._union(alternatives, name, named)
         else:
-            text = self._single(node, name)
+            text = self._single(node, name, named)
         return text + (", or null" if nullable else "")
 
-    def _union(self, alternatives: list[dict], name: Any) -> str:
+    def _union(self, alternatives: list[dict], name: Any, named: bool) -> str:
         if len(alternatives) == 1:
-            return self.accepts(alternatives[0], name)
+            return self.accepts(alternatives[0], name, named)
+        if any(b.get("type") == "number" for b in alternatives):     # an integer is a number too
+            alternatives = [b for b in alternatives if not (b.get("type") == "integer" and _number(b) == "an integer")]
         scalars = [b for b in alternatives if b.get("type") in ("number", "integer")]
         parts = []
         for b in alternatives:
@@ -172,10 +178,10 @@ class _Schema:
                 parts.append(f"{_COUNTS.get(len(items), len(items))} numbers "
                              f"{'r, g, b' if colour and len(items) == 3 else _components(name, len(items))}")
             else:
-                parts.append(self.accepts(b, name))
+                parts.append(self.accepts(b, name, named))
         return ", or ".join(dict.fromkeys(parts))
 
-    def _single(self, node: dict, name: Any) -> str:
+    def _single(self, node: dict, name: Any, named: bool) -> str:
         if "enum" in node:
             return "one of: " + ", ".join(_plain(v) for v in node["enum"])
         if "const" in node:
@@ -186,17 +192,19 @@ class _Schema:
         if kind in ("number", "integer"):
             return _number(node)
         if kind == "string":
+            lo, hi = node.get("minLength"), node.get("maxLength")
+            size = f" of {lo} to {hi} characters" if lo and hi else f" of at most {hi} characters" if hi else ""
             about = node.get("description", "").split(". ")[0].rstrip(".")
-            return f"a string ({about[:1].lower()}{about[1:]})" if about else "a string"
+            return f"a string{size}" + (f" ({about[:1].lower()}{about[1:]})" if about else "")
         if kind == "array":
-            return self._array(node, name)
+            return self._array(node, name, named)
         if kind == "object" or "properties" in node:
             fields = list(self.properties(node))
             named = ", ".join(fields[:NAMED_FIELDS]) + (", …" if len(fields) > NAMED_FIELDS else "")
             return f"an object with the fields {named}" if fields else "an object"
         return "a valid value"
 
-    def _array(self, node: dict, name: Any) -> str:
+    def _array(self, node: dict, name: Any, named: bool) -> str:
         items = node.get("prefixItems")
         if items:
             n = len(items)
@@ -206,14 +214,15 @@ class _Schema:
                 bound = _number(first).partition(" ")[2].partition(" ")[2]   # "a number ≥ 0" → "≥ 0"
                 word = "integers" if first.get("type") == "integer" else "numbers"
                 return f"{count} {word} {_components(name, n)}" + (f", each {bound}" if bound else "")
-            each = dict.fromkeys(self.accepts(x) for x in items)
+            each = dict.fromkeys(self.accepts(x, named=False) for x in items)
             return f"{count} values, each " + " / ".join(each)
         item = self.resolve(node.get("items")) or {}
         lo, hi = node.get("minItems"), node.get("maxItems")
-        if isinstance(name, str) and name.endswith("s"):
+        if named and isinstance(name, str) and name.endswith("s"):
             noun = name
         else:
-            noun = "numbers" if item.get("type") in ("number", "integer") else "items"
+            numeric = [x.get("type") in ("number", "integer") for x in (self.branches(item) or [item])]
+            noun = "numbers" if all(numeric) else "items"
         if lo and hi:
             size = f"{lo} to {hi} {noun}"
         elif hi is not None:
@@ -224,7 +233,7 @@ class _Schema:
             size = noun
         text = f"a list of {size}"
         if item.get("prefixItems") and noun == name:
-            text += ", each " + self._array(item, name)
+            text += ", each " + self._array(item, name, False)
         return text
 
 
@@ -362,13 +371,14 @@ def _message(schema: _Schema, path: list, node: Optional[dict], owner: Optional[
         fields = list(schema.properties(owner)) if owner is not None else []
         takes = f"; this object takes {', '.join(fields[:NAMED_FIELDS])}{', …' * (len(fields) > NAMED_FIELDS)}"
         return f"unknown field {echo(path[-1])}{takes if fields else ''}", path
+    named = bool(path) and isinstance(path[-1], str)
     if all(e["type"] == "missing" for e in errors):
-        return f"required: {schema.accepts(node, name)}", path
+        return f"required: {schema.accepts(node, name, named)}", path
     broken = [e for e in errors if not _is_form(e) and e["type"] != "missing"]
     rules = list(dict.fromkeys(_rule(e["msg"]) for e in broken))
     if rules and len(broken) == len(errors):
         return "; ".join(rules), path      # the project's own words: a rule broken, a limit passed
-    text = f"expected {schema.accepts(node, name)}{got}"
+    text = f"expected {schema.accepts(node, name, named)}{got}"
     return text + (": " + "; ".join(rules) if rules else ""), path
 
 
