@@ -12,6 +12,7 @@ import math
 import httpx
 import pytest
 
+from support.gpu_reference_suite import _uv_sphere_mesh
 from support.playground_page import (ARTIFACTS, browser, image_pixels, open_playground, open_section,  # noqa: F401
                                      renders, server, wait_next_render)
 
@@ -280,5 +281,46 @@ def test_the_equation_panel_follows_the_controls(server, browser):
     assert "N·L" in page.locator("#equation").inner_text()
     page.locator("#equation-panel").scroll_into_view_if_needed()
     shot(page, "explain-equation-panel")
+    assert problems == [], problems
+    page.close()
+
+
+def test_gouraud_flat_and_a_texture_say_where_the_equation_was_evaluated(server, browser):
+    page, problems = open_playground(browser, server, **DESKTOP)
+    scene = sent(page)
+    # A coarse mesh sphere: the probe explains analytic shapes exactly in every mode, meshes as shaded.
+    ball = {**_uv_sphere_mesh(12, 6), "material": scene["objects"][0]["material"], "shading": "gouraud",
+            "texture": {"procedural": {"kind": "checker", "scale": 4}}}
+    scene["objects"][0] = ball
+    scene["lights"][0] = {"type": "spot", "position": [3, 4, 3], "direction": [-3, -4, -3], "cutoff": 40, "exponent": 2,
+                          "attenuation": [1, 0.05, 0.01]}
+    set_scene(page, scene)
+    scene = sent(page)
+    click_image(page, 0.5, 0.36)
+    wait_explained(page)
+    col = page.locator("#explain-out .explain-col").first
+    answer = probe(server, scene, [column_pixel(page)])["pixels"][0]
+    assert answer["shading"]["evaluated_at"] == "vertices"
+    assert "Gouraud shading" in col.inner_text()
+    assert col.inner_text().count("corner ") == 3
+    assert shown(page, "T") == "(" + ", ".join(f"{round(v, 3):g}" for v in answer["terms"]["texture"]["color"]) + ")" \
+        or len(set(answer["terms"]["texture"]["color"])) == 1
+    light = answer["terms"]["lights"][0]
+    assert shown(page, "diffuse", light=0) == "(" + ", ".join(f"{round(v, 3):g}" for v in light["diffuse"]) + ")"
+    assert ints(shown(page, "value")) == answer["value"]
+    page.locator("#explain").scroll_into_view_if_needed()
+    shot(page, "explain-gouraud-texture")
+    # The same pixel under flat shading: the centroid's factors, the attenuation formula with d put in.
+    scene["objects"][0]["shading"] = "flat"
+    set_scene(page, scene)
+    page.wait_for_function("() => document.querySelector('#explain-out .explain-col')?.textContent.includes('Flat shading')"
+                           " && document.getElementById('explain-out').dataset.state === 'ok'", timeout=60000)
+    answer = probe(server, sent(page), [column_pixel(page)])["pixels"][0]
+    light = answer["terms"]["lights"][0]
+    assert float(shown(page, "spot", light=0)) == pytest.approx(light["spot"], abs=6e-4)
+    assert float(shown(page, "attenuation", light=0)) == pytest.approx(light["attenuation"], abs=6e-4)
+    assert "1 / (1 + 0.05·" in page.locator('#explain-out .eq-light[data-light="0"]').first.inner_text()
+    page.locator("#explain").scroll_into_view_if_needed()
+    shot(page, "explain-flat-texture")
     assert problems == [], problems
     page.close()
