@@ -199,6 +199,23 @@ def test_an_encode_over_the_time_limit_is_422_naming_the_compression(client):
     assert renderer_stats(client)["frames"] == before
 
 
+def test_frames_priced_past_the_validation_limit_are_422_before_their_validation():
+    from fastapi.testclient import TestClient
+
+    from app.main import create_app
+    from app.settings import Settings
+
+    n = 120                                     # a 14,400-vertex inline mesh: tens of milliseconds to validate
+    mesh = {"shape": "mesh", "vertices": [[i / n, j / n, 0.0] for i in range(n) for j in range(n)],
+            "faces": [[i * n + j, i * n + j + 1, (i + 1) * n + j] for i in range(n - 1) for j in range(n - 1)]}
+    with TestClient(create_app(Settings(validation_timeout_s=2.0))) as c:
+        r = animate(c, {"scene": {"width": 16, "height": 16, "objects": [mesh]}, "frames": 240,
+                        "turntable": {"degrees": 90}}, 422)
+        (err,) = r.json()["detail"]
+        assert err["loc"] == ["body", "frames"] and err["type"] == "validation_cost"
+        assert renderer_stats(c)["frames"] == 0
+
+
 @pytest.mark.parametrize("path,part", [("objects.0.material.shinyness", "path"),
                                        ("objects.7.material.shininess", "path"),
                                        ("width.x", "path")])

@@ -6,8 +6,9 @@ The request path, each step before the work it bounds:
    process for a large body), as /render's is;
 2. frames and frames × pixels against `max_animation_frames` and `max_animation_pixels` (422 naming
    the setting);
-3. every frame's scene is made (renderer/animation.py) and validated as a scene, and the frames'
-   estimated render cost summed (renderer/cost.py: each frame priced as /render prices it) against
+3. every frame's scene is made (renderer/animation.py) and validated as a scene (priced first at the
+   body's own validation time per frame, against `validation_timeout_s`), and the frames' estimated
+   render cost summed (renderer/cost.py: each frame priced as /render prices it) against
    `max_render_cost_s`, in a thread: a track that makes a frame invalid is a 422 naming the track and
    the frame;
 4. the encode is priced (renderer/animation.py's rates per megapixel of all frames) against
@@ -222,6 +223,12 @@ async def render_animation(request: Request, service: RenderDep, settings: Setti
     req: AnimationRequest = v.request
     check_frame_limits(req, settings)
     check_encode_cost(req, settings)
+    # Each frame's scene is validated as the body's was: priced at the body's own validation time.
+    if v.ms * req.frames / 1e3 > settings.validation_timeout_s:
+        raise _refuse("validation_cost", ("frames",),
+                      f"validating {req.frames} frames of this scene takes about {v.ms * req.frames / 1e3:.3g} s "
+                      f"({v.ms:.0f} ms each, as the body took), over the limit of {settings.validation_timeout_s:g} s: "
+                      "fewer frames, or a scene with smaller inline arrays", limit_s=settings.validation_timeout_s)
     t0 = time.perf_counter()
     try:
         scenes = await asyncio.wait_for(asyncio.to_thread(plan_frames, req, settings.max_render_cost_s),
