@@ -62,8 +62,9 @@ def _fitted_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward) 
                 # point's depth is at least its distance times the cosine of the corner ray angle.
                 ty = math.tan(math.radians(cam.fov) / 2.0)
                 cos_corner = 1.0 / math.sqrt(1.0 + ty * ty * (1.0 + aspect * aspect))
-                dist = [np.linalg.norm(np.clip(0.0, b.min(0), b.max(0))) for b in boxes]
-                nearest = min(dist) * cos_corner * (1.0 - 1e-3)
+                stacked = corners.reshape(len(boxes), -1, 3)      # each box's corners, for all at once
+                dist = np.linalg.norm(np.clip(0.0, stacked.min(1), stacked.max(1)), axis=1)
+                nearest = float(dist.min()) * cos_corner * (1.0 - 1e-3)
             else:
                 nearest = float(depth.min()) * (1.0 - 1e-3) if depth.min() > 0 else 0.0
             return max(nearest, far * 1e-5), far

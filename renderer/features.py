@@ -15,7 +15,7 @@ import dataclasses
 from typing import Optional
 
 from .scene import DirectionalLight, PointLight, Scene, SpotLight
-from .shadows.participants import buffered_objects, shadow_features
+from .shadows.participants import buffered_objects, shadow_features, shadowed_lights
 
 _LIT_LAYERS = ("combined", "ambient", "diffuse", "specular", "shadow")
 
@@ -101,6 +101,7 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
     has_lights = n_dir + n_point + n_spot > 0
     out = []
     in_buffer = frozenset().union(*(buffered_objects(scene) if buffered is None else buffered))
+    shadowed = shadowed_lights(scene)
     for index, obj in enumerate(scene.objects):
         tex = obj.texture
         texture = None
@@ -133,6 +134,6 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
             texture_mode=tex.mode if texture is not None else None,
             uv=texture is not None or bump is not None or layer == "uv",
             bump=bump,
-            **shadow_features(scene, obj, direct or layer == "shadow", index in in_buffer),
+            **shadow_features(scene, obj, direct or layer == "shadow", index in in_buffer, shadowed),
         ))
     return out

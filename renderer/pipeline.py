@@ -44,10 +44,14 @@ class Renderer:
     """One GL context and its caches, each bounded in entries and in bytes (`gpu.cache.LRU`).
 
     The byte budgets are the installed limits' (`renderer.limits`) unless given.
+    instancing: objects that share a geometry, a program and a texture state draw with one
+    instanced draw call (the default); False draws every object with its own call.
     """
 
-    def __init__(self, program_capacity: int = 64, geometry_capacity: int = 64, budgets=None):
+    def __init__(self, program_capacity: int = 64, geometry_capacity: int = 64, budgets=None,
+                 instancing: bool = True):
         lim = budgets or get_limits()
+        self.instancing = instancing               # objects sharing a geometry draw instanced
         self.ctx, self.device = create_context()
         self._finish, self.finish_kind = gl_finish(self.ctx)
         self._read_pixels, self.readback_kind = gl_read_pixels(self.ctx)
@@ -124,16 +128,17 @@ class Renderer:
         }
 
     # ------------------------------------------------------------------ render
-    def render(self, scene: Scene) -> Frame:
+    def render(self, scene: Scene, instancing: bool | None = None) -> Frame:
+        """instancing: this frame's choice, the renderer's (`Renderer(instancing=)`) when None."""
         try:
-            return self._render(scene)
+            return self._render(scene, self.instancing if instancing is None else instancing)
         finally:
             self._end_frame()
 
-    def _render(self, scene: Scene) -> Frame:
+    def _render(self, scene: Scene, instancing: bool) -> Frame:
         clock = _Clock()
         compiles0 = self.compiles
-        plan = plan_frame(scene, self.shaders, self.geometry_for, self.textures)
+        plan = plan_frame(scene, self.shaders, self.geometry_for, self.textures, instancing)
         self._upload_lights(plan.lights_data)
         clock.lap("geometry")
 

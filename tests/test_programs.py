@@ -10,6 +10,8 @@ from renderer.features import Features, derive_features
 from renderer.gpu.shader_source import ShaderSourceError, compose, resolve
 from renderer.scene import Scene
 
+pytestmark = pytest.mark.gl
+
 # The values each feature field can take (light counts: 0, 1 and 2 of each kind).
 VALUES = {
     "shading": ["flat", "gouraud", "phong"],
@@ -32,6 +34,7 @@ VALUES = {
     "shadow_technique": [None, "map", "planar"],
     "shadow_filter": [None, "hard", "pcf"],
     "shadow_offset": [None, "normal", "explicit"],
+    "instanced": [False, True],
 }
 
 # Shadowed lights per type (dir, point, spot) for the shadow combinations.
@@ -54,6 +57,11 @@ def _combinations():
                        specular=layer in ("combined", "specular"))
     yield from _texture_combinations()
     yield from _shadow_combinations()
+    # Per-instance transforms and materials in every shading mode and layer, lit or not.
+    for shading, layer, spec in itertools.product(VALUES["shading"], VALUES["layer"], [False, True]):
+        yield Features(shading=shading, layer=layer, num_point_lights=1, uv=layer == "uv",
+                       diffuse=layer in ("combined", "diffuse"), specular=spec and layer in ("combined", "specular"),
+                       instanced=True)
 
 
 def _texture_combinations():
@@ -88,14 +96,15 @@ def _shadow_combinations():
                        num_point_light_shadows=counts[1], num_spot_light_shadows=counts[2],
                        shadow_technique=technique, shadow_filter=filt, shadow_offset=offset)
     # Textures, bump maps and shadows together: their samplers must not share a unit.
-    for shading, (technique, filt), texture, bump in itertools.product(
+    for shading, (technique, filt), texture, bump, instanced in itertools.product(
             VALUES["shading"], [("map", "hard"), ("map", "pcf"), ("planar", None)], [None, "image", "checker"],
-            [None, "image", "noise"]):
+            [None, "image", "noise"], VALUES["instanced"]):
         yield Features(shading=shading, specular=True, num_dir_lights=1, num_point_lights=1, num_spot_lights=1,
                        num_dir_light_shadows=1, num_point_light_shadows=1, num_spot_light_shadows=1,
                        shadow_technique=technique, shadow_filter=filt,
                        shadow_offset="normal" if technique == "map" else None, texture=texture,
-                       texture_mode=texture and "modulate", bump=bump, uv=True)
+                       texture_mode=texture and "modulate", bump=bump, uv=True,
+                       instanced=instanced and not (shading == "flat" and bump is not None))
 
 
 def test_every_combination_compiles():

@@ -63,9 +63,13 @@ class Programs:
         """The main pass's program of one `Features`."""
         return self._get(("main",) + features.key(), "main.vert", "main.frag", features.defines())
 
-    def caster(self, planar: bool) -> tuple[tuple, moderngl.Program]:
-        """The depth pass's program, or the planar-mask pass's."""
+    def caster(self, planar: bool, instanced: bool = False) -> tuple[tuple, moderngl.Program]:
+        """The depth pass's program, or the planar-mask pass's; instanced: the model matrix
+        is a per-instance attribute (USE_INSTANCED)."""
         if planar:
             return self._get(PLANAR_PROGRAM_KEY, "shadow_depth.vert", "shadow_depth.frag",
                              {"USE_PLANAR_PROJECTION": ""})
+        if instanced:
+            return self._get(DEPTH_PROGRAM_KEY + ("instanced",), "shadow_depth.vert", "shadow_depth.frag",
+                             {"USE_INSTANCED": ""})
         return self._get(DEPTH_PROGRAM_KEY, "shadow_depth.vert", "shadow_depth.frag", {})

@@ -49,13 +49,38 @@ class VertexArrays:
     def __init__(self, vaos: list[moderngl.VertexArray]):
         self.vaos = vaos
 
-    def render(self) -> None:
+    def render(self, instances: int = 1) -> None:
         for vao in self.vaos:
-            vao.render(moderngl.TRIANGLES)
+            vao.render(moderngl.TRIANGLES, instances=instances)
 
     def release(self) -> None:
         for vao in self.vaos:
             vao.release()
+
+
+class InstanceLayout:
+    """Per-instance attributes interleaved in one buffer: (name, float32 components) in order.
+
+    `pack` writes rows (n, components) of float32; `content` gives the vertex-array entry
+    of one program, skipping (as padding) the attributes its compiler dropped.
+    """
+
+    def __init__(self, fields: list[tuple[str, int]]):
+        self.fields = fields
+        self.width = sum(c for _, c in fields)
+
+    def pack(self, columns: dict[str, np.ndarray]) -> np.ndarray:
+        """columns: name → (n, components) float; the (n, width) float32 rows."""
+        return np.concatenate([np.asarray(columns[name], dtype=np.float32).reshape(-1, c)
+                               for name, c in self.fields], axis=1)
+
+    def content(self, program: moderngl.Program, buffer: moderngl.Buffer) -> tuple:
+        read = [n for n, _ in self.fields if isinstance(program.get(n, None), moderngl.Attribute)]
+        fmt = " ".join(f"{c}f" if n in read else f"{4 * c}x" for n, c in self.fields) + "/i"
+        return (buffer, fmt, *read)
+
+    def upload(self, ctx: moderngl.Context, columns: dict[str, np.ndarray]) -> moderngl.Buffer:
+        return upload(ctx, self.pack(columns))
 
 
 class GpuGeometry:
@@ -114,8 +139,19 @@ class GpuGeometry:
     def vertex_array(self, program: moderngl.Program, program_key: tuple, flat: bool) -> VertexArrays:
         key = (program_key, flat)
         vaos = self._vaos.get(key)
-        if vaos is not None:
-            return vaos
+        if vaos is None:
+            vaos = self._vaos[key] = self._make_arrays(program, flat, [])
+        return vaos
+
+    def instanced_arrays(self, program: moderngl.Program, flat: bool, instances: moderngl.Buffer,
+                         layout: InstanceLayout) -> VertexArrays:
+        """Vertex arrays that also read per-instance attributes (divisor 1) from `instances`.
+
+        Not cached: the instance buffer is the frame's; the caller releases both.
+        """
+        return self._make_arrays(program, flat, [layout.content(program, instances)])
+
+    def _make_arrays(self, program: moderngl.Program, flat: bool, extra: list) -> VertexArrays:
         variant = "flat" if flat else "smooth"
         names = ["a_position", "a_uv"] + (["a_face_normal", "a_centroid"] if flat else ["a_normal"])
         names += list(tangents.FLAT_ATTRIBUTES if flat else tangents.SMOOTH_ATTRIBUTES)
@@ -124,19 +160,16 @@ class GpuGeometry:
 
         def content(piece: int) -> list:
             return [(self._buffers[(variant, n)][0 if not flat else piece],
-                     "2f" if n in tangents.TWO_COMPONENT else "3f", n) for n in read]
+                     "2f" if n in tangents.TWO_COMPONENT else "3f", n) for n in read] + extra
         if flat:
             count = -(-3 * len(self.surface.faces) // PIECE_VERTICES)
-            vaos = VertexArrays([self.ctx.vertex_array(program, content(k)) for k in range(max(count, 1))])
-        else:
-            if self._index is None:
-                faces = np.ascontiguousarray(self.surface.faces, dtype=np.uint32)
-                self._index = _pieces(self.ctx, faces, PIECE_VERTICES // 3)
-                self.uploads += 1
-            vaos = VertexArrays([self.ctx.vertex_array(program, content(0), index_buffer=index, index_element_size=4)
-                                 for index in self._index])
-        self._vaos[key] = vaos
-        return vaos
+            return VertexArrays([self.ctx.vertex_array(program, content(k)) for k in range(max(count, 1))])
+        if self._index is None:
+            faces = np.ascontiguousarray(self.surface.faces, dtype=np.uint32)
+            self._index = _pieces(self.ctx, faces, PIECE_VERTICES // 3)
+            self.uploads += 1
+        return VertexArrays([self.ctx.vertex_array(program, content(0), index_buffer=index, index_element_size=4)
+                             for index in self._index])
 
     def forget_program(self, program_key: tuple) -> None:
         for key in [k for k in self._vaos if k[0] == program_key]:

@@ -6,28 +6,33 @@ from typing import Optional
 import numpy as np
 import moderngl
 
-from ..frame_plan import DrawItem, FramePlan
+from ..frame_plan import Batch, FramePlan
+from ..gpu.resources import InstanceLayout
 from ..gpu.uniforms import f32, set_uniform
-from ..lights_block import ambient_sum
 
 
-def normal_matrix(model: np.ndarray) -> np.ndarray:
-    """Inverse transpose of the 3×3 part, scaled to unit size (only directions matter)."""
-    n = np.linalg.inv(model[:3, :3]).T
-    return n / np.abs(n).max()
+# What an instanced main-pass program reads per instance (material_pars, transform_pars_vertex).
+INSTANCE_LAYOUT = InstanceLayout([("i_model", 16), ("i_normal_matrix", 9), ("i_ambient_term", 3),
+                                  ("i_kd", 3), ("i_specular", 4)])
 
 
-def object_uniforms(scene, item: DrawItem) -> None:
-    """Per-object uniform writes: transforms and material (a handful of writes)."""
-    p = item.program
-    mat = item.obj.material
-    amb = np.asarray(mat.emission) + np.asarray(mat.k_a()) * ambient_sum(scene)
-    set_uniform(p, "u_model", f32(item.model))
-    set_uniform(p, "u_normal_matrix", f32(normal_matrix(item.model)))
-    set_uniform(p, "u_ambient_term", tuple(np.minimum(amb, 1e30)))
-    set_uniform(p, "u_kd", tuple(min(c, 1e15) for c in mat.k_d()))
-    set_uniform(p, "u_ks", tuple(min(c, 1e15) for c in mat.k_s()))
-    set_uniform(p, "u_shininess", float(mat.shininess))
+def object_uniforms(batch: Batch, k: int) -> None:
+    """Per-object uniform writes of member k: transforms and material (a handful of writes)."""
+    p = batch.program
+    set_uniform(p, "u_model", f32(batch.models[k]))
+    set_uniform(p, "u_normal_matrix", f32(batch.normals[k]))
+    set_uniform(p, "u_ambient_term", tuple(batch.ambient[k]))
+    set_uniform(p, "u_kd", tuple(batch.kd[k]))
+    set_uniform(p, "u_ks", tuple(batch.ks[k]))
+    set_uniform(p, "u_shininess", float(batch.shininess[k]))
+
+
+def instance_columns(batch: Batch, members: np.ndarray) -> dict[str, np.ndarray]:
+    """INSTANCE_LAYOUT's columns of `members`: the matrices column-major, as GLSL reads them."""
+    return {"i_model": batch.models[members].transpose(0, 2, 1).reshape(-1, 16),
+            "i_normal_matrix": batch.normals[members].transpose(0, 2, 1).reshape(-1, 9),
+            "i_ambient_term": batch.ambient[members], "i_kd": batch.kd[members],
+            "i_specular": np.column_stack([batch.ks[members], batch.shininess[members]])}
 
 
 def frame_uniforms(program: moderngl.Program, camera, lights_binding: int) -> None:
@@ -40,24 +45,38 @@ def frame_uniforms(program: moderngl.Program, camera, lights_binding: int) -> No
 
 
 def draw(ctx: moderngl.Context, plan: FramePlan, lights_binding: int, shadow: Optional[object] = None) -> None:
-    """Draw every item into the bound framebuffer. shadow: the frame's `shadow_pass.ShadowFrame`,
+    """Draw every batch into the bound framebuffer. shadow: the frame's `shadow_pass.ShadowFrame`,
     whose uniforms each program gets with its per-frame ones (its textures are bound already)."""
     seen: set[int] = set()
     culling = False
-    for item in plan.items:
-        if id(item.program) not in seen:
-            frame_uniforms(item.program, plan.camera, lights_binding)
-            if shadow is not None:
-                shadow.program_uniforms(item.program)
-            seen.add(id(item.program))
-        object_uniforms(plan.scene, item)
-        if item.textures is not None:
-            item.textures.apply(item.program)
-        ctx.front_face = item.front_face
-        if item.cull_back != culling:
-            (ctx.enable if item.cull_back else ctx.disable)(moderngl.CULL_FACE)
-            culling = item.cull_back
-        item.vao.render()
-    ctx.front_face = "ccw"
-    if culling:
-        ctx.disable(moderngl.CULL_FACE)
+    made: list = []                       # the frame's instance buffers and vertex arrays
+    try:
+        for batch, members in plan.runs(lambda b: np.arange(len(b.index))):
+            if id(batch.program) not in seen:
+                frame_uniforms(batch.program, plan.camera, lights_binding)
+                if shadow is not None:
+                    shadow.program_uniforms(batch.program)
+                seen.add(id(batch.program))
+            if batch.textures is not None:
+                batch.textures.apply(batch.program)
+            k = members[0]
+            ctx.front_face = "cw" if batch.mirrored[k] else "ccw"
+            if batch.cull_back[k] != culling:
+                culling = bool(batch.cull_back[k])
+                (ctx.enable if culling else ctx.disable)(moderngl.CULL_FACE)
+            if not batch.instanced:
+                object_uniforms(batch, k)
+                batch.vao.render()
+                continue
+            buf = INSTANCE_LAYOUT.upload(ctx, instance_columns(batch, members))
+            made.append(buf)
+            vaos = batch.geometry.instanced_arrays(batch.program, batch.features.shading == "flat", buf,
+                                                   INSTANCE_LAYOUT)
+            made.append(vaos)
+            vaos.render(len(members))
+    finally:
+        ctx.front_face = "ccw"
+        if culling:
+            ctx.disable(moderngl.CULL_FACE)
+        for res in made:
+            res.release()

@@ -17,6 +17,7 @@ from ..shadows import buffers
 from ..shadows.planar import light_vector
 from ..frame_plan import FramePlan
 from ..gpu.programs import Programs
+from ..gpu.resources import InstanceLayout
 from ..gpu.targets import ShadowTargets
 from ..gpu.uniforms import f32, write_array
 from ..scene import DirectionalLight, PointLight
@@ -77,27 +78,30 @@ def render(ctx: moderngl.Context, plan: FramePlan, programs: Programs, targets: 
     if sh.technique == "planar":
         textures = planar_pass.render_masks(ctx, plan, programs, targets.masks)
         return ShadowFrame("planar", lights, textures, [], vectors, offset, bias, sh.pcf_radius)
-    casters = [it for it in plan.items if it.obj.cast_shadows]
-    caster_boxes = [it.corners for it in casters]
-    receiver_boxes = [it.corners for it in plan.items if it.obj.receive_shadows]
+    # Per batch, the positions of the members that cast; the boxes, in scene order, for the fits.
+    cast = {id(b): np.flatnonzero([o.cast_shadows for o in b.objects]) for b in plan.batches}
+    index = np.concatenate([b.index for b in plan.batches])
+    order = np.argsort(index, kind="stable")
+    index, corners = index[order], np.concatenate([b.corners for b in plan.batches])[order]
+    objs = [o for b in plan.batches for o in b.objects]
+    objs = [objs[i] for i in order]
+    casts = np.array([o.cast_shadows for o in objs], dtype=bool)
+    caster_boxes = list(corners[casts])
+    receiver_boxes = list(corners[[o.receive_shadows for o in objs]])
     map_size = scene.shadow_map_size()
     setups, drawn = [], []
     for l, in_buffer in zip(lights, plan.buffered):
         # The fit sees every caster, so leaving some out of the draw moves no texel.
-        ids = {id(scene.objects[i]) for i in in_buffer}
-        keep = [j for j, it in enumerate(casters) if id(it.obj) in ids]
+        ids = np.array(sorted(in_buffer), dtype=int)
+        keep = {id(b): cast[id(b)][np.isin(b.index[cast[id(b)]], ids)] for b in plan.batches}
         drawn.append(keep)
-        kept_boxes = [casters[i].corners for i in keep]
+        kept_boxes = list(corners[casts & np.isin(index, ids)])
         if isinstance(l, DirectionalLight):
             setups.append(buffers.fit_directional(l, eye, caster_boxes, receiver_boxes, map_size, kept_boxes))
         elif isinstance(l, PointLight):
             setups.append(buffers.fit_point(l, eye, caster_boxes, receiver_boxes, map_size, max_texture_size))
         else:
             setups.append(buffers.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size, kept_boxes))
-    key, program = programs.caster(planar=False)
-    needed = sorted({i for keep in drawn for i in keep})
-    vaos = {i: casters[i].geometry.vertex_array(program, key, flat=False) for i in needed}
-    fronts = {i: casters[i].front_face for i in needed}
     ctx.polygon_offset = buffers.POLYGON_OFFSET if bias < 0 else (0.0, 0.0)
     # Seen from a light outside it, a closed caster's nearest surface is a front face, so
     # its back faces cannot lower the buffer's depths and are culled. Not under the
@@ -107,10 +111,10 @@ def render(ctx: moderngl.Context, plan: FramePlan, programs: Programs, targets: 
     textures = []
     used: dict[tuple[int, int], int] = {}
     flt = moderngl.LINEAR if sh.filter == "pcf" else moderngl.NEAREST
+    made: list = []                       # the frame's instance buffers and vertex arrays
     try:
         for l, setup, keep in zip(lights, setups, drawn):
-            cull = [exact_depths and casters[i].closed and culling.outside_box(l, casters[i].corners)
-                    for i in keep]
+            calls = _depth_calls(ctx, plan, programs, keep, l, exact_depths, made)
             slot = used.get(setup.size, 0)
             used[setup.size] = slot + 1
             tex, fbo = targets.depth_targets.get(setup.size, slot)
@@ -119,15 +123,54 @@ def render(ctx: moderngl.Context, plan: FramePlan, programs: Programs, targets: 
             fbo.clear(depth=1.0)
             for viewport, vp in setup.faces:
                 ctx.viewport = viewport
-                program["u_caster_view_proj"].write(f32(vp))
-                for i, back in zip(keep, cull):
+                for program in {id(c[0]): c[0] for c in calls}.values():
+                    program["u_caster_view_proj"].write(f32(vp))
+                for program, model, vaos, count, back, front in calls:
                     (ctx.enable if back else ctx.disable)(moderngl.CULL_FACE)
-                    ctx.front_face = fronts[i]
-                    program["u_model"].write(f32(casters[i].model))
-                    vaos[i].render()
+                    ctx.front_face = front
+                    if model is not None:
+                        program["u_model"].write(model)
+                    vaos.render(count)
             textures.append(tex)
     finally:
         ctx.polygon_offset = (0.0, 0.0)
         ctx.disable(moderngl.CULL_FACE)
         ctx.front_face = "ccw"
+        for res in made:
+            res.release()
     return ShadowFrame("map", lights, textures, setups, vectors, offset, bias, sh.pcf_radius)
+
+
+# What the instanced depth program reads per instance (shadow_caster_pars_vertex).
+CASTER_LAYOUT = InstanceLayout([("i_model", 16)])
+
+
+def _depth_calls(ctx: moderngl.Context, plan: FramePlan, programs: Programs, keep: dict, light,
+                 exact_depths: bool, made: list) -> list[tuple]:
+    """One light's depth draws in the plan's order: (program, model bytes or None, vertex arrays,
+    instances, cull back faces, front face). keep: per batch (by id) the member positions drawn.
+
+    An instanced batch's run draws its members with one call, their model matrices in an
+    instance buffer (appended, with its vertex arrays, to `made` for the caller to release).
+    """
+    calls = []
+    for batch, members in plan.runs(lambda b: keep[id(b)]):
+        cull = exact_depths and batch.closed and culling.outside_box(light, batch.corners[members])
+        cull = np.broadcast_to(cull, members.shape)
+        front = "cw" if batch.mirrored[members[0]] else "ccw"
+        if not batch.instanced:
+            key, program = programs.caster(planar=False)
+            calls.append((program, f32(batch.models[members[0]]),
+                          batch.geometry.vertex_array(program, key, flat=False), 1, bool(cull[0]), front))
+            continue
+        key, program = programs.caster(planar=False, instanced=True)
+        # Culling is decided per caster: a run splits where it changes.
+        for back in (False, True):
+            sel = members[cull == back]
+            if len(sel) == 0:
+                continue
+            buf = CASTER_LAYOUT.upload(ctx, {"i_model": batch.models[sel].transpose(0, 2, 1).reshape(-1, 16)})
+            vaos = batch.geometry.instanced_arrays(program, False, buf, CASTER_LAYOUT)
+            made.extend([buf, vaos])
+            calls.append((program, None, vaos, len(sel), back, front))
+    return calls

@@ -52,9 +52,11 @@ def _span(lo: float, hi: float) -> tuple[float, float]:
     return mid - 0.5 * w, mid + 0.5 * w
 
 
-def _box_distance(p: np.ndarray, corners: np.ndarray) -> float:
-    lo, hi = corners.min(0), corners.max(0)
-    return float(np.linalg.norm(np.clip(p, lo, hi) - p))
+def _box_distance(p: np.ndarray, corners: list) -> float:
+    """The least distance from p to the axis-aligned hulls of boxes `corners` (each (8, 3))."""
+    c = np.asarray(corners)
+    lo, hi = c.min(1), c.max(1)
+    return float(np.linalg.norm(np.clip(p, lo, hi) - p, axis=1).min())
 
 
 @dataclasses.dataclass
@@ -154,7 +156,7 @@ def fit_spot(light: SpotLight, eye: np.ndarray, casters: list, receivers: list, 
     if far <= 0:
         far = 1.0
     cos_corner = 1.0 / math.sqrt(1.0 + max(l * l, r * r) + max(b * b, t * t))
-    nearest = min(_box_distance(pos, c) for c in casters) * cos_corner * (1.0 - 1e-3)
+    nearest = _box_distance(pos, casters) * cos_corner * (1.0 - 1e-3)
     near = max(nearest, far * 1e-4)
     if near >= far:
         near = far * 0.5
@@ -221,7 +223,7 @@ def fit_point(light: PointLight, eye: np.ndarray, casters: list, receivers: list
     if not far > 0:
         far = 1.0
     # Within a 90° face a point's depth is at least its distance / √3.
-    nearest = min(_box_distance(pos, c) for c in casters) / math.sqrt(3.0) * (1.0 - 1e-3)
+    nearest = _box_distance(pos, casters) / math.sqrt(3.0) * (1.0 - 1e-3)
     near = max(nearest, far * 1e-4)
     proj = perspective(-1.0, 1.0, -1.0, 1.0, near, far)
     faces = []

@@ -40,7 +40,7 @@ def shadowed_lights(scene: Scene) -> tuple[list, list, list]:
     return tuple([l for l in group if light_casts(scene, l)] for group in grouped_lights(scene))
 
 
-def shadow_features(scene: Scene, obj, lit: bool, in_buffer: bool) -> dict:
+def shadow_features(scene: Scene, obj, lit: bool, in_buffer: bool, shadowed: Optional[tuple] = None) -> dict:
     """The shadow fields of `Features` for one object.
 
     `lit`: the object's program computes direct terms or shows the shadow layer.
@@ -49,13 +49,13 @@ def shadow_features(scene: Scene, obj, lit: bool, in_buffer: bool) -> dict:
     automatic normal offset (`shadow_offset` "normal") is compiled in only for
     an object that can shadow itself, i.e. one in a buffer: elsewhere the
     lookup is the exact surface point. An explicit bias applies to every
-    receiver ("explicit").
+    receiver ("explicit"). shadowed: `shadowed_lights(scene)`, when the caller has it.
     """
     none = {"num_dir_light_shadows": 0, "num_point_light_shadows": 0, "num_spot_light_shadows": 0,
             "shadow_technique": None, "shadow_filter": None, "shadow_offset": None}
     if not lit or not obj.receive_shadows:
         return none
-    dirs, points, spots = shadowed_lights(scene)
+    dirs, points, spots = shadowed_lights(scene) if shadowed is None else shadowed
     if not (dirs or points or spots):
         return none
     technique = scene.shadows.technique

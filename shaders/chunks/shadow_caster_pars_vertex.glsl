@@ -1,6 +1,11 @@
 // Casters drawn from a light (shadow_depth) or projected onto the shadow plane
 // (planar_mask): only positions are read.
+#ifdef USE_INSTANCED
+in mat4 i_model;                    // object → camera-relative world, per instance (divisor 1)
+#define u_model i_model
+#else
 uniform mat4 u_model;               // object → camera-relative world
+#endif
 uniform mat4 u_caster_view_proj;    // camera-relative world → clip of this draw
 in vec3 a_position;
 #ifdef USE_PLANAR_PROJECTION

@@ -7,3 +7,16 @@
 #else
     v_normal = u_normal_matrix * a_normal;
 #endif
+#ifdef USE_INSTANCED
+    // The instance's material, for the fragment stage (material_pars).
+    v_ambient_term = i_ambient_term;
+#ifdef USE_DIFFUSE
+    v_kd = i_kd;
+#endif
+#ifdef USE_SPECULAR
+    v_ks = i_specular.xyz;
+#if !defined(LIGHTING_IN_THIS_STAGE)
+    v_shininess = i_specular.w;
+#endif
+#endif
+#endif
