@@ -368,10 +368,10 @@ export class Form {
   showErrors(detail) {
     this.clearErrors();
     const out = [];
-    for (const g of groupErrors(detail, this.getScene())) {
+    for (const g of groupErrors(detail)) {
       const f = this.fieldFor(g.path);
       const err = f && f.row.querySelector(".err");
-      const what = describe(g.errors, f && f.d ? f.d.kind : null);
+      const what = describe(g.errors);
       const comp = componentName(f && f.d, [...g.errors.map((e) => e.component), ...(f ? f.rest : [])].find((c) => typeof c === "number"));
       if (!err) { out.push({ text: `${g.key || "scene"}: ${what}`, placed: false }); continue; }
       const label = (f.d ? f.d.label : f.row.querySelector("label, .lbl")?.textContent || g.key) + (comp ? ` ${comp}` : "");

@@ -7,7 +7,7 @@ import { History } from "./history.js";
 import { Overlay } from "./overlay.js";
 import { add, cross, mul, norm, sub } from "./geometry.js";
 import { placeLabels, sweepCaption } from "./labels.js";
-import { describe, didYouMean, groupErrors } from "./errors.js";
+import { describe, detailLine, didYouMean, groupErrors } from "./errors.js";
 import { AnimationPlayer } from "./animation.js";
 import { CLICK_SLOP_PX, Explainer } from "./explain.js";
 import { EquationPanel } from "./equation.js";
@@ -485,13 +485,12 @@ async function runStrip() {
     try {
       const r = await fetch("/render", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(s), signal: ctl.signal });
       if (r.status === 422) {
-        const groups = groupErrors((await r.json()).detail, s);
+        const detail = (await r.json()).detail;
+        const groups = groupErrors(detail);
         const unknown = unknownFieldMessage(path, groups);
         if (unknown) { strip.replaceChildren(); status.classList.add("err"); status.textContent = unknown; return; }
-        const f = form.fields.get(path);
         const mine = groups.find((g) => g.key === path);
-        fig.append(el("p", { class: "err" }, mine ? `${caption}: ${describe(mine.errors, f && f.d.kind)}`
-          : `${caption} makes the scene invalid: ${groups.map((g) => `${g.key}: ${describe(g.errors, null)}`).join("; ")}`));
+        fig.append(el("p", { class: "err" }, mine ? `${caption}: ${describe(mine.errors)}` : `${caption} makes the scene invalid: ${detailLine(detail)}`));
         continue;
       }
       if (!r.ok) { fig.append(el("p", { class: "err" }, httpProblem(r.status, await r.text()))); continue; }
@@ -518,27 +517,19 @@ function heatLegend() {
     v === 16 ? "16+" : String(v)))),
   el("p", { class: "note" }, "largest channel error per pixel, in 1/255 steps (log scale)"));
 }
-// Reference rays per pixel for each multisample count (app/routes/compare.py: a k×k grid).
-const REFERENCE_RAYS = { 1: 1, 2: 4, 4: 4, 8: 9 };
-const thousands = (n) => Number(n).toLocaleString("en");
-
-// A reference-size refusal in plain words, and the size that fits: {text, fit: [w, h] | null}.
-function tooBigForReference(e, s) {
-  const w = Number(s.width) || 512, h = Number(s.height) || 512;
-  const spp = REFERENCE_RAYS[getPath(s, "output.samples") ?? 1] || 1;
-  const limit = Number((String(e.msg).match(/at most (\d+) rays/) || [])[1]);
-  if (!Array.isArray(e.loc) || !e.loc.includes("width") || !limit) {
-    const m = String(e.msg);
-    return { text: `Too big for the exact reference: ${m.charAt(0).toLowerCase()}${m.slice(1)}.`, fit: null };
-  }
-  const k = Math.sqrt(limit / (w * h * spp));
-  const fit = [Math.max(1, Math.floor(w * k)), Math.max(1, Math.floor(h * k))];
-  return { fit, text: `Too big for the exact reference: it traces at most ${thousands(limit)} rays, and this scene needs ${w} × ${h} pixels × ${spp} ray${spp > 1 ? "s" : ""} per pixel = ${thousands(w * h * spp)}. The image above is unaffected.` };
+// "Shrink to fit": the scene at the largest size the reference takes (the server's `ctx.fit_width` and
+// `fit_height`), rendered and compared again.
+function shrinkToFit(width, height) {
+  scene.width = width;
+  scene.height = height;
+  changed();
+  renderer.edit(0);
+  runCompare(scene);
 }
 
 let compareCtl = null;
 $("compare-run").addEventListener("click", () => runCompare(scene));
-async function runCompare(sc, shrunkFrom = null) {
+async function runCompare(sc) {
   if (compareCtl) compareCtl.abort();
   const ctl = (compareCtl = new AbortController());
   const out = $("compare");
@@ -567,14 +558,15 @@ async function runCompare(sc, shrunkFrom = null) {
       // The reference's own bounds (rays, mesh triangles, the priced cost of its meshes), not the scene's.
       const big = Array.isArray(detail) && detail.find((e) => e.type === "reference_too_large" || e.type === "reference_too_costly");
       if (big) {
-        const { text, fit } = tooBigForReference(big, sc);
-        const shrink = fit && el("button", { type: "button", id: "compare-shrink", onclick: () => runCompare({ ...structuredClone(sc), width: fit[0], height: fit[1] }, [sc.width, sc.height]) },
-          `Compare a smaller copy (${fit[0]} × ${fit[1]})`);
-        done("error", text, ...(shrink ? [" ", shrink] : []));
+        // The server's words say which limit and by how much; its ctx, the largest size that fits.
+        const fit = big.ctx || {};
+        const shrink = Number.isInteger(fit.fit_width) && Number.isInteger(fit.fit_height) && el("button",
+          { type: "button", id: "compare-shrink", onclick: () => shrinkToFit(fit.fit_width, fit.fit_height) },
+          `Shrink to fit (${fit.fit_width} × ${fit.fit_height})`);
+        done("error", `Too big for the exact reference: ${big.msg}. The image above is unaffected.`, ...(shrink ? [" ", shrink] : []));
         return;
       }
-      const lines = groupErrors(detail, sc).map((g) => `${g.key || "scene"}: ${describe(g.errors, null)}`);
-      done("error", `The scene is not valid, so there is nothing to compare: ${lines.join("; ")}.`);
+      done("error", `The scene is not valid, so there is nothing to compare: ${detailLine(detail)}.`);
       return;
     }
     if (!r.ok) { done("error", httpProblem(r.status, await r.text())); return; }
@@ -604,8 +596,7 @@ async function runCompare(sc, shrunkFrom = null) {
       c.metrics.shadow_state_wrong == null ? "." : `; the shadow state differs on ${pct(c.metrics.shadow_state_wrong)} of pixels.`),
     el("thead", {}, el("tr", {}, ...["pixels", "RMSE", "PSNR (dB)", "max", "> 1/255", "> 8/255"].map((h) => el("th", { scope: "col" }, h)))),
     el("tbody", {}, rowOf("all", c.metrics.all), rowOf("interior", c.metrics.interior))));
-  const size = shrunkFrom ? `Compared at ${sc.width} × ${sc.height} (the scene is ${shrunkFrom[0]} × ${shrunkFrom[1]}, too big for the reference). ` : "";
-  done("ok", `${size}Compared. Features: ${c.features.join(", ")}`);
+  done("ok", `Compared at ${sc.width} × ${sc.height}. Features: ${c.features.join(", ")}`);
 }
 
 // ---------- start ----------

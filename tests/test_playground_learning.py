@@ -211,9 +211,10 @@ def test_errors_in_plain_words(server, browser):
     # A word in a number's box: the control says what it takes, in its own name.
     page.fill("#c-objects-0-material-diffuse", "abc")
     err = page.locator('[data-err-for="objects.0.material.diffuse"]')
-    expect(err).to_have_text("k_d (diffuse): enter a number, or three numbers r, g, b", timeout=30000)
+    expect(err).to_have_text("k_d (diffuse): expected a number ≥ 0, or three numbers r, g, b; got 'abc'", timeout=30000)
     summary = page.locator("#general-error")
-    expect(summary).to_have_text("Object 1 (sphere) › Material › k_d (diffuse): enter a number, or three numbers r, g, b")
+    expect(summary).to_have_text("Object 1 (sphere) › Material › k_d (diffuse): expected a number ≥ 0, or three numbers "
+                                  "r, g, b; got 'abc'")
     assert in_viewport(page, "#general-error")  # beside the image, where the eye is
     assert page.get_attribute("#c-objects-0-material-diffuse", "aria-invalid") == "true"
     for text in (err.inner_text(), summary.inner_text(), page.inner_text("#status")):
@@ -240,7 +241,8 @@ def test_errors_in_plain_words(server, browser):
     page.fill("#sweep-values", "0.2, abc")
     page.click("#strip-run")
     expect(page.locator("#strip img")).to_have_count(1, timeout=30000)
-    expect(page.locator("#strip figure").nth(1).locator(".err")).to_have_text("k_d = abc: enter a number, or three numbers r, g, b")
+    expect(page.locator("#strip figure").nth(1).locator(".err")).to_have_text(
+        "k_d = abc: expected a number ≥ 0, or three numbers r, g, b; got 'abc'")
     assert "{" not in page.inner_text("#strip")  # no raw JSON anywhere
 
     # Compare on a scene too big for the reference: said in the compare panel, in view, with the
@@ -251,7 +253,7 @@ def test_errors_in_plain_words(server, browser):
     page.click("#compare-run")
     cstatus = page.locator("#compare-status")
     expect(cstatus).to_contain_text("Too big for the exact reference", timeout=30000)
-    expect(cstatus).to_contain_text("640 × 420 pixels × 4 rays per pixel = 1,075,200")
+    expect(cstatus).to_contain_text("640 × 420 pixels × 4 rays per pixel = 1075200")
     assert in_viewport(page, "#compare-status")
     assert page.get_attribute("#view", "data-state") == "ok"
     expect(page.locator('[data-err-for="width"]')).to_be_hidden()
