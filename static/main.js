@@ -341,7 +341,7 @@ stage.addEventListener("keydown", (e) => {
   e.preventDefault();
 });
 
-// ---------- undo and redo: buttons, Ctrl+Z and Ctrl+Shift+Z (or Ctrl+Y); the JSON box keeps its own ----------
+// ---------- undo and redo: buttons, Ctrl+Z and Ctrl+Shift+Z (or Ctrl+Y) ----------
 function restore(s) {
   if (!s) return;
   scene = s;
@@ -351,7 +351,8 @@ function restore(s) {
 $("undo").addEventListener("click", () => restore(edits.undo()));
 $("redo").addEventListener("click", () => restore(edits.redo()));
 document.addEventListener("keydown", (e) => {
-  if (!(e.ctrlKey || e.metaKey) || e.altKey || e.target === jsonBox) return;
+  // Text boxes outside the controls (the JSON, the sweep) keep their own text undo.
+  if (!(e.ctrlKey || e.metaKey) || e.altKey || (e.target.matches?.("input, textarea") && !form.root.contains(e.target))) return;
   const k = e.key.toLowerCase();
   const redo = (k === "z" && e.shiftKey) || (k === "y" && !e.shiftKey);
   if (!redo && !(k === "z" && !e.shiftKey)) return;
