@@ -3,6 +3,12 @@
 #include <lights_pars>
 #include <material_pars>
 #include <shadowmap_pars_fragment>
+#include <shadow_cube_atlas_pars_fragment>
+#include <shadow_filter_pars_fragment>
+#include <shadow_normal_offset_pars_fragment>
+#include <shadowmap_visibility_pars_fragment>
+#include <planar_shadow_pars_fragment>
+#include <shadow_layer_pars_fragment>
 #include <lighting_pars>
 #include <varyings_pars_fragment>
 #include <uv_pars_fragment>
