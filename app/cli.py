@@ -66,7 +66,10 @@ def _render(args) -> int:
     try:
         scene = admission.validate(data)
     except ValidationError as exc:
-        return _fail(f"invalid scene: {exc}")
+        from .error_format import readable_errors
+        problems = "; ".join(f"{'.'.join(map(str, e['loc'][1:])) or 'the scene'}: {e['msg']}"
+                             for e in readable_errors(exc, data))
+        return _fail(f"invalid scene: {problems}")
     frame = render_frame(scene)
     body = encode_image(frame.pixels, scene.output)
     if args.output == "-":
