@@ -17,7 +17,7 @@ class Limits:
     max_height: int = 4096
     max_pixels: int = 16_777_216
     max_lights: int = 16
-    max_objects: int = 256
+    max_objects: int = 10_000
     max_segments: int = 4096
     max_triangles_per_mesh: int = 2_000_000
     max_triangles_per_scene: int = 4_000_000

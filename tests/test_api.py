@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from renderer.limits import Limits
+
 SPHERE = {"width": 64, "height": 64, "objects": [{"shape": "sphere"}]}
 
 
@@ -129,8 +131,9 @@ def test_too_many_lights_and_objects(client):
     lights = [{"type": "directional", "direction": [0, -1, 0]}] * 17
     r = client.post("/render", json={"lights": lights})
     assert r.status_code == 422 and "17 lights" in r.text
-    r = client.post("/render", json={"objects": [{"shape": "box"}] * 257})
-    assert r.status_code == 422 and "257 objects" in r.text
+    over = Limits().max_objects + 1
+    r = client.post("/render", json={"objects": [{"shape": "box"}] * over})
+    assert r.status_code == 422 and f"{over} objects" in r.text
 
 
 def test_homogeneous_light_form(client, render):

@@ -20,6 +20,8 @@ from typing import Callable, Optional
 import numpy as np
 from PIL import Image
 
+from renderer.limits import Limits
+
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
@@ -291,7 +293,8 @@ class Attack:
 
 
 OBJECTS_LOC = ("body", "objects")
-_SCANNED_OBJECTS = "the limit is 256 objects"
+_MAX_OBJECTS = Limits().max_objects
+_SCANNED_OBJECTS = f"the limit is {_MAX_OBJECTS} objects"
 _SCANNED_MEMBERS = "has more than 64 members"
 _SCANNED_LIST = "has more than 64 items"
 
@@ -299,9 +302,9 @@ _SCANNED_LIST = "has more than 64 items"
 def scene_attacks() -> list[Attack]:
     refused = [
         Attack("400,000-item objects list", lambda: many_items("objects", 400_000), 422,
-               ("400000 objects is over the limit of 256", _SCANNED_OBJECTS), OBJECTS_LOC),
+               (f"400000 objects is over the limit of {_MAX_OBJECTS}", _SCANNED_OBJECTS), OBJECTS_LOC),
         Attack("5,000,000-item objects list", lambda: many_items("objects", 5_000_000), 422,
-               ("5000000 objects is over the limit of 256", _SCANNED_OBJECTS), OBJECTS_LOC),
+               (f"5000000 objects is over the limit of {_MAX_OBJECTS}", _SCANNED_OBJECTS), OBJECTS_LOC),
         Attack("400,000-item lights list", lambda: many_items("lights", 400_000), 422,
                ("400000 lights is over the limit of 16", "the limit is 16 lights"), ("body", "lights")),
         Attack("400,000-number transform matrix",
@@ -315,8 +318,10 @@ def scene_attacks() -> list[Attack]:
                ("unknown shape",), ("body", "objects", 0)),
         Attack("16 distinct 4096² bilevel textures", lambda: textured_boxes([bilevel_png(mark=i) for i in range(16)]),
                422, ("bytes per scene",), ("body", "objects", 4, "texture", "image")),
-        Attack("300 boxes sharing a 4096² bilevel texture", lambda: textured_boxes([bilevel_png()] * 300), 422,
-               ("300 objects is over the limit of 256", _SCANNED_OBJECTS), OBJECTS_LOC),
+        Attack(f"{_MAX_OBJECTS + 44:,} boxes sharing a 4096² bilevel texture",
+               lambda: textured_boxes([bilevel_png()] * (_MAX_OBJECTS + 44)), 422,
+               (f"{_MAX_OBJECTS + 44} objects is over the limit of {_MAX_OBJECTS}", _SCANNED_OBJECTS), OBJECTS_LOC,
+               max_seconds=3.0),     # a 29 MB body, parsed before the model counts its objects
         Attack("OBJ vertex at 1e308 under a shadow-casting light", lambda: shadowed_mesh(obj_vertex_at(1e308), "obj"),
                422, ("must hold finite numbers of magnitude",), MESH_LOC),
         Attack("OBJ of 8 MB polygons (4 M triangles)", lambda: _json(_mesh(obj_polygons(), "obj")), 422,
