@@ -12,7 +12,7 @@ import numpy as np
 
 from .projections import orthographic, perspective_fov
 from .scene import Camera
-from .vectors import unit
+from .vectors import cross3, unit
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,11 +41,11 @@ def camera_basis(cam: Camera) -> tuple[np.ndarray, np.ndarray]:
     eye = np.asarray(cam.position, dtype=np.float64)
     f = unit(np.asarray(cam.target, dtype=np.float64) - eye)
     for up in (unit(cam.up), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])):
-        r = np.cross(f, up)
+        r = cross3(f, up)
         if np.linalg.norm(r) > 1e-6:
             break
     r = r / np.linalg.norm(r)
-    u = np.cross(r, f)
+    u = cross3(r, f)
     return f, np.stack([r, u, -f])
 
 

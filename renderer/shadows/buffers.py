@@ -14,7 +14,7 @@ import numpy as np
 
 from ..projections import orthographic, perspective, view
 from ..scene import DirectionalLight, PointLight, Scene, SpotLight
-from ..vectors import unit
+from ..vectors import cross3, unit
 
 # The widest half-angle a single perspective shadow buffer covers; the rest of a
 # wider spot cone (cutoff up to 90°) is treated as unshadowed.
@@ -35,14 +35,18 @@ CUBE_FACES = (
     ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
     ((0.0, 0.0, -1.0), (0.0, 1.0, 0.0)),
 )
+# Each face's view rotation (3, 3), rows right, up, back: the same for every point light.
+_CUBE_ROTATIONS = tuple(np.stack([cross3(fw, up), np.asarray(up), -np.asarray(fw)]) for fw, up in CUBE_FACES)
+for _rot in _CUBE_ROTATIONS:
+    _rot.flags.writeable = False          # shared by every buffer fitted
 
 
 def _basis(forward: np.ndarray) -> np.ndarray:
     """(3, 3) rows right, up, back of a view looking along unit `forward`."""
     up = np.array([0.0, 1.0, 0.0]) if abs(forward[1]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    r = np.cross(forward, up)
+    r = cross3(forward, up)
     r /= np.linalg.norm(r)
-    return np.stack([r, np.cross(r, forward), -forward])
+    return np.stack([r, cross3(r, forward), -forward])
 
 
 def _span(lo: float, hi: float) -> tuple[float, float]:
@@ -227,9 +231,7 @@ def fit_point(light: PointLight, eye: np.ndarray, casters: list, receivers: list
     near = max(nearest, far * 1e-4)
     proj = perspective(-1.0, 1.0, -1.0, 1.0, near, far)
     faces = []
-    for i, (fw, up) in enumerate(CUBE_FACES):
-        fw, up = np.asarray(fw), np.asarray(up)
-        rot = np.stack([np.cross(fw, up), up, -fw])
+    for i, rot in enumerate(_CUBE_ROTATIONS):
         faces.append((((i % 3) * tile, (i // 3) * tile, tile, tile), proj @ view(rot, pos - eye)))
     return MapSetup("point", (3 * tile, 2 * tile), faces, np.append(pos - eye, 1.0), 2.0 / tile, tile,
                     (near, far))

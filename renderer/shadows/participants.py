@@ -17,7 +17,7 @@ import numpy as np
 
 from ..lights_block import grouped_lights
 from ..scene import DirectionalLight, Scene
-from ..vectors import unit
+from ..vectors import cross3, unit
 from .planar import planar_receiver
 
 
@@ -94,7 +94,7 @@ def plane_can_occlude(plane_obj, light, others: list) -> bool:
     depths nothing behind it reads.
     """
     m = plane_obj.transform.to_matrix()
-    normal = np.cross(m[:3, 2], m[:3, 0])         # local +y after the linear part (local y = 0 plane)
+    normal = cross3(m[:3, 2], m[:3, 0])         # local +y after the linear part (local y = 0 plane)
     length = float(np.linalg.norm(normal))
     if not length > 0 or not np.all(np.isfinite(normal)):
         return True
