@@ -9,7 +9,8 @@ every row in turn (so that the machine's load reaches every row alike):
 
 * parsing: `json.loads` (what app/body.py uses), `pydantic_core.from_json`,
   and orjson and msgspec where they are installed (a row says when not);
-* validation: `Scene.model_validate` of the parsed value, the admission
+* validation: `renderer.admission.validate` of the parsed value (what
+  the routes call), `Scene.model_validate` of it (no price), the admission
   price (`renderer.cost.estimate`) alone, and
   `Scene.model_validate_json` of the bytes (parse and validate in one);
 * the body scanner: `ShapeScanner.feed` of the body (app/json_bounds.py);
@@ -121,7 +122,7 @@ def add_model(t: Timings, body: bytes) -> list[tuple[str, str, str]]:
     """The validation, scan and ETag rows."""
     from app.json_bounds import ShapeScanner
     from app.result_cache import scene_etag
-    from renderer import cost
+    from renderer import admission, cost
     from renderer.limits import get_limits
     from renderer.scene import Scene
     value = json.loads(body)
@@ -138,6 +139,7 @@ def add_model(t: Timings, body: bytes) -> list[tuple[str, str, str]]:
         h.update(dump)
         return h.hexdigest()
 
+    t.add("admit", lambda: admission.validate(value))
     t.add("validate", lambda: Scene.model_validate(value))
     t.add("cost", lambda: cost.estimate(scene))
     t.add("validate_json", lambda: Scene.model_validate_json(body))
@@ -145,9 +147,11 @@ def add_model(t: Timings, body: bytes) -> list[tuple[str, str, str]]:
     t.add("etag", lambda: scene_etag(scene, salt))
     t.add("dump", lambda: scene.model_dump_json())
     t.add("blake", blake)
-    return [("validate", "`Scene.model_validate` of the parsed value", "validate"),
+    return [("validate", "`renderer.admission.validate` of the parsed value (what the routes call: the model "
+                         "and its admission price)", "admit"),
+            ("validate", "… `Scene.model_validate` alone (no price)", "validate"),
             ("validate", "`renderer.cost.estimate` of the scene (the admission price)", "cost"),
-            ("validate", "`Scene.model_validate_json` of the bytes (parse included)", "validate_json"),
+            ("validate", "`Scene.model_validate_json` of the bytes (parse included, no price)", "validate_json"),
             ("scan", "`ShapeScanner.feed` of the body (app/json_bounds.py)", "scan"),
             ("ETag", "`scene_etag` (app/result_cache.py), all of it", "etag"),
             ("ETag", "… its `model_dump_json` alone", "dump"),
