@@ -15,9 +15,10 @@ a number ≥ 0, or three numbers r, g, b; got 'abc'"); the project's own
 rule messages ("camera.target must differ from camera.position") are kept.
 
 Each item is {type, loc, msg, ctx?}, `loc` prefixed with "body" as FastAPI
-does. At most MAX_ERRORS are listed; when there were more, a last item of
-type `too_many_errors` (loc ["body"]) says how many were left out
-(`ctx.omitted`). `ctx` holds JSON scalars of a field's single error.
+does. At most MAX_ERRORS fields are listed; when there were more, a last
+item of type `too_many_errors` (loc ["body"]) says how many of pydantic's
+errors were left out (`ctx.omitted`). `ctx` holds JSON scalars of a
+field's single error.
 """
 from __future__ import annotations
 
@@ -389,7 +390,9 @@ def readable_errors(exc: ValidationError, data: Any = _MISSING, model: Optional[
     a triple); model: the model it was validated as (the Scene when absent)."""
     schema = _schema(model or Scene, get_limits())
     groups: dict[tuple, list] = {}
-    for e in exc.errors(include_url=False):
+    raw = exc.errors(include_url=False, include_input=data is _MISSING)
+    omitted = 0
+    for i, e in enumerate(raw):
         path, nodes, owner = schema.locate(tuple(e["loc"]))
         if e["type"] == "missing" and path and isinstance(path[-1], int):
             # An element missing from a fixed-length list: the list is too short.
@@ -397,10 +400,16 @@ def readable_errors(exc: ValidationError, data: Any = _MISSING, model: Optional[
             e = {**e, "type": "too_short", "ctx": {"field_type": "Tuple"}}
         held, value = _at(data, path) if data is not _MISSING else (len(path), _MISSING)
         path = path[:held]
+        if tuple(path) not in groups and len(groups) == MAX_ERRORS:
+            # The rest are counted, not walked: a body of 10,000 wrong objects makes 50,000 errors, and
+            # walking (or even keying) each would hold the interpreter for a second or more. The count
+            # is pydantic's: a union's branches count one each.
+            omitted = len(raw) - i
+            break
         groups.setdefault(tuple(path), [path, nodes[len(path)], owner, value, []])
         groups[tuple(path)][4].append(e)
     out = []
-    for path, node, owner, value, errors in list(groups.values())[:MAX_ERRORS]:
+    for path, node, owner, value, errors in groups.values():
         if value is _MISSING and data is _MISSING:
             shortest = min(errors, key=lambda e: len(e["loc"]))
             value = shortest.get("input", _MISSING)
@@ -413,8 +422,7 @@ def readable_errors(exc: ValidationError, data: Any = _MISSING, model: Optional[
             if ctx:
                 item["ctx"] = ctx
         out.append(item)
-    if len(groups) > MAX_ERRORS:
-        omitted = len(groups) - MAX_ERRORS
+    if omitted:
         out.append({"type": "too_many_errors", "loc": ("body",), "ctx": {"omitted": omitted},
                     "msg": f"{omitted} more error{'s' * (omitted > 1)} not listed (the first {MAX_ERRORS} are above)"})
     return out

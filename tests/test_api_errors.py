@@ -295,5 +295,6 @@ def test_the_compare_limit_says_which_limit_by_how_much_and_what_fits():
 def test_many_wrong_fields_stay_one_error_each_and_bounded(client):
     body = {"objects": [{**OBJECT, "material": {"diffuse": "abc", "ambient": "abc", "specular": "abc"}}] * 10}
     detail = client.post("/render", json=body).json()["detail"]
-    assert len(detail) == 21 and detail[-1]["type"] == "too_many_errors" and detail[-1]["ctx"] == {"omitted": 10}
+    # 30 fields, each a union whose 2 branches failed: 20 fields listed, the other 20 errors counted.
+    assert len(detail) == 21 and detail[-1]["type"] == "too_many_errors" and detail[-1]["ctx"] == {"omitted": 20}
     assert len({tuple(e["loc"]) for e in detail}) == 21
