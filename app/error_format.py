@@ -50,8 +50,7 @@ _FORM = frozenset({
     "string_type", "bytes_type", "tuple_type", "list_type", "dict_type", "model_type", "model_attributes_type",
     "finite_number", "literal_error", "enum", "greater_than", "greater_than_equal", "less_than",
     "less_than_equal", "multiple_of", "string_too_short", "string_too_long", "string_pattern_mismatch",
-    "none_required", "is_instance_of",
-    "union_tag_not_found"})
+    "none_required", "is_instance_of", "union_tag_not_found"})
 
 # What the elements of a fixed-length list are called, by the field's name (and length where it varies).
 # Colours (a number or a triple of non-negative numbers) are r, g, b; other triples x, y, z.

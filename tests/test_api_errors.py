@@ -151,7 +151,7 @@ def walk(spec):
             base = {**w.skeleton(body), "scene": {}}
             for name, prop in body["properties"].items():
                 if name != "scene":
-                    w.field(prop, (name,), lambda v, name=name: {**base, name: v})
+                    w.field(prop, (name,), lambda v, name=name, base=base: {**base, name: v})
     return w
 
 
