@@ -82,10 +82,10 @@ def _light_side(light, point: np.ndarray, normal: np.ndarray) -> float:
     return float((np.asarray(light.position, dtype=np.float64) - point) @ normal)
 
 
-def plane_can_occlude(plane_obj, light, others: list) -> bool:
+def plane_can_occlude(plane_obj, light, others: np.ndarray) -> bool:
     """Whether the flat `plane` object can hide any point of the boxes `others` from `light`.
 
-    others: world (8, 3) corner arrays of the other objects that receive
+    others: (K, 3) world corners of the other objects that receive
     shadows. A flat surface never shadows itself, and it can hide a point
     only when the point and the light lie strictly on opposite sides of its
     plane (the ray between them must cross it). A ground plane under the
@@ -103,11 +103,10 @@ def plane_can_occlude(plane_obj, light, others: list) -> bool:
     side = _light_side(light, point, normal)
     if side == 0.0:
         return False                               # edge-on: every ray meets the plane only at the light
-    if not others:
+    if not len(others):
         return False
-    pts = np.vstack(others)
-    extent = float(np.abs(pts - point).max())
-    depth = (pts - point) @ normal * math.copysign(1.0, side)
+    extent = float(np.abs(others - point).max())
+    depth = (others - point) @ normal * math.copysign(1.0, side)
     # Points within rounding of the plane (an object resting on it) are on the light's side.
     return bool(depth.min() < -1e-9 * max(extent, 1e-300))
 
@@ -147,9 +146,20 @@ def occluding_casters(light, casters: list, receivers: list) -> list[int]:
     still has something to fit to.
     """
     keep = []
+    points = None
     for i, (obj, _) in enumerate(casters):
         if obj.shape == "plane":
-            others = [b for o, b in receivers if o is not obj]
+            if points is None:        # every receiver's corners stacked once, not once per plane
+                points = np.concatenate([b for _, b in receivers]) if receivers else np.zeros((0, 3))
+                counts = [len(b) for _, b in receivers]
+                rows = {}
+                for k, (o, _) in enumerate(receivers):
+                    rows.setdefault(id(o), []).append(k)
+            others = points
+            if id(obj) in rows:
+                mask = np.ones(len(receivers), dtype=bool)
+                mask[rows[id(obj)]] = False
+                others = points[np.repeat(mask, counts)]
             if not plane_can_occlude(obj, light, others):
                 continue
         keep.append(i)
