@@ -52,6 +52,7 @@ from .camera_setup import setup_camera
 from .features import derive_features
 from .geometry import box_corners, geometry_key, shape_bounds
 from .scene import DirectionalLight, PointLight, Scene
+from .scene.transform import world_matrices
 
 # Seconds per unit (see the module docstring for the machine and bench/cost_rates.py for how).
 TESSELLATE_SMOOTH_S = 3.1e-6      # per triangle: surface, normals, indexed upload
@@ -185,9 +186,9 @@ def estimate(scene: Scene) -> Cost:
     terms = [Term("pixels", pixels * PIXEL_S, ("width",), f"{w}×{h} pixels", "a smaller image")]
     if not objs:
         return Cost(tuple(terms))
-    worlds = np.stack([o.transform.to_matrix() for o in objs])
+    worlds = world_matrices([o.transform for o in objs])
     depth_pass = any(participants.shadowed_lights(scene))          # a depth or planar-mask pass runs
-    feature_sets = {f.key(): f for f in derive_features(scene, participants.buffered_objects(scene, list(worlds)))}
+    feature_sets = {f.key(): f for f in set(derive_features(scene, participants.buffered_objects(scene, worlds)))}
     compile_s = sum(COMPILE_S + COMPILE_DEFINE_S * len(f.defines()) for f in feature_sets.values())
     compile_s += COMPILE_S if depth_pass else 0.0                      # the depth or planar-mask program
     terms.append(Term("programs", compile_s, ("objects",),

@@ -27,6 +27,7 @@ from .gpu.resources import GpuGeometry, VertexArrays
 from .gpu.textures import ObjectTextures, TextureCache, object_textures
 from .lights_block import ambient_sum, pack_lights
 from .scene import Scene
+from .scene.transform import world_matrices
 from .shadows.participants import buffered_objects, shadowed_lights
 
 # Material numbers are clamped where float32 would overflow in the shader's products.
@@ -46,30 +47,6 @@ def instanceable(features: Features) -> bool:
     model, normal matrix, ambient, k_d, k_s with shininess) and the vertex attributes fit in the
     16 vertex inputs GL guarantees. A flat bump-mapped program reads 7 locations of its own."""
     return not (features.shading == "flat" and features.bump is not None)
-
-
-def world_matrices(transforms: list) -> np.ndarray:
-    """(n, 4, 4) float64 model matrices of `transforms` (`Transform.to_matrix`).
-
-    M = T·R·S: the linear part R·S is made once per distinct (rotate, scale) and the
-    translations fill the last column, so that the per-object work is a copy.
-    """
-    out = np.zeros((len(transforms), 4, 4))
-    linear: dict[tuple, np.ndarray] = {}
-    moved = []
-    for k, t in enumerate(transforms):
-        if t.matrix is not None:
-            out[k] = t.to_matrix()
-            continue
-        key = (t.rotate, t.scale)
-        if key not in linear:
-            linear[key] = t.to_matrix()
-            linear[key][:3, 3] = 0.0
-        out[k] = linear[key]
-        moved.append(k)
-    if moved:
-        out[moved, :3, 3] = [transforms[k].translate for k in moved]
-    return out
 
 
 @dataclasses.dataclass

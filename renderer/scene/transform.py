@@ -73,3 +73,27 @@ class Transform(StrictModel):
         m[:3, :3] = r @ np.diag(s)
         m[:3, 3] = self.translate
         return m
+
+
+def world_matrices(transforms: list) -> np.ndarray:
+    """(n, 4, 4) float64 model matrices of `transforms` (`Transform.to_matrix`).
+
+    M = T·R·S: the linear part R·S is made once per distinct (rotate, scale) and the
+    translations fill the last column, so that the per-object work is a copy.
+    """
+    out = np.zeros((len(transforms), 4, 4))
+    linear: dict[tuple, np.ndarray] = {}
+    moved = []
+    for k, t in enumerate(transforms):
+        if t.matrix is not None:
+            out[k] = t.to_matrix()
+            continue
+        key = (t.rotate, t.scale)
+        if key not in linear:
+            linear[key] = t.to_matrix()
+            linear[key][:3, 3] = 0.0
+        out[k] = linear[key]
+        moved.append(k)
+    if moved:
+        out[moved, :3, 3] = [transforms[k].translate for k in moved]
+    return out
