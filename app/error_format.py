@@ -34,8 +34,6 @@ from renderer.scene import Scene
 from renderer.scene.base import echo
 from renderer.scene.types import MAX_MAGNITUDE
 
-from .schema_limits import apply_limits
-
 # A 422 lists at most this many errors, then one item that counts the rest; no text in it is longer
 # than MAX_ERROR_TEXT characters (a key of the body in `loc`, a message, a value of `ctx`).
 MAX_ERRORS = 20
@@ -72,6 +70,8 @@ class _Schema:
         schema = copy.deepcopy(_model_schema(model))
         self.defs = schema.pop("$defs", {})
         self.root = schema
+        from .schema_limits import apply_limits   # here: app.settings is no import of a validation worker
+
         components = {**self.defs, "Scene": self.defs.get("Scene", schema)}
         apply_limits(components, limits)
 
@@ -293,9 +293,12 @@ def _schema(model: type[BaseModel], limits: Limits) -> _Schema:
     return _Schema(model, limits)
 
 
-# Made at import (≈ 80 ms), in the server and in each validation worker, rather than by the first
-# invalid scene, whose answer it would delay.
-_model_schema(Scene)
+def prepare(model: type[BaseModel] = Scene) -> None:
+    """Make `model`'s schema now (≈ 50 ms of held interpreter) rather than at its first invalid body.
+
+    The server calls it at start-up (app/validation.py); a validation worker does not, so that its
+    start stays as short as it was, and pays it at its first invalid body."""
+    _model_schema(model)
 
 
 # ---------------------------------------------------------------- the client's value, briefly

@@ -26,6 +26,7 @@ from fastapi.exceptions import RequestValidationError
 from renderer.limits import Limits
 from renderer.scene import Scene
 
+from . import error_format
 from .body import parse_json, validate_scene
 from .result_cache import scene_etag
 from .workers import PoolBusy, PoolFailed, PoolTimeout, WorkerPool
@@ -99,6 +100,7 @@ class Validator:
         self.scan_pool = concurrent.futures.ThreadPoolExecutor(2, thread_name_prefix="shaded-scan")
         self.pool = WorkerPool("validate", "app.validation:validate_job", workers, queue_size, timeout_s, limits,
                                decode=pickle.loads)
+        error_format.prepare()      # the first invalid scene's 422 does not wait for the schema it is said in
 
     async def validate(self, raw: bytes | bytearray, etag_salt: Optional[str] = None,
                        model: Optional[type] = None) -> Validated:
