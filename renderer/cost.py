@@ -143,19 +143,19 @@ def projected_coverage(corners: np.ndarray, view_proj: np.ndarray, width: float,
     a, b = clip[:, _EDGES[:, 0]], clip[:, _EDGES[:, 1]]             # (N, 12, 4)
     da, db = d[:, _EDGES[:, 0]], d[:, _EDGES[:, 1]]
     crosses = (da >= 0) != (db >= 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(crosses, da / np.where(crosses, da - db, 1.0), 0.0)
-    cut = a + (b - a) * t[..., None]
-    points = np.concatenate([clip, cut], axis=1)                    # (N, 20, 4)
-    keep = np.concatenate([d >= 0, crosses], axis=1)
-    w = points[..., 3]
-    keep &= w > 0
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        t = np.where(crosses, da / np.where(crosses, da - db, 1.0), 0.0)
+        cut = a + (b - a) * t[..., None]
+        points = np.concatenate([clip, cut], axis=1)                # (N, 20, 4)
+        keep = np.concatenate([d >= 0, crosses], axis=1)
+        w = points[..., 3]
+        keep &= w > 0
         ndc = points[..., :2] / np.where(keep, w, 1.0)[..., None]
     ndc = np.nan_to_num(ndc, nan=0.0, posinf=1.0, neginf=-1.0)
     lo = np.clip(np.where(keep[..., None], ndc, np.inf).min(axis=1), -1.0, 1.0)
     hi = np.clip(np.where(keep[..., None], ndc, -np.inf).max(axis=1), -1.0, 1.0)
-    frac = np.prod(np.maximum(hi - lo, 0.0) / 2.0, axis=1)
+    side = np.maximum(hi - lo, 0.0) / 2.0                           # (N, 2)
+    frac = side[:, 0] * side[:, 1]
     return np.where(keep.any(axis=1), frac, 0.0) * (width * height)
 
 
@@ -188,8 +188,10 @@ def estimate(scene: Scene) -> Cost:
         return Cost(tuple(terms))
     worlds = world_matrices([o.transform for o in objs])
     depth_pass = any(participants.shadowed_lights(scene))          # a depth or planar-mask pass runs
-    feature_sets = {f.key(): f for f in set(derive_features(scene, participants.buffered_objects(scene, worlds)))}
-    compile_s = sum(COMPILE_S + COMPILE_DEFINE_S * len(f.defines()) for f in feature_sets.values())
+    # Distinct by value: a frozen dataclass hashes and compares the tuple `key()` gives, and a dict keeps
+    # the first-seen order, so the sum below adds the same numbers in the same order.
+    feature_sets = dict.fromkeys(derive_features(scene, participants.buffered_objects(scene, worlds)))
+    compile_s = sum(COMPILE_S + COMPILE_DEFINE_S * len(f.defines()) for f in feature_sets)
     compile_s += COMPILE_S if depth_pass else 0.0                      # the depth or planar-mask program
     terms.append(Term("programs", compile_s, ("objects",),
                       f"{len(feature_sets) + depth_pass} shader program(s) of distinct feature sets",
@@ -277,6 +279,7 @@ def _shadow_terms(scene: Scene, boxes: np.ndarray, tris: np.ndarray, covered: np
         taps = _taps(scene)
         lookups, lookup_s, sizes = 0.0, 0.0, []
         recv_fragments = float(shaded[receive].sum())
+        rel = np.stack(caster_boxes) - eye
         for l in lights:
             if isinstance(l, DirectionalLight):
                 setup = buffers.fit_directional(l, eye, caster_boxes, receiver_boxes, map_size, caster_boxes)
@@ -285,7 +288,6 @@ def _shadow_terms(scene: Scene, boxes: np.ndarray, tris: np.ndarray, covered: np
             else:
                 setup = buffers.fit_spot(l, eye, caster_boxes, receiver_boxes, map_size, caster_boxes)
             texels += float(setup.size[0] * setup.size[1])
-            rel = np.stack(caster_boxes) - eye
             for (_, _, vw, vh), vp in setup.faces:
                 texels += float(projected_coverage(rel, vp, vw, vh).sum())
             per_light.append((l, len(setup.faces)))
