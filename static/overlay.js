@@ -13,7 +13,7 @@ const SVG = "http://www.w3.org/2000/svg";
 const RIM_POINTS = 48;
 const MAX_DRAWN_CUTOFF = 80;   // degrees: a wider cone's rim runs off towards infinity
 
-const num3 = (v) => (Array.isArray(v) && v.length === 3 && v.every((x) => Number.isFinite(Number(x))) && v.every((x) => x !== null && x !== "") ? v.map(Number) : null);
+const num3 = (v) => (Array.isArray(v) && v.length === 3 && v.every((x) => x !== null && x !== "" && Number.isFinite(Number(x))) ? v.map(Number) : null);
 const size = (v) => (Number.isInteger(v) && v > 0 ? v : 512);
 
 function node(tag, attrs = {}, ...children) {
@@ -77,7 +77,9 @@ function coneRim(scene, pos, d, cutoff) {
   return { rim: rays.map((r) => add(pos, mul(r, len / c))), centre: add(pos, mul(d, len)) };
 }
 
-// The point light or spot's position on the image, [x, y] in image pixels, and whether it lies on it.
+// One mark per light the scene has (the default key light where `lights` is absent), in image
+// pixels: {i, type, name, at: [x, y] | null (behind the eye), inside, cone?} for a point light or
+// a spot, {i, type, name, sun: {at, dir, along}} for a directional one.
 export function lightMarks(scene) {
   const w = size(scene.width), h = size(scene.height);
   const project = projector(scene);
