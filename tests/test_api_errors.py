@@ -231,6 +231,10 @@ MAX = SETTINGS.limits()
     ({"objects": [{**OBJECT, "texture": {"image": "!!!"}}]}, ["objects", 0, "texture", "image"],
      "texture image is not valid base64 (the standard alphabet A–Z a–z 0–9 + /, padded with = to a multiple of "
      "4 characters)"),
+    ({"lights": [{"position": [0, 1, 2, 5]}]}, ["lights", 0, "position"],
+     "a homogeneous light position x, y, z, w needs w = 1 (point) or w = 0 (directional)"),
+    ({"lights": [{"type": "point", "position": [0, 0, 1], "attenuation": [0, 0, 0]}]}, ["lights", 0, "attenuation"],
+     "attenuation c, l, q must not all be zero"),
     ({"camera": {"position": [1, 2, 3], "target": [1, 2, 3]}}, ["camera"],
      "camera.target must differ from camera.position"),
 ])

@@ -50,6 +50,12 @@ def known_tag(data: Any, key: str, tags: Iterable[str], what: str) -> None:
                               {"discriminator": repr(key), "expected_tags": expected})
 
 
+def field_error(field: str, value: Any, message: str) -> ValidationError:
+    """An error of `field` raised where the object around it is validated: its 422 names the field."""
+    return ValidationError.from_exception_data("field", [InitErrorDetails(
+        type=PydanticCustomError("value_error", message), loc=(field,), input=value)])
+
+
 @contextlib.contextmanager
 def errors_of(field: str, value: Any) -> Iterator[None]:
     """A ValueError raised within is the error of `field` (a model validator reading that one field, such as
@@ -59,8 +65,7 @@ def errors_of(field: str, value: Any) -> Iterator[None]:
     except ValidationError:
         raise
     except ValueError as exc:
-        raise ValidationError.from_exception_data("field", [InitErrorDetails(
-            type=PydanticCustomError("value_error", str(exc)), loc=(field,), input=value)]) from None
+        raise field_error(field, value, str(exc)) from None
 
 
 class StrictModel(BaseModel):

@@ -5,7 +5,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 
 from pydantic import BeforeValidator, Field, field_validator
 
-from .base import StrictModel, known_tag
+from .base import StrictModel, field_error, known_tag
 from .types import Color, Finite, NonNegative, NonZeroVec3, Vec3
 
 Attenuation = tuple[NonNegative, NonNegative, NonNegative]
@@ -39,7 +39,7 @@ class _Attenuated(StrictModel):
     @classmethod
     def _not_all_zero(cls, v: Attenuation) -> Attenuation:
         if not any(v):
-            raise ValueError("attenuation [c, l, q] must not be all zero")
+            raise ValueError("attenuation c, l, q must not all be zero")
         return v
 
 
@@ -83,8 +83,9 @@ def _homogeneous_form(v: Any) -> Any:
                 if all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in xyz):
                     return {**rest, "type": "directional", "direction": [-c for c in xyz]}
                 return {**rest, "type": "directional", "direction": xyz}
-            raise ValueError("homogeneous light position [x, y, z, w] needs w = 1 (point) or w = 0 (directional)")
-        raise ValueError("a light needs a `type` (point, directional, spot) or a homogeneous position [x, y, z, w]")
+            raise field_error("position", pos, "a homogeneous light position x, y, z, w needs w = 1 (point) or w = 0 "
+                              "(directional)")
+        raise ValueError("a light needs a type (point, directional, spot) or a homogeneous position x, y, z, w")
     return v
 
 
