@@ -229,7 +229,7 @@ def test_texture_tiling_shows_one_a_quarter_and_four_copies():
 
 
 def _noise_colour(tex: dict, s, t):
-    from texturing import noise
+    from support.texturing import noise
     p = tex["procedural"]
     return noise(s, t, p["scale"], p["colors"][0], p["colors"][1], p["seed"])
 
@@ -302,7 +302,7 @@ def _floor_shadow(scene: dict, technique: str) -> np.ndarray:
 
 
 def test_planar_and_map_shadows_agree_on_the_floor():
-    from exact import pixel_of
+    from support.exact import pixel_of
 
     s = _scene("planar-vs-shadow-map")
     floor_only = render_array({**s, "objects": s["objects"][:1]}).astype(np.int64)

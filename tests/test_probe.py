@@ -263,7 +263,7 @@ def test_an_attenuated_spot_light_off_axis_is_the_lecture_formula(client, lighti
     raw = _head_on(light, lighting=lighting, camera={"position": [0, 0, 5]})
     x, y = 19, 14
     p = _probe(client, raw, [[x, y]])["pixels"][0]
-    from exact import camera_ray, hit_sphere
+    from support.exact import camera_ray, hit_sphere
     o, d = camera_ray({"position": [0, 0, 5]}, 33, 33, x, y)
     P = hit_sphere(o, d, [0, 0, 0], 1.0)
     N, V = unit(P), unit(o - P)

@@ -44,7 +44,7 @@ def test_flat_is_one_colour_per_triangle(render):
                           "material": {"specular": 0.5, "shininess": 10}}]}
     img = render(scene).astype(int)
     # project the vertices with the same camera to find each pixel's triangle
-    from exact import unit
+    from support.exact import unit
     eye = np.array([1.5, 2, 4.0])
     fwd = unit(-eye)
     r = unit(np.cross(fwd, [0, 1, 0]))

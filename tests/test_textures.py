@@ -134,7 +134,7 @@ def test_modulate_keeps_a_white_highlight_on_a_red_texture(render):
     assert (img[peak] >= 250).all(), img[peak]               # the highlight is the light's white
     assert img[5, 5, 1] == 0 and img[5, 5, 2] == 0 and img[5, 5, 0] > 40   # elsewhere red only
     # T ⊙ (emission + ambient + diffuse) + specular, in float64, at a few pixels
-    from exact import camera_ray, hit_plane
+    from support.exact import camera_ray, hit_plane
     cam = scene["camera"]
     T = np.array([1.0, 0, 0])
     for col, row in [(48, 48), (20, 70), (70, 30), (peak[1], peak[0])]:

@@ -109,7 +109,7 @@ def test_serve_from_another_folder(venv, tmp_path):
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}"
     try:
-        from serving import wait_ready
+        from support.serving import wait_ready
         wait_ready(url, proc, timeout=60)
         req = urllib.request.Request(url + "/render", data=json.dumps(SCENE).encode(),
                                      headers={"Content-Type": "application/json"})
