@@ -23,7 +23,7 @@ from .camera_setup import CameraSetup, setup_camera
 from .features import Features, derive_features
 from .geometry import box_corners, geometry_key
 from .gpu.programs import Programs
-from .gpu.resources import GpuGeometry, VertexArrays
+from .gpu.resources import PIECE_VERTICES, GpuGeometry, VertexArrays
 from .gpu.textures import ObjectTextures, TextureCache, object_textures
 from .lights_block import ambient_sum, pack_lights
 from .scene import Scene
@@ -84,9 +84,18 @@ class Batch:
 
     def runs(self, members: np.ndarray) -> list[np.ndarray]:
         """`members` (positions in the batch, ascending) split by the GL state of their draw:
-        back-face culling and front-face winding. Each run is one instanced draw call."""
+        back-face culling and front-face winding. Each run is one instanced draw call.
+
+        A run shades at most PIECE_VERTICES vertices (`gpu.resources`), as one piece of a
+        large surface does, so that no draw call holds Python's GIL for long.
+        """
         state = self.cull_back[members] * 2 + self.mirrored[members]
-        return [members[state == s] for s in np.unique(state)]
+        step = max(1, PIECE_VERTICES // max(3 * len(self.geometry.surface.faces), 1))
+        out = []
+        for s in np.unique(state):
+            same = members[state == s]
+            out.extend(same[k:k + step] for k in range(0, len(same), step))
+        return out
 
 
 @dataclasses.dataclass

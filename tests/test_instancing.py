@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from renderer.geometry import build_surface
 from renderer.gpu import resources
 from renderer.limits import get_limits, set_limits
 from renderer.pipeline import Renderer
@@ -164,6 +165,15 @@ def test_multisampling(renderer, draw_calls):
     same_both_ways(renderer, scene(grid(16, varied), output={"samples": 4}), draw_calls)
 
 
+def test_a_run_splits_where_its_vertices_fill_a_piece(renderer, draw_calls):
+    objs = grid(100, lambda i: {"shape": "sphere", "radius": 0.5, "segments": 64, "rings": 32,
+                                "material": {"color": [0.3, 0.01 * i, 0.6]}})
+    s = scene(objs)
+    same_both_ways(renderer, s, draw_calls)
+    per_call = resources.PIECE_VERTICES // (3 * len(build_surface(s.objects[0]).faces))
+    assert max(draw_calls) == per_call < 100
+
+
 def test_ten_thousand_spheres(renderer, draw_calls):
     n = 10_000
     lim = get_limits()
@@ -183,8 +193,10 @@ def test_ten_thousand_spheres(renderer, draw_calls):
         set_limits(lim)
     draw_calls.clear()
     px = renderer.render(s).pixels
-    # Two batches (the spheres and the plane), each a call in the depth pass and the main pass.
-    assert len(draw_calls) <= 4 and max(draw_calls) == n
+    # Two batches (the spheres and the plane); the spheres' runs of at most PIECE_VERTICES
+    # vertices each, in the depth pass and the main pass.
+    per_call = resources.PIECE_VERTICES // (3 * len(build_surface(s.objects[0]).faces))
+    assert max(draw_calls) == per_call and len(draw_calls) <= 2 * math.ceil(n / per_call) + 2
     # The grid fills the middle of the view with spheres of 105 different colours.
     middle = px[96:160, 96:160].reshape(-1, 3)
     assert len(np.unique(middle // 32, axis=0)) > 20
