@@ -64,7 +64,7 @@ def test_playground_in_chromium(server, browser):
     page.fill("#c-objects-1-material-shininess", "-5")
     err = page.locator('[data-err-for="objects.1.material.shininess"]')
     expect(err).to_be_visible(timeout=30000)
-    expect(err).to_have_text("Shininess k: must be at least 0")
+    expect(err).to_have_text("Shininess k: expected a number ≥ 0; got -5")
     assert page.get_attribute("#c-objects-1-material-shininess", "aria-invalid") == "true"
     assert page.get_attribute("#view", "data-state") == "error"
 

@@ -362,7 +362,7 @@ def test_a_phone_keeps_the_image_in_view_while_editing(server, browser):
     shot(page, "phone-editing")
     # Typing a bad value: the message shows under the pinned image too.
     page.fill("#c-objects-0-material-shininess", "-1")
-    expect(page.locator("#general-error")).to_contain_text("Shininess k: must be at least 0", timeout=30000)
+    expect(page.locator("#general-error")).to_contain_text("Shininess k: expected a number ≥ 0; got -1", timeout=30000)
     assert in_viewport(page, "#general-error") and in_viewport(page, "#view")
     page.fill("#c-objects-0-material-shininess", "32")
     # A wide preset fits the phone's width.
