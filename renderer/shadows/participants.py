@@ -146,21 +146,11 @@ def occluding_casters(light, casters: list, receivers: list) -> list[int]:
     still has something to fit to.
     """
     keep = []
-    points = None
     for i, (obj, _) in enumerate(casters):
         if obj.shape == "plane":
-            if points is None:        # every receiver's corners stacked once, not once per plane
-                points = np.concatenate([b for _, b in receivers]) if receivers else np.zeros((0, 3))
-                counts = [len(b) for _, b in receivers]
-                rows = {}
-                for k, (o, _) in enumerate(receivers):
-                    rows.setdefault(id(o), []).append(k)
-            others = points
-            if id(obj) in rows:
-                mask = np.ones(len(receivers), dtype=bool)
-                mask[rows[id(obj)]] = False
-                others = points[np.repeat(mask, counts)]
-            if not plane_can_occlude(obj, light, others):
+            # np.concatenate, not np.vstack: vstack's per-array atleast_2d costs more than the copy.
+            others = [b for o, b in receivers if o is not obj]
+            if not plane_can_occlude(obj, light, np.concatenate(others) if others else np.zeros((0, 3))):
                 continue
         keep.append(i)
     return keep or list(range(len(casters)))
