@@ -302,3 +302,13 @@ def test_many_wrong_fields_stay_one_error_each_and_bounded(client):
     # 30 fields, each a union whose 2 branches failed: 20 fields listed, the other 20 errors counted.
     assert len(detail) == 21 and detail[-1]["type"] == "too_many_errors" and detail[-1]["ctx"] == {"omitted": 20}
     assert len({tuple(e["loc"]) for e in detail}) == 21
+
+
+def test_a_validation_worker_says_it_in_the_same_words(client):
+    """A body past 1 MiB is validated in a worker process (app/validation.py): the same 422 as a thread's."""
+    body = ('{"width": "abc", "lights": [{"type": "lamp"}], "objects": [{"shape": "sphere", '
+            '"material": {"diffuse": "abc"}}]}')
+    small = client.post("/render", content=body, headers={"Content-Type": "application/json"})
+    large = client.post("/render", content=body + " " * (2 << 20), headers={"Content-Type": "application/json"})
+    assert small.status_code == large.status_code == 422
+    assert small.json() == large.json() and len(small.json()["detail"]) == 3
