@@ -188,15 +188,15 @@ def estimate(scene: Scene) -> Cost:
         return Cost(tuple(terms))
     worlds = world_matrices([o.transform for o in objs])
     depth_pass = any(participants.shadowed_lights(scene))          # a depth or planar-mask pass runs
+    boxes = box_corners(np.stack([shape_bounds(o) for o in objs]), worlds)          # (N, 8, 3)
     # Distinct by value: a frozen dataclass hashes and compares the tuple `key()` gives, and a dict keeps
     # the first-seen order, so the sum below adds the same numbers in the same order.
-    feature_sets = dict.fromkeys(derive_features(scene, participants.buffered_objects(scene, worlds)))
+    feature_sets = dict.fromkeys(derive_features(scene, participants.buffered_objects(scene, boxes=boxes)))
     compile_s = sum(COMPILE_S + COMPILE_DEFINE_S * len(f.defines()) for f in feature_sets)
     compile_s += COMPILE_S if depth_pass else 0.0                      # the depth or planar-mask program
     terms.append(Term("programs", compile_s, ("objects",),
                       f"{len(feature_sets) + depth_pass} shader program(s) of distinct feature sets",
                       "fewer distinct materials, shading modes and textures"))
-    boxes = box_corners(np.stack([shape_bounds(o) for o in objs]), worlds)          # (N, 8, 3)
     tris = np.array([o.triangle_count() for o in objs], dtype=np.float64)
 
     # Tessellation: once per distinct key, smooth and/or flat as the objects using it are shaded.

@@ -111,13 +111,15 @@ def plane_can_occlude(plane_obj, light, others: np.ndarray) -> bool:
     return bool(depth.min() < -1e-9 * max(extent, 1e-300))
 
 
-def buffered_objects(scene: Scene, worlds: Optional[list] = None) -> list[frozenset[int]]:
+def buffered_objects(scene: Scene, worlds: Optional[list] = None,
+                     boxes: Optional[np.ndarray] = None) -> list[frozenset[int]]:
     """Per shadowed light (global shadow index k), the indices of the objects its depth pass draws.
 
     The casting objects less those that can shadow no receiver from that light
     (`occluding_casters`), judged on the exact shapes' bounds, so that the
     program features (`shadow_features`) and the depth pass agree. worlds: the
-    objects' (4, 4) model matrices, when the caller has them.
+    objects' (4, 4) model matrices, boxes: every object's (8, 3) world corners of
+    `shape_bounds` (`box_corners`), when the caller has them.
     """
     from ..geometry import box_corners, shape_bounds
     lights = [l for group in shadowed_lights(scene) for l in group]
@@ -126,12 +128,14 @@ def buffered_objects(scene: Scene, worlds: Optional[list] = None) -> list[frozen
     cast = [i for i, o in enumerate(scene.objects) if o.cast_shadows]
     if not any(scene.objects[i].shape == "plane" for i in cast):
         return [frozenset(cast) for _ in lights]          # only planes are ever left out
-    if worlds is None:
-        worlds = [o.transform.to_matrix() for o in scene.objects]
-    part = [i for i, o in enumerate(scene.objects) if o.cast_shadows or o.receive_shadows]
-    boxes = box_corners(np.stack([shape_bounds(scene.objects[i]) for i in part]),
-                        np.stack([worlds[i] for i in part]))
-    corners = dict(zip(part, boxes))
+    if boxes is not None:
+        corners = boxes
+    else:
+        if worlds is None:
+            worlds = [o.transform.to_matrix() for o in scene.objects]
+        part = [i for i, o in enumerate(scene.objects) if o.cast_shadows or o.receive_shadows]
+        corners = dict(zip(part, box_corners(np.stack([shape_bounds(scene.objects[i]) for i in part]),
+                                             np.stack([worlds[i] for i in part]))))
     casters = [(scene.objects[i], corners[i]) for i in cast]
     receivers = [(o, corners[i]) for i, o in enumerate(scene.objects) if o.receive_shadows]
     return [frozenset(cast[j] for j in occluding_casters(l, casters, receivers)) for l in lights]
