@@ -72,8 +72,9 @@ TRIANGLE_OBJ = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/
 
 # ---------------------------------------------------------------- counts and keys before items
 
-@pytest.mark.parametrize("key,limit", [("objects", 256), ("lights", 16)])
-def test_an_over_long_list_is_one_error_before_its_items(key, limit):
+@pytest.mark.parametrize("key,setting", [("objects", "max_objects"), ("lights", "max_lights")])
+def test_an_over_long_list_is_one_error_before_its_items(key, setting):
+    limit = getattr(get_limits(), setting)
     e = only({key: [1] * 400_000})
     assert e["type"] == "too_long" and e["loc"] == (key,)
     assert e["msg"] == f"400000 {key} is over the limit of {limit}"
