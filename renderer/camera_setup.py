@@ -51,8 +51,8 @@ def camera_basis(cam: Camera) -> tuple[np.ndarray, np.ndarray]:
 
 def _fitted_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward) -> tuple[float, float] | None:
     """The automatic near/far of camera-relative boxes, or None when no box lies in front of the eye."""
-    if boxes:
-        corners = np.vstack(boxes)
+    if len(boxes):
+        corners = np.concatenate(boxes)                       # (8n, 3); vstack's per-box atleast_2d costs more
         depth = corners @ forward
         far = float(depth.max())
         if far > 0:
@@ -79,7 +79,10 @@ def fit_depth_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward
     below by far·1e-5 (where the eye is inside a box). The reference's `depth`
     layer maps depths by this same range (`reference.camera.RayCamera.depth_range`).
     """
-    fitted = _fitted_range(cam, aspect, boxes, forward)
+    return _depth_range(cam, _fitted_range(cam, aspect, boxes, forward))
+
+
+def _depth_range(cam: Camera, fitted: tuple[float, float] | None) -> tuple[float, float]:
     near, far = fitted if fitted is not None else (0.1, 100.0)
     if cam.near is not None:
         near = cam.near
@@ -107,7 +110,10 @@ def depth_buffer_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forw
     until the farthest point lies `_FAR_STEPS` in front of it in window depth
     (1 − z_w = (n/z)(f − z)/(f − n) ≥ ε), so it is never lost to rounding.
     """
-    fitted = _fitted_range(cam, aspect, boxes, forward)
+    return _buffer_range(cam, _fitted_range(cam, aspect, boxes, forward), near, far)
+
+
+def _buffer_range(cam: Camera, fitted: tuple[float, float] | None, near: float, far: float) -> tuple[float, float]:
     if fitted is None:
         return near, far
     n, f = max(near, fitted[0]), min(far, fitted[1])
@@ -127,8 +133,9 @@ def setup_camera(cam: Camera, width: int, height: int, world_boxes: list[np.ndar
     forward, rotation = camera_basis(cam)
     aspect = width / height
     rel = [b - eye for b in world_boxes]
-    near, far = fit_depth_range(cam, aspect, rel, forward)
-    bn, bf = depth_buffer_range(cam, aspect, rel, forward, near, far)
+    fitted = _fitted_range(cam, aspect, rel, forward)     # once, for both ranges
+    near, far = _depth_range(cam, fitted)
+    bn, bf = _buffer_range(cam, fitted, near, far)
     if cam.projection == "perspective":
         proj = perspective_fov(cam.fov, aspect, bn, bf)
     else:
