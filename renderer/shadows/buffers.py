@@ -106,8 +106,8 @@ def fit_directional(light: DirectionalLight, eye: np.ndarray, casters: list, rec
     """
     f = unit(light.direction)
     rot = _basis(f)
-    rel_c = np.vstack(casters) - eye
-    rel_r = np.vstack(receivers) - eye if receivers else rel_c
+    rel_c = np.concatenate(casters) - eye
+    rel_r = np.concatenate(receivers) - eye if receivers else rel_c
     lc, lr = rel_c @ rot.T, rel_r @ rot.T            # x, y across; −z = depth along travel
     x0, x1 = max(lc[:, 0].min(), lr[:, 0].min()), min(lc[:, 0].max(), lr[:, 0].max())
     y0, y1 = max(lc[:, 1].min(), lr[:, 1].min()), min(lc[:, 1].max(), lr[:, 1].max())
@@ -122,7 +122,7 @@ def fit_directional(light: DirectionalLight, eye: np.ndarray, casters: list, rec
     dz = (z1 - z0) * 1e-3
     z0, z1 = _span(z0 - dz, z1 + dz)
     texel = max(x1 - x0, y1 - y0) / size
-    xy = (np.vstack(drawn) - eye) @ rot[:2].T if drawn is not None else lc[:, :2]
+    xy = (np.concatenate(drawn) - eye) @ rot[:2].T if drawn is not None else lc[:, :2]
     (x0, x1, y0, y1), side = _caster_window((x0, x1, y0, y1), size, xy)
     vp = orthographic(x0, x1, y0, y1, z0, z1) @ view(rot, np.zeros(3))
     return MapSetup("dir", (side, side), [((0, 0, side, side), vp)], np.append(-f, 0.0),
@@ -142,7 +142,7 @@ def fit_spot(light: SpotLight, eye: np.ndarray, casters: list, receivers: list, 
     tc = math.tan(math.radians(min(light.cutoff, MAX_SPOT_HALF_ANGLE)))
     l, r, b, t = -tc, tc, -tc, tc
     if receivers:
-        v = (np.vstack(receivers) - pos) @ rot.T
+        v = (np.concatenate(receivers) - pos) @ rot.T
         depth = -v[:, 2]
         if depth.min() > 0:
             tx, ty = v[:, 0] / depth, v[:, 1] / depth
@@ -165,7 +165,7 @@ def fit_spot(light: SpotLight, eye: np.ndarray, casters: list, receivers: list, 
     if near >= far:
         near = far * 0.5
     texel = max(r - l, t - b) / size
-    v = (np.vstack(drawn if drawn is not None else casters) - pos) @ rot.T
+    v = (np.concatenate(drawn if drawn is not None else casters) - pos) @ rot.T
     depth = -v[:, 2]
     xy = v[:, :2] / depth[:, None] if depth.min() > 0 else None
     (l, r, b, t), side = _caster_window((l, r, b, t), size, xy)
@@ -222,7 +222,7 @@ def fit_point(light: PointLight, eye: np.ndarray, casters: list, receivers: list
     """
     tile = max(1, min(size, max_texture_size // 3))
     pos = np.asarray(light.position, dtype=np.float64)
-    pts = np.vstack(receivers) if receivers else np.vstack(casters)
+    pts = np.concatenate(receivers) if receivers else np.concatenate(casters)
     far = float(np.linalg.norm(pts - pos, axis=1).max()) * (1.0 + 1e-3)
     if not far > 0:
         far = 1.0
