@@ -196,6 +196,10 @@ class Mesh(OneOfSchema, ObjectBase):
 
     @model_validator(mode="after")
     def _build(self):
+        # pydantic runs a model's after-validators on an instance passed for a field too (an animation's
+        # frames reuse the body's objects): one built already keeps its arrays, not parsed again.
+        if self._digest is not None:
+            return self
         if self.data is not None:
             if self.vertices is not None or self.faces is not None or self.normals is not None or self.uvs is not None:
                 raise ValueError("give either `data` or `vertices`/`faces`, not both")

@@ -62,6 +62,10 @@ class TextureSource(OneOfSchema):
 
     @model_validator(mode="after")
     def _decode(self):
+        # Run on an instance passed for a field too (an animation's frames reuse the body's textures): one
+        # decoded already keeps its texels, not read or decoded again.
+        if self._digest is not None:
+            return self
         if (self.image is None) == (self.procedural is None):
             raise ValueError("give exactly one of `image` and `procedural`")
         if self.image is not None:
