@@ -6,7 +6,7 @@ animation body gets the same size bounds, worker processes and 422s as a
 as sent (its JSON object) is kept beside the validated one: each frame is
 that object with the tracks' values set (renderer/animation.py), validated
 again as a scene by app/routes/animation.py once the frame limits have
-been checked.
+been checked, the parts no track touches taken from the validated one.
 """
 from __future__ import annotations
 

@@ -12,8 +12,13 @@ such as `segments` refuses the frames between two different keys). A turntable t
 about the camera's up axis, by `degrees` × time (right-handed: positive degrees
 turn counter-clockwise seen from the up axis' tip).
 
-Everything here is plain Python on JSON values: the frames are validated as
-scenes afterwards, like any request's scene. `encode_animation` writes the
+Everything here is plain Python on JSON values, but for `frame_input`: each
+frame is validated as a scene afterwards (the scene-level checks, limits and
+price, run for every frame), from `frame_input`'s dict, in which every part of
+the scene no track or turntable touches is the base scene's validated model
+instance (pydantic does not validate an instance again), so only the touched
+objects, lights or camera validate again and an untouched inline mesh or
+texture is parsed and decoded once, with the base scene. `encode_animation` writes the
 rendered frames as one animated image (Pillow), in the animation encoder's
 worker process (app/routes/animation.py).
 """
@@ -22,7 +27,10 @@ from __future__ import annotations
 import copy
 import io
 import math
-from typing import Any, Sequence, Union
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+from pydantic import BaseModel
 
 from .encode import _PNG_LEVEL, _WEBP_METHOD      # output.compression's efforts, written once there
 from .scene import Camera
@@ -175,6 +183,60 @@ def frame_scene(scene: dict, tracks: Sequence[tuple[str, Sequence[tuple[float, V
             out["camera"] = camera = dict(camera)
             orbit(camera, turntable_degrees * t)
     return out
+
+
+def touched_paths(tracks: Sequence[tuple[str, Any]], turntable_degrees) -> list[list[Union[str, int]]]:
+    """The scene paths the tracks and the turntable set (the turntable: camera.position)."""
+    paths = [path_parts(path) for path, _ in tracks]
+    if turntable_degrees is not None:
+        paths.append(["camera", "position"])
+    return paths
+
+
+def _trie(paths: Sequence[Sequence[Union[str, int]]]) -> dict:
+    """The paths as nested dicts of their parts; None where a path ends (the whole value there is set)."""
+    root: dict = {}
+    for parts in paths:
+        node = root
+        for i, p in enumerate(parts):
+            if i == len(parts) - 1:
+                node[p] = None
+            else:
+                child = node.get(p, {})
+                if child is None:       # an earlier path sets the whole value this one goes into
+                    break
+                node[p] = node = child
+    return root
+
+
+def _kept(validated: Any, raw: Any) -> Any:
+    """What stands for an untouched value: the validated model instance (or list of instances, or mesh
+    array), which validation takes as it is; the raw JSON value otherwise (a number, a short list)."""
+    if isinstance(validated, (BaseModel, np.ndarray)):
+        return validated
+    if isinstance(validated, (list, tuple)) and validated and all(isinstance(v, BaseModel) for v in validated):
+        return list(validated)
+    return raw
+
+
+def _merge(validated: Any, raw: Any, trie: Optional[dict]) -> Any:
+    if trie is None:
+        return raw
+    if isinstance(validated, BaseModel) and isinstance(raw, dict):
+        fields = type(validated).model_fields       # a key that is no field is left for validation to refuse
+        return {k: v if k not in fields else _merge(getattr(validated, k), v, trie[k]) if k in trie else
+                _kept(getattr(validated, k), v) for k, v in raw.items()}
+    if isinstance(validated, (list, tuple)) and isinstance(raw, list) and len(raw) == len(validated):
+        return [_merge(validated[i], v, trie[i]) if i in trie else _kept(validated[i], v) for i, v in enumerate(raw)]
+    return raw
+
+
+def frame_input(base: Any, frame: dict, paths: Sequence[Sequence[Union[str, int]]]) -> dict:
+    """The dict a frame's scene validates from: `frame` (`frame_scene`'s dict) with every value off the
+    touched `paths` replaced by `base`'s validated value (base: the scene validated from the dict the
+    frames were made of). Objects and lists on a path are rebuilt, so their own validators run again;
+    the rest is reused as validated."""
+    return _merge(base, frame, _trie(paths))
 
 
 # ---------- the animated image ----------

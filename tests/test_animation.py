@@ -7,6 +7,9 @@ import numpy as np
 import pytest
 from PIL import Image, ImageSequence
 
+from app.animation_models import AnimationRequest
+from app.routes.animation import plan_frames
+from renderer.admission import validate
 from renderer.animation import TrackError, check_keys, frame_scene, frame_times, interpolate, orbit, set_path
 
 pytestmark = pytest.mark.gl
@@ -199,21 +202,136 @@ def test_an_encode_over_the_time_limit_is_422_naming_the_compression(client):
     assert renderer_stats(client)["frames"] == before
 
 
+def _grid_mesh(n: int, uvs: bool = False) -> dict:
+    """An n×n-vertex inline grid mesh."""
+    mesh = {"shape": "mesh", "vertices": [[i / n, j / n, 0.0] for i in range(n) for j in range(n)],
+            "faces": [[i * n + j, i * n + j + 1, (i + 1) * n + j] for i in range(n - 1) for j in range(n - 1)]}
+    if uvs:
+        mesh["uvs"] = [[i / n, j / n] for i in range(n) for j in range(n)]
+    return mesh
+
+
 def test_frames_priced_past_the_validation_limit_are_422_before_their_validation():
     from fastapi.testclient import TestClient
 
     from app.main import create_app
     from app.settings import Settings
 
-    n = 120                                     # a 14,400-vertex inline mesh: tens of milliseconds to validate
-    mesh = {"shape": "mesh", "vertices": [[i / n, j / n, 0.0] for i in range(n) for j in range(n)],
-            "faces": [[i * n + j, i * n + j + 1, (i + 1) * n + j] for i in range(n - 1) for j in range(n - 1)]}
+    # A track on a 14,400-vertex inline mesh's vertices: that list validates again every frame (tens of
+    # milliseconds), and the first frame's time prices the other 239.
+    track = {"path": "objects.0.vertices.0", "keys": [[0, [0, 0, 0]], [1, [0, 0, 0.1]]]}
     with TestClient(create_app(Settings(validation_timeout_s=2.0))) as c:
-        r = animate(c, {"scene": {"width": 16, "height": 16, "objects": [mesh]}, "frames": 240,
-                        "turntable": {"degrees": 90}}, 422)
+        r = animate(c, {"scene": {"width": 16, "height": 16, "objects": [_grid_mesh(120)]}, "frames": 240,
+                        "tracks": [track]}, 422)
         (err,) = r.json()["detail"]
         assert err["loc"] == ["body", "frames"] and err["type"] == "validation_cost"
+        assert "first frame" in err["msg"]
         assert renderer_stats(c)["frames"] == 0
+
+
+def _image_texture(side: int) -> dict:
+    rng = np.random.default_rng(3)
+    buf = io.BytesIO()
+    Image.fromarray(rng.integers(0, 256, (side, side, 3), dtype=np.uint8)).save(buf, format="PNG")
+    import base64
+    return {"image": "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()}
+
+
+def _plan(body: dict) -> tuple[list, AnimationRequest]:
+    req = validate(body, AnimationRequest)
+    return plan_frames(req, 1e9, 1e9), req
+
+
+def test_untouched_inline_mesh_and_texture_are_parsed_and_decoded_once_over_30_frames(monkeypatch):
+    import renderer.scene.images as images
+    import renderer.scene.objects as objects
+
+    counts = {"decode": 0, "mesh": 0}
+    decode, checked = images.EncodedImage.decode, objects._checked_arrays
+
+    def counting_decode(self):
+        counts["decode"] += 1
+        return decode(self)
+
+    def counting_arrays(*a):
+        counts["mesh"] += 1
+        return checked(*a)
+
+    monkeypatch.setattr(images.EncodedImage, "decode", counting_decode)
+    monkeypatch.setattr(objects, "_checked_arrays", counting_arrays)
+    mesh = {**_grid_mesh(100, uvs=True), "texture": _image_texture(256)}
+    body = {"scene": {"width": 32, "height": 32, "objects": [mesh, {"shape": "sphere"}]}, "frames": 30,
+            "turntable": {"degrees": 90},
+            "tracks": [{"path": "objects.1.material.color", "keys": [[0, [1, 0, 0]], [1, [0, 0, 1]]]},
+                       {"path": "ambient", "keys": [[0, 0.1], [1, 0.4]]}]}
+    scenes, req = _plan(body)
+    assert counts == {"decode": 1, "mesh": 1}           # the body's validation; no frame's
+    assert len(scenes) == 30
+    assert all(s.objects[0] is req.scene.objects[0] for s in scenes)
+    assert scenes[-1].objects[1].material.color == (0.0, 0.0, 1.0) and scenes[-1].ambient == (0.4, 0.4, 0.4)
+
+
+def _per_frame_s(big: dict) -> tuple[float, float]:
+    """(a whole validation of a scene holding `big`, the mean time of 30 frames of it over a turntable and
+    a track on another object)."""
+    import time
+
+    from renderer.admission import validate
+    from renderer.scene import Scene
+
+    scene = {"width": 16, "height": 16, "objects": [big, {"shape": "torus"}]}
+    t0 = time.perf_counter()
+    validate(scene, Scene)
+    whole = time.perf_counter() - t0
+    body = {"scene": scene, "frames": 30, "turntable": {"degrees": 90},
+            "tracks": [{"path": "objects.1.material.shininess", "keys": [[0, 4], [1, 60]]}]}
+    req = validate(body, AnimationRequest)
+    t0 = time.perf_counter()
+    plan_frames(req, 1e9, 1e9)
+    return whole, (time.perf_counter() - t0) / 30
+
+
+def test_per_frame_validation_time_does_not_scale_with_an_untouched_inline_texture():
+    small_whole, small_frame = _per_frame_s({"shape": "sphere", "texture": _image_texture(8)})
+    large_whole, large_frame = _per_frame_s({"shape": "sphere", "texture": _image_texture(1024)})
+    assert large_whole > 20 * small_whole
+    assert large_frame < large_whole / 10 and large_frame < 3 * small_frame + 1e-3, \
+        (small_whole, small_frame, large_whole, large_frame)
+
+
+def test_per_frame_validation_time_does_not_scale_with_an_untouched_inline_mesh():
+    # The frames' price (renderer/cost.py) still takes the mesh's bounds each frame (a numpy pass over
+    # its vertices, twice: admission and the frames' sum); the Python parse of its lists is once.
+    small_whole, small_frame = _per_frame_s(_grid_mesh(8))
+    large_whole, large_frame = _per_frame_s(_grid_mesh(160))       # 25,600 vertices
+    assert large_whole > 20 * small_whole
+    assert large_frame - small_frame < (large_whole - small_whole) / 3, \
+        (small_whole, small_frame, large_whole, large_frame)
+
+
+@pytest.mark.parametrize("extra", [
+    {"turntable": {"degrees": 120}},
+    {"tracks": [{"path": "objects.0.material.color.1", "keys": [[0, 0.1], [1, 0.9]]},
+                {"path": "objects.2.transform.translate", "keys": [[0, [0, 0, 0]], [1, [1, 1, 0]]]}]},
+    {"tracks": [{"path": "lights.0.position", "keys": [[0, [3, 4, 3]], [1, [-3, 4, 3]]]},
+                {"path": "camera.fov", "keys": [[0, 30], [1, 60]]}], "turntable": {"degrees": -45}},
+    {"tracks": [{"path": "objects.2.texture.repeat", "keys": [[0, [1, 1]], [1, [3, 2]]]},
+                {"path": "objects.2.material.diffuse", "keys": [[0, 0.2], [1, 0.9]]}]},
+])
+def test_frames_built_from_the_validated_scene_equal_frames_validated_whole(extra):
+    from app.body import validate_scene
+
+    scene = {**SCENE, "objects": [*SCENE["objects"], {**_grid_mesh(6, uvs=True), "texture": _image_texture(8)}]}
+    body = {"scene": scene, "frames": 4, **extra}
+    scenes, req = _plan(body)
+    tracks = [(tr.path, tr.keys) for tr in req.tracks]
+    degrees = req.turntable.degrees if req.turntable else None
+    for s, t in zip(scenes, frame_times(4)):
+        whole = validate_scene(frame_scene(scene, tracks, degrees, t))
+        assert s.model_dump_json() == whole.model_dump_json()
+        assert [o.texture.digest for o in s.objects if o.texture] == [o.texture.digest for o in whole.objects
+                                                                       if o.texture]
+        assert s.objects[2].digest == whole.objects[2].digest
 
 
 @pytest.mark.parametrize("path,part", [("objects.0.material.shinyness", "path"),

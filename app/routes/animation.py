@@ -6,8 +6,9 @@ The request path, each step before the work it bounds:
    process for a large body), as /render's is;
 2. frames and frames × pixels against `max_animation_frames` and `max_animation_pixels` (422 naming
    the setting);
-3. every frame's scene is made (renderer/animation.py) and validated as a scene (priced first at the
-   body's own validation time per frame, against `validation_timeout_s`), and the frames' estimated
+3. every frame's scene is made (renderer/animation.py) and validated as a scene, what no track touches
+   reused from the body's validated scene (the first frame's validation time prices the others against
+   `validation_timeout_s`), and the frames' estimated
    render cost summed (renderer/cost.py: each frame priced as /render prices it) against
    `max_render_cost_s`, in a thread: a track that makes a frame invalid is a 422 naming the track and
    the frame;
@@ -29,8 +30,8 @@ import numpy as np
 from fastapi import APIRouter, FastAPI, HTTPException, Request, Response
 from fastapi.exceptions import RequestValidationError
 
-from renderer.animation import (MIME, TrackError, encode_animation, encode_cost_s, frame_scene, frame_times,
-                                path_parts)
+from renderer.animation import (MIME, TrackError, encode_animation, encode_cost_s, frame_input, frame_scene,
+                                frame_times, path_parts, touched_paths)
 from renderer.cost import estimate
 from renderer.scene import Scene
 
@@ -163,11 +164,30 @@ def _frame_errors(errors: list[dict], req: AnimationRequest, i: int, t: float) -
     return out
 
 
-def plan_frames(req: AnimationRequest, max_cost_s: float) -> list[Scene]:
-    """Every frame's scene, validated, and their summed estimated cost under `max_cost_s` (a thread's work:
-    it validates and prices N scenes). RequestValidationError (422) otherwise."""
+def _validate_frame(data: dict, built: dict, req: AnimationRequest, i: int, t: float) -> Scene:
+    """The frame's scene from `built` (frame_input's dict); 422 at the track when it is invalid, the errors
+    those of the frame's plain dict (quoted from what the client's tracks made)."""
+    try:
+        return validate_scene(built)
+    except RequestValidationError as exc:
+        errors = list(exc.errors())
+    try:
+        validate_scene(data)
+    except RequestValidationError as exc:
+        errors = list(exc.errors())
+    raise RequestValidationError(_frame_errors(errors, req, i, t)) from None
+
+
+def plan_frames(req: AnimationRequest, max_cost_s: float, time_limit_s: float) -> list[Scene]:
+    """Every frame's scene, validated, and their summed estimated cost under `max_cost_s` (a thread's work).
+
+    Each frame validates from renderer/animation.py's `frame_input`: what no track touches is the body's
+    validated scene, reused; the scene's own checks (limits, price) run for every frame. The first frame's
+    validation time prices each of the others against `time_limit_s` before they are made.
+    RequestValidationError (422) otherwise."""
     tracks = [(tr.path, tr.keys) for tr in req.tracks]
     degrees = req.turntable.degrees if req.turntable is not None else None
+    paths = touched_paths(tracks, degrees)
     size = (req.scene.width, req.scene.height)
     scenes, total, costliest = [], 0.0, (0.0, 0)
     for i, t in enumerate(frame_times(req.frames)):
@@ -175,10 +195,16 @@ def plan_frames(req: AnimationRequest, max_cost_s: float) -> list[Scene]:
             data = frame_scene(req.raw_scene, tracks, degrees, t)
         except TrackError as exc:
             raise _refuse(f"track_{exc.part}", ("tracks", exc.track, exc.part), f"track {exc.track}: {exc}") from None
-        try:
-            scene = validate_scene(data)
-        except RequestValidationError as exc:
-            raise RequestValidationError(_frame_errors(list(exc.errors()), req, i, t)) from None
+        t0 = time.perf_counter()
+        scene = _validate_frame(data, frame_input(req.scene, data, paths), req, i, t)
+        if i == 0:
+            each_s = time.perf_counter() - t0
+            if each_s * req.frames > time_limit_s:
+                raise _refuse("validation_cost", ("frames",),
+                              f"validating {req.frames} frames of this scene takes about {each_s * req.frames:.3g} s "
+                              f"({each_s * 1e3:.0f} ms each, as the first frame took: the objects the tracks "
+                              f"change validate again every frame), over the limit of {time_limit_s:g} s: fewer "
+                              "frames, or tracks on objects with smaller inline arrays", limit_s=time_limit_s)
         if (scene.width, scene.height) != size:
             raise _refuse("animation_size", ("tracks",),
                           f"frame {i} (time {t:g}) is {scene.width}×{scene.height}: every frame keeps the scene's "
@@ -223,19 +249,14 @@ async def render_animation(request: Request, service: RenderDep, settings: Setti
     req: AnimationRequest = v.request
     check_frame_limits(req, settings)
     check_encode_cost(req, settings)
-    # Each frame's scene is validated as the body's was: priced at the body's own validation time.
-    if v.ms * req.frames / 1e3 > settings.validation_timeout_s:
-        raise _refuse("validation_cost", ("frames",),
-                      f"validating {req.frames} frames of this scene takes about {v.ms * req.frames / 1e3:.3g} s "
-                      f"({v.ms:.0f} ms each, as the body took), over the limit of {settings.validation_timeout_s:g} s: "
-                      "fewer frames, or a scene with smaller inline arrays", limit_s=settings.validation_timeout_s)
     t0 = time.perf_counter()
     try:
-        scenes = await asyncio.wait_for(asyncio.to_thread(plan_frames, req, settings.max_render_cost_s),
+        scenes = await asyncio.wait_for(asyncio.to_thread(plan_frames, req, settings.max_render_cost_s,
+                                                          settings.validation_timeout_s),
                                         settings.validation_timeout_s)
     except TimeoutError:
         # A thread cannot be stopped; it finishes on its own (N validations of a scene the body's bounds
-        # bound), the client is not kept waiting for it.
+        # bound, priced by the first), the client is not kept waiting for it.
         raise HTTPException(504, f"validating the frames passed the time limit of "
                                  f"{settings.validation_timeout_s:g} s") from None
     frames_ms = (time.perf_counter() - t0) * 1e3
