@@ -28,6 +28,11 @@ STAGE_SECONDS = Histogram("shaded_render_stage_seconds", "Time of each render st
 QUEUE_DEPTH = Gauge("shaded_render_queue_depth", "Renders waiting in the queue.", multiprocess_mode="livesum")
 QUEUE_REJECTED = Counter("shaded_render_queue_rejected_total", "Renders refused with 503 because the queue was full.")
 RENDER_TIMEOUTS = Counter("shaded_render_timeouts_total", "Renders answered 504 for passing their time limit.")
+RENDERS_DROPPED = Counter("shaded_renders_dropped_total", "Queued renders dropped before they started, never run: "
+                          "the client disconnected (client_gone), the request was cancelled (cancelled), or "
+                          "the time limit passed while it waited (timeout).", ["reason"])
+for _reason in ("client_gone", "cancelled", "timeout"):     # each reason on /metrics from the start, at 0
+    RENDERS_DROPPED.labels(_reason)
 RENDER_FAILURES = Counter("shaded_render_failures_total", "Renders that failed inside the renderer (503).")
 CACHE_EVENTS = Counter("shaded_cache_events_total", "Renderer cache lookups and evictions.", ["cache", "event"])
 CACHE_SIZE = Gauge("shaded_cache_entries", "Entries held by a renderer cache.", ["cache"], multiprocess_mode="livesum")

@@ -3,13 +3,20 @@
 The render thread and its watchdog are `renderer.supervisor.RenderSupervisor`;
 this wrapper adds the per-render time limit and turns the renderer's outcomes
 into the exceptions the routes map to HTTP. The encode stage is app/encoder.py.
+
+A job still waiting in the queue when nobody wants it any more is dropped: it
+never runs (the render thread skips a cancelled future) and its slot is free
+at once. That is so when the client has gone (`gone` returns: the route's
+watcher saw the connection close), when the awaiting task is cancelled, and
+when the time limit passes before the job started; each is counted on
+`shaded_renders_dropped_total{reason}`.
 """
 from __future__ import annotations
 
 import asyncio
 import logging
 import time
-from typing import Callable, Optional
+from typing import Awaitable, Callable, Optional
 
 from renderer.gpu.context import DeviceInfo
 from renderer.pipeline import Frame, Renderer
@@ -21,13 +28,25 @@ from . import metrics
 from .priority import lower_rasteriser_threads
 from .recycle import recycle_worker, supervised
 
-__all__ = ["RenderQueue", "QueueFull", "RenderTimeout", "RenderThreadStopped", "RenderFailed"]
+__all__ = ["RenderQueue", "QueueFull", "RenderTimeout", "RenderThreadStopped", "RenderFailed", "ClientGone"]
 
 log = logging.getLogger("shaded.render")
 
 
 class RenderTimeout(RuntimeError):
-    """A render passed its time limit."""
+    """A render passed its time limit: `queue_ms` waited, `dropped` when it had not started (so never ran)."""
+
+    def __init__(self, msg: str, queue_ms: float, dropped: bool):
+        super().__init__(msg)
+        self.queue_ms, self.dropped = queue_ms, dropped
+
+
+class ClientGone(RuntimeError):
+    """The client disconnected while its render was still queued: the render was dropped after `queue_ms`."""
+
+    def __init__(self, queue_ms: float):
+        super().__init__("the client disconnected before its render started; the render was dropped")
+        self.queue_ms = queue_ms
 
 
 class RenderFailed(RuntimeError):
@@ -66,24 +85,62 @@ class RenderQueue:
         level = logging.INFO if kind in ("recovered", "recycled", "released") else logging.ERROR
         log.log(level, f"render thread {kind}: {detail}", extra={"event": kind})
 
-    async def call(self, fn, timeout_s: Optional[float] = None):
-        """Run fn(renderer) on the render thread and await its result."""
+    async def call(self, fn, timeout_s: Optional[float] = None,
+                   gone: Optional[Callable[[], Awaitable[object]]] = None):
+        """Run fn(renderer) on the render thread and await its result.
+
+        `gone`, when given, is a coroutine function that returns once the
+        client has disconnected: if it does while the job is still queued,
+        the job is dropped and ClientGone raised (a job that has started is
+        awaited as usual: a render cannot be stopped midway).
+        """
         limit = timeout_s or self.timeout_s
+        t0 = time.perf_counter()
         fut = self.supervisor.call(fn)
         metrics.QUEUE_DEPTH.set(self.supervisor.depth)
+        result = asyncio.wrap_future(fut)
+        watcher = asyncio.ensure_future(gone()) if gone is not None else None
         try:
-            return await asyncio.wait_for(asyncio.wrap_future(fut), limit)
-        except asyncio.TimeoutError:
-            fut.cancel()
-            raise RenderTimeout(f"the render passed its time limit of {limit:g} s") from None
+            waiting = {result} if watcher is None else {result, watcher}
+            done, _ = await asyncio.wait(waiting, timeout=limit, return_when=asyncio.FIRST_COMPLETED)
+            if watcher is not None and watcher in done and result not in done:
+                if self._drop(fut, "client_gone"):
+                    raise ClientGone(self._since(t0))
+                # Started already: its frame is wanted by nobody but is awaited, within the limit.
+                left = max(limit - self._since(t0) / 1e3, 0.0)
+                done, _ = await asyncio.wait({result}, timeout=left)
+            if result in done:
+                return result.result()
+            dropped = self._drop(fut, "timeout")
+            raise RenderTimeout(f"the render passed its time limit of {limit:g} s", self._since(t0), dropped)
+        except asyncio.CancelledError:
+            self._drop(fut, "cancelled")
+            raise
         finally:
+            if watcher is not None:
+                watcher.cancel()
+            result.cancel()     # nothing awaits it any more (a job still running ends unheard)
             self.publish_metrics()
 
-    async def render(self, scene: Scene, timeout_s: Optional[float] = None):
-        return await self._render(lambda r: r.render(scene), timeout_s)
+    @staticmethod
+    def _since(t0: float) -> float:
+        return (time.perf_counter() - t0) * 1e3
+
+    @staticmethod
+    def _drop(fut, reason: str) -> bool:
+        """Cancel the job if it has not started; True (and counted) when it is dropped so."""
+        if fut.cancel():
+            metrics.RENDERS_DROPPED.labels(reason).inc()
+            return True
+        return False
+
+    async def render(self, scene: Scene, timeout_s: Optional[float] = None,
+                     gone: Optional[Callable[[], Awaitable[object]]] = None) -> Frame:
+        return await self._render(lambda r: r.render(scene), timeout_s, gone)
 
     async def render_encoded(self, scene: Scene, encode: Callable[[Frame], bytes],
-                             timeout_s: Optional[float] = None) -> tuple[Frame, bytes, float]:
+                             timeout_s: Optional[float] = None,
+                             gone: Optional[Callable[[], Awaitable[object]]] = None) -> tuple[Frame, bytes, float]:
         """Render, then encode on the render thread in the same job: (frame, body, encode ms).
 
         For small frames and fast encoders this is cheaper than a second
@@ -94,12 +151,12 @@ class RenderQueue:
             t0 = time.perf_counter()
             body = encode(frame)
             return frame, body, (time.perf_counter() - t0) * 1e3
-        return await self._render(job, timeout_s)
+        return await self._render(job, timeout_s, gone)
 
-    async def _render(self, fn, timeout_s: Optional[float]):
+    async def _render(self, fn, timeout_s: Optional[float], gone):
         try:
-            return await self.call(fn, timeout_s)
-        except (QueueFull, RenderThreadStopped, RenderTimeout):
+            return await self.call(fn, timeout_s, gone)
+        except (QueueFull, RenderThreadStopped, RenderTimeout, ClientGone):
             raise
         except Exception as exc:  # a fault of the renderer, logged in full and answered 503
             log.exception("render failed")

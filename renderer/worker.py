@@ -2,7 +2,8 @@
 
 Callers submit scenes and get `concurrent.futures.Future`s back; the queue
 is bounded, and `submit` raises `QueueFull` instead of waiting when it is
-full. Nothing here knows about HTTP.
+full. A future cancelled while its job waits drops the job: it leaves the
+queue at once and never runs. Nothing here knows about HTTP.
 
 A thread reports its own health for the watchdog (`renderer.supervisor`):
 `busy_for()` says how long the current job has run (a hang), `broken` names
@@ -163,11 +164,26 @@ class RenderThread:
         if self._closed is not None or not self._thread.is_alive():
             raise RenderThreadStopped(self._closed or "the render thread is not running")
         fut: concurrent.futures.Future = concurrent.futures.Future()
+        job = (fn, fut)
         try:
-            self._queue.put_nowait((fn, fut))
+            self._queue.put_nowait(job)
         except queue.Full:
             raise QueueFull(f"the render queue is full ({self._queue.maxsize} waiting)") from None
+        fut.add_done_callback(lambda f: f.cancelled() and self._forget(job))
         return fut
+
+    def _forget(self, job) -> None:
+        """Take a cancelled job out of the queue, so that its slot is free before the thread reaches it.
+
+        (The thread would skip it anyway: `set_running_or_notify_cancel` is False for it.)
+        """
+        q = self._queue
+        with q.mutex:
+            try:
+                q.queue.remove(job)
+            except ValueError:
+                return      # taken by the thread already, which skips it
+            q.not_full.notify()
 
     def submit(self, scene: Scene) -> "concurrent.futures.Future[Frame]":
         return self.call(lambda r: r.render(scene))

@@ -24,7 +24,7 @@ from renderer.reference.shadows import casting_lights
 from renderer.scene import Output, Scene
 
 from ..deps import RenderDep, SettingsDep
-from ..openapi_responses import BODY_RESPONSES, SCENE_BODY
+from ..openapi_responses import BODY_RESPONSES, CLIENT_GONE_RESPONSE, SCENE_BODY
 from ..scene_request import validated_request
 
 router = APIRouter(tags=["render"])
@@ -44,7 +44,7 @@ def _shadow_layer_scene(scene: Scene) -> Scene:
 
 
 @router.post("/render/compare", openapi_extra=SCENE_BODY, summary="Compare the GPU render with the exact reference",
-             responses={**BODY_RESPONSES,
+             responses={**BODY_RESPONSES, **CLIENT_GONE_RESPONSE,
                         422: {"description": "Invalid scene, too big for the reference renderer, or priced past "
                                              "its time limit once its meshes' hierarchies are built."},
                         503: {"description": "A queue is full, or the reference passed its time limit."},
@@ -66,10 +66,10 @@ async def render_compare(request: Request, service: RenderDep, settings: Setting
         return await refs.run("compare a smaller scene", ("body",), render_reference, scene, k, deadline)
 
     async def gpu():
-        frame = (await service.render(scene)).frame
+        frame = (await service.render(scene, request=request)).frame
         shadow = None
         if casting_lights(scene) and scene.objects:
-            shadow = (await service.render(_shadow_layer_scene(scene))).frame.pixels
+            shadow = (await service.render(_shadow_layer_scene(scene), request=request)).frame.pixels
         return frame, shadow
 
     (frame, shadow), ref = await asyncio.gather(gpu(), reference())

@@ -16,7 +16,7 @@ from fastapi import APIRouter, Request
 from renderer.reference.probe import probe
 
 from ..deps import RenderDep, SettingsDep
-from ..openapi_responses import BODY_RESPONSES
+from ..openapi_responses import BODY_RESPONSES, CLIENT_GONE_RESPONSE
 from ..probe_models import GPU_TOLERANCE, ProbeRequest, ProbeResponse
 from ..scene_request import validated_request
 
@@ -38,7 +38,7 @@ _PROBE_BODY = {
 
 @router.post("/render/probe", openapi_extra=_PROBE_BODY, response_model=ProbeResponse,
              response_model_exclude_unset=True, summary="Explain pixels: the lighting equation's terms there",
-             responses={**BODY_RESPONSES,
+             responses={**BODY_RESPONSES, **CLIENT_GONE_RESPONSE,
                         422: {"description": "Invalid scene, more than 64 pixels, a pixel outside the image, a layer "
                                              "that is not the lighting equation, or too big for the reference."},
                         503: {"description": "A queue is full, or the reference passed its time limit."},
@@ -53,7 +53,7 @@ async def render_probe(request: Request, service: RenderDep, settings: SettingsD
     deadline = time.monotonic() + settings.reference_timeout_s
 
     async def gpu():
-        return (await service.render(scene)).frame.pixels
+        return (await service.render(scene, request=request)).frame.pixels
 
     image, answers = await asyncio.gather(
         gpu(), service.references.run("probe a smaller scene", ("body", "scene"), probe, scene, req.pixels, deadline))

@@ -11,7 +11,7 @@ from .. import metrics
 from ..deps import RenderDep, SettingsDep
 from ..encoder import EncodeFailed, EncoderBusy, EncodeTimeout, EncodeTooSlow
 from ..http_errors import server_timing, unavailable
-from ..openapi_responses import SCENE_BODY
+from ..openapi_responses import CLIENT_GONE_RESPONSE, SCENE_BODY
 from ..result_cache import CachedImage, etag_matches
 from ..scene_request import validated_request
 
@@ -32,6 +32,7 @@ _IMAGE_RESPONSES = {
     503: {"description": "The render queue, the encoder queue, the validation workers or the server's budget of "
                          "request bodies is full, the renderer is restarting, or a worker failed; see `Retry-After`.",
           "headers": _RETRY_AFTER},
+    **CLIENT_GONE_RESPONSE,
     504: {"description": "The validation, the render or the encode passed its time limit."},
 }
 
@@ -79,7 +80,7 @@ async def render(request: Request, service: RenderDep, settings: SettingsDep) ->
                    "ETag": etag, "X-Cache": "hit"}
         return Response(content=hit.body, media_type=hit.media_type, headers=headers)
     if encodes_inline(scene):
-        done = await service.render(scene, lambda f: encode_image(f.pixels, scene.output))
+        done = await service.render(scene, lambda f: encode_image(f.pixels, scene.output), request)
         body, encode_ms = done.body, done.encode_ms
     else:
         encoder = service.encoder
@@ -91,7 +92,7 @@ async def render(request: Request, service: RenderDep, settings: SettingsDep) ->
             metrics.REJECTED.labels("encoder").inc()
             raise unavailable(exc, exc.retry_after_s) from None
         try:
-            done = await service.render(scene)
+            done = await service.render(scene, request=request)
             body, encode_ms = await encoder.run(ticket, done.frame.pixels, scene.output)
         except EncodeTimeout as exc:
             raise HTTPException(504, str(exc)) from None
