@@ -104,9 +104,12 @@ class RenderQueue:
             waiting = {result} if watcher is None else {result, watcher}
             done, _ = await asyncio.wait(waiting, timeout=limit, return_when=asyncio.FIRST_COMPLETED)
             if watcher is not None and watcher in done and result not in done:
-                if self._drop(fut, "client_gone"):
+                failed = watcher.exception()
+                if failed is not None:      # the connection's state is unknown: the job is kept
+                    log.error(f"the client's connection could not be watched: {failed!r}")
+                elif self._drop(fut, "client_gone"):
                     raise ClientGone(self._since(t0))
-                # Started already: its frame is wanted by nobody but is awaited, within the limit.
+                # Started already (its frame is wanted by nobody), or kept: awaited within the limit.
                 left = max(limit - self._since(t0) / 1e3, 0.0)
                 done, _ = await asyncio.wait({result}, timeout=left)
             if result in done:

@@ -138,6 +138,10 @@ def test_the_queue_drops_a_waiting_job_whose_client_is_gone_and_runs_the_next():
             scene = Scene.model_validate(SMALL)
             frame = await queue.render(scene, gone=asyncio.Event().wait)    # a client that stays
             assert frame.pixels.shape == (16, 16, 3)
+
+            async def unwatchable():
+                raise RuntimeError("the connection cannot be read")
+            assert (await queue.render(scene, gone=unwatchable)).pixels.shape == (16, 16, 3)    # kept, logged
             assert ran == []
             with pytest.raises(RenderTimeout) as late:                     # running, not dropped
                 await queue.call(lambda r: time.sleep(0.5), timeout_s=0.1)
