@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any, Literal, Optional
 
-from pydantic import BaseModel, Field, StrictInt, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, field_validator, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError, ValidationError
 
 from renderer.reference.probe import EXPLAINED_LAYERS
@@ -24,6 +24,9 @@ GPU_TOLERANCE = 8
 
 class ProbeRequest(StrictModel):
     """A scene and the pixels to explain."""
+
+    # The layers it explains, in its schema for clients (the playground reads them from /openapi.json).
+    model_config = ConfigDict(json_schema_extra={"x-explained-layers": list(EXPLAINED_LAYERS)})
 
     scene: Scene = Field(description="The scene, as POST /render takes it.")
     pixels: list[tuple[StrictInt, StrictInt]] = Field(

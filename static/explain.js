@@ -4,7 +4,7 @@
 // with those numbers, per light with its shadow state, then the sum, the clamped and encoded value
 // and the GPU's value. A second pixel (shift+click, or the "compare" switch) gets a second column.
 import { el } from "./dom.js";
-import { SCENE } from "./fields.js";
+import { OUTPUT, SCENE } from "./fields.js";
 import {
   attenuationText, fieldDefault, trivialAttenuation, globalAmbient, lightValues, lineOf, num, q, rgb, specDot, sym,
 } from "./equation.js";
@@ -15,6 +15,18 @@ const CROSS_STEP = 1, CROSS_BIG_STEP = 10;   // crosshair moves, in image pixels
 
 const sizeOf = (scene) => [Number(scene.width) || fieldDefault(SCENE, "width"), Number(scene.height) || fieldDefault(SCENE, "height")];
 const visState = (v) => (v === 1 ? "lit" : v === 0 ? "in shadow" : `partly lit (visibility ${num(v)})`);
+// The layers the probe explains, as the service describes its probe (/openapi.json: the request
+// schema's x-explained-layers), read once, at the first explanation: the page keeps no copy of the
+// list. null when the description cannot be read (the probe is then asked, and answers for itself).
+let explainedLayers = null;
+export function explained() {
+  explainedLayers ||= fetch("/openapi.json")
+    .then((r) => (r.ok ? r.json() : null))
+    .then((doc) => doc?.paths?.["/render/probe"]?.post?.requestBody?.content?.["application/json"]?.schema?.["x-explained-layers"] ?? null)
+    .catch(() => null);
+  return explainedLayers;
+}
+
 const mulT = (tex) => (tex && tex.mode === "modulate" ? [" ⊙ ", sym("T")] : []);
 
 export class Explainer {
@@ -127,6 +139,14 @@ export class Explainer {
       this.out.removeAttribute("aria-busy");
       this.out.replaceChildren(...children);
     };
+    const layer = scene.output?.layer ?? fieldDefault(OUTPUT, "layer");
+    const layers = await explained();
+    if (this.ctl !== ctl || ctl.signal.aborted) return;
+    if (layers && !layers.includes(layer)) {   // the probe would refuse it (422): say so, ask nothing
+      done("layer", el("p", { class: "note" }, `The probe explains the lighting layers (${layers.join(", ")}), not ${layer}: `
+        + "switch output.layer to explain a pixel."));
+      return;
+    }
     let r;
     try {
       r = await fetch("/render/probe", { method: "POST", headers: { "Content-Type": "application/json" },

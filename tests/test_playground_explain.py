@@ -324,3 +324,30 @@ def test_gouraud_flat_and_a_texture_say_where_the_equation_was_evaluated(server,
     shot(page, "explain-flat-texture")
     assert problems == [], problems
     page.close()
+
+
+def test_a_layer_the_probe_does_not_explain_is_said_without_a_request(server, browser):
+    from renderer.reference.probe import EXPLAINED_LAYERS
+
+    page, problems = open_playground(browser, server, **DESKTOP)
+    probes = []
+    page.on("request", lambda r: probes.append(r.url) if r.url.endswith("/render/probe") else None)
+    scene = sent(page)
+    scene["output"] = {**scene.get("output", {}), "layer": "normal"}
+    set_scene(page, scene)
+    click_image(page, 0.47, 0.43)
+    page.wait_for_function("() => document.getElementById('explain-out').dataset.state === 'layer'", timeout=30000)
+    text = page.locator("#explain-out").inner_text()
+    assert f"the lighting layers ({', '.join(EXPLAINED_LAYERS)}), not normal" in text
+    assert "switch output.layer to explain a pixel" in text
+    assert probes == [], "the probe was asked for a layer it refuses"
+    page.locator("#explain").scroll_into_view_if_needed()
+    shot(page, "explain-unexplained-layer")
+    # Back on a lighting layer, the marked pixel is explained for the new scene.
+    scene["output"]["layer"] = "diffuse"
+    set_scene(page, scene)
+    wait_explained(page)
+    assert len(probes) == 1
+    assert "output.layer = diffuse" in page.locator("#explain-out").inner_text()
+    assert problems == [], problems            # no 422 in the console
+    page.close()
