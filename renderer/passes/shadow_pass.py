@@ -67,10 +67,10 @@ class ShadowFrame:
 
 def render(ctx: moderngl.Context, plan: FramePlan, programs: Programs, targets: ShadowTargets,
            max_texture_size: int) -> ShadowFrame | None:
-    """Draw the plan's shadow buffers (or masks); None when no light casts."""
+    """Draw the plan's shadow buffers (or masks); None when no light casts or nothing is drawn."""
     lights = plan.shadowed_lights
-    if not lights:
-        return None
+    if not lights or not plan.batches:
+        return None                      # no light casts, or nothing covers a pixel
     scene, eye = plan.scene, plan.camera.eye
     offset, bias = buffers.bias_params(scene)
     sh = scene.shadows
