@@ -486,9 +486,25 @@ def hostile(family: str | None = None) -> str:
     return "\n\n".join(intro + [body])
 
 
+def modules(_arg: str | None = None) -> str:
+    """Every module of the two packages with its docstring's first paragraph, as a table per package."""
+    import ast
+
+    out = []
+    for pkg in ("app", "renderer"):
+        rows = []
+        for path in sorted((ROOT / pkg).rglob("*.py")):
+            doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8")))
+            if not doc:
+                raise PluginError(f"modules: {path.relative_to(ROOT)} has no docstring")
+            rows.append([f"`{path.relative_to(ROOT).as_posix()}`", _cell(" ".join(doc.strip().split("\n\n")[0].split()))])
+        out.append(_table(["module", "what it holds"], rows))
+    return "\n\n".join(out)
+
+
 GENERATORS: dict[str, Callable[[str | None], str]] = {
     "scene-reference": scene_reference, "settings": settings, "metrics": metrics, "gallery": gallery,
-    "bench": bench, "curves": curves, "report": report, "hostile": hostile,
+    "bench": bench, "curves": curves, "report": report, "hostile": hostile, "modules": modules,
 }
 
 
