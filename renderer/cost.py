@@ -126,6 +126,7 @@ def _object_loc(scene: Scene, i: int) -> tuple:
 
 # The 12 edges of a box, as pairs of `box_corners` indices (corner c has bit 2: x, bit 1: y, bit 0: z).
 _EDGES = np.array([(a, a | bit) for a in range(8) for bit in (1, 2, 4) if not a & bit])
+_EDGE_FROM, _EDGE_TO = _EDGES[:, 0].copy(), _EDGES[:, 1].copy()
 
 
 def projected_coverage(corners: np.ndarray, view_proj: np.ndarray, width: float, height: float) -> np.ndarray:
@@ -140,8 +141,8 @@ def projected_coverage(corners: np.ndarray, view_proj: np.ndarray, width: float,
         return np.zeros(0)
     clip = corners @ view_proj[:, :3].T + view_proj[:, 3]          # (N, 8, 4)
     d = clip[..., 2] + clip[..., 3]                                 # (N, 8) signed distance to the near plane
-    a, b = clip[:, _EDGES[:, 0]], clip[:, _EDGES[:, 1]]             # (N, 12, 4)
-    da, db = d[:, _EDGES[:, 0]], d[:, _EDGES[:, 1]]
+    a, b = clip[:, _EDGE_FROM], clip[:, _EDGE_TO]                   # (N, 12, 4)
+    da, db = d[:, _EDGE_FROM], d[:, _EDGE_TO]
     crosses = (da >= 0) != (db >= 0)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = np.where(crosses, da / np.where(crosses, da - db, 1.0), 0.0)
@@ -151,9 +152,11 @@ def projected_coverage(corners: np.ndarray, view_proj: np.ndarray, width: float,
         w = points[..., 3]
         keep &= w > 0
         ndc = points[..., :2] / np.where(keep, w, 1.0)[..., None]
-    ndc = np.nan_to_num(ndc, nan=0.0, posinf=1.0, neginf=-1.0)
-    lo = np.clip(np.where(keep[..., None], ndc, np.inf).min(axis=1), -1.0, 1.0)
-    hi = np.clip(np.where(keep[..., None], ndc, -np.inf).max(axis=1), -1.0, 1.0)
+    # NaN counts as 0; an infinity needs no replacing, since the bounds are clipped to ±1 below.
+    ndc = np.where(np.isnan(ndc), 0.0, ndc)
+    kept = keep[..., None]
+    lo = np.clip(np.where(kept, ndc, np.inf).min(axis=1), -1.0, 1.0)
+    hi = np.clip(np.where(kept, ndc, -np.inf).max(axis=1), -1.0, 1.0)
     side = np.maximum(hi - lo, 0.0) / 2.0                           # (N, 2)
     frac = side[:, 0] * side[:, 1]
     return np.where(keep.any(axis=1), frac, 0.0) * (width * height)
