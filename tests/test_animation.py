@@ -1,7 +1,9 @@
 """POST /render/animation: frames from tracks and a turntable, one animated image (docs/animation.md)."""
 from __future__ import annotations
 
+import base64
 import io
+import time
 
 import numpy as np
 import pytest
@@ -11,6 +13,7 @@ from app.animation_models import AnimationRequest
 from app.routes.animation import plan_frames
 from renderer.admission import validate
 from renderer.animation import TrackError, check_keys, frame_scene, frame_times, interpolate, orbit, set_path
+from renderer.scene import Scene
 
 pytestmark = pytest.mark.gl
 
@@ -233,7 +236,6 @@ def _image_texture(side: int) -> dict:
     rng = np.random.default_rng(3)
     buf = io.BytesIO()
     Image.fromarray(rng.integers(0, 256, (side, side, 3), dtype=np.uint8)).save(buf, format="PNG")
-    import base64
     return {"image": "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()}
 
 
@@ -274,11 +276,6 @@ def test_untouched_inline_mesh_and_texture_are_parsed_and_decoded_once_over_30_f
 def _per_frame_s(big: dict) -> tuple[float, float]:
     """(a whole validation of a scene holding `big`, the mean time of 30 frames of it over a turntable and
     a track on another object)."""
-    import time
-
-    from renderer.admission import validate
-    from renderer.scene import Scene
-
     scene = {"width": 16, "height": 16, "objects": [big, {"shape": "torus"}]}
     t0 = time.perf_counter()
     validate(scene, Scene)

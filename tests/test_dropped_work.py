@@ -10,10 +10,8 @@ from __future__ import annotations
 
 import asyncio
 import json
-import socket
 import threading
 import time
-import urllib.request
 
 import pytest
 
@@ -21,6 +19,7 @@ from app.render_queue import ClientGone, RenderQueue, RenderTimeout
 from renderer.scene import Scene
 from support.hostile_server import hostile_server, post
 from support.metrics_text import metric
+from support.raw_http import open_post as _open_render, scrape as _metrics
 from support.serving import uvicorn_server, wait_for
 
 pytestmark = pytest.mark.gl
@@ -29,21 +28,6 @@ SLOW = {"width": 2048, "height": 2048, "output": {"samples": 8},
         "objects": [{"shape": "sphere", "segments": 1024, "rings": 512}]}
 SMALL = {"width": 16, "height": 16, "objects": [{"shape": "box"}]}
 QUEUED = 3
-
-
-def _metrics(url: str) -> str:
-    with urllib.request.urlopen(url + "/metrics", timeout=30) as r:
-        return r.read().decode()
-
-
-def _open_render(url: str, path: str, body: dict) -> socket.socket:
-    """A socket that has sent a whole POST and reads nothing yet."""
-    host, port = url.removeprefix("http://").split(":")
-    data = json.dumps(body).encode()
-    s = socket.create_connection((host, int(port)), timeout=30)
-    s.sendall(f"POST {path} HTTP/1.1\r\nHost: {host}\r\nContent-Type: application/json\r\n"
-              f"Content-Length: {len(data)}\r\n\r\n".encode() + data)
-    return s
 
 
 def _busy(url: str) -> tuple[threading.Thread, dict]:

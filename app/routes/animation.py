@@ -16,7 +16,7 @@ The request path, each step before the work it bounds:
    `encode_timeout_s`;
 5. the frames render one render-thread job each, through the render queue (other requests' renders
    take turns between them), with the renderer's caches: only what changes from frame to frame is
-   uploaded;
+   uploaded; a client that disconnects stops them (`render_frames`: 499, the rest dropped);
 6. the frames are written as one animated image in the animation encoder's worker process (its own
    bounded pool, app/workers.py), never on the event loop.
 """
@@ -35,12 +35,14 @@ from renderer.animation import (MIME, TrackError, encode_animation, encode_cost_
 from renderer.cost import estimate
 from renderer.scene import Scene
 
+from .. import metrics
 from ..animation_models import AnimationRequest
 from ..body import validate_scene
 from ..deps import RenderDep, SettingsDep
 from ..http_errors import server_timing, unavailable
-from ..openapi_responses import BODY_RESPONSES
+from ..openapi_responses import BODY_RESPONSES, CLIENT_GONE_RESPONSE
 from ..recycle import supervised
+from ..render_service import CLIENT_GONE, RenderService
 from ..scene_request import validated_request
 from ..workers import PoolBusy, PoolFailed, PoolTimeout, WorkerPool
 
@@ -102,6 +104,7 @@ _RESPONSES = {
     200: {"description": "The animated image, with a `Server-Timing` header.",
           "content": {MIME[f]: _IMAGE for f in ("webp", "apng", "gif")}},
     **BODY_RESPONSES,
+    **CLIENT_GONE_RESPONSE,
     422: {"description": "An invalid request or scene; a track that makes a frame invalid (`loc` names the "
                          "track, `msg` the frame); more frames or frames × pixels than the server's limits; or "
                          "frames whose render or encode is estimated past the time limits."},
@@ -237,6 +240,31 @@ def check_encode_cost(req: AnimationRequest, settings) -> None:
                       estimate_s=round(cost, 3), limit_s=settings.encode_timeout_s)
 
 
+async def render_frames(request: Request, service: RenderService, scenes: list[Scene]) -> list:
+    """The frames' pixels, rendered one job each, while the client stays.
+
+    Each frame's render watches the connection as /render's does (app/render_service.py): a frame still
+    queued when the client goes is dropped, never run. A frame already drawing when it goes is the last:
+    the connection is looked at again before each frame is sent. Either way the frames not rendered are
+    counted dropped (`shaded_renders_dropped_total{reason="client_gone"}`) and the request ends as a 499."""
+    def stopped(i: int, uncounted: int, headers) -> HTTPException:
+        metrics.RENDERS_DROPPED.labels("client_gone").inc(uncounted)
+        return HTTPException(CLIENT_GONE, f"the client disconnected: the animation stopped after {i} of its "
+                                          f"{len(scenes)} frames", headers=headers)
+
+    pixels = []
+    for i, scene in enumerate(scenes):
+        if await request.is_disconnected():
+            raise stopped(i, len(scenes) - i, None)
+        try:
+            pixels.append((await service.render(scene, request=request)).frame.pixels)
+        except HTTPException as exc:
+            if exc.status_code != CLIENT_GONE:
+                raise
+            raise stopped(i, len(scenes) - i - 1, exc.headers) from None     # frame i: dropped and counted
+    return pixels
+
+
 @router.post("/render/animation", openapi_extra=_BODY, responses=_RESPONSES, response_class=Response,
              summary="Render an animation: a scene whose parameters change over its frames")
 async def render_animation(request: Request, service: RenderDep, settings: SettingsDep) -> Response:
@@ -261,9 +289,7 @@ async def render_animation(request: Request, service: RenderDep, settings: Setti
                                  f"{settings.validation_timeout_s:g} s") from None
     frames_ms = (time.perf_counter() - t0) * 1e3
     t0 = time.perf_counter()
-    pixels = []
-    for scene in scenes:
-        pixels.append((await service.render(scene)).frame.pixels)
+    pixels = await render_frames(request, service, scenes)
     render_ms = (time.perf_counter() - t0) * 1e3
     t0 = time.perf_counter()
     stacked = await asyncio.to_thread(np.stack, pixels)
