@@ -19,7 +19,7 @@ const visState = (v) => (v === 1 ? "lit" : v === 0 ? "in shadow" : `partly lit (
 // schema's x-explained-layers), read once, at the first explanation: the page keeps no copy of the
 // list. null when the description cannot be read (the probe is then asked, and answers for itself).
 let explainedLayers = null;
-export function explained() {
+function explained() {
   explainedLayers ||= fetch("/openapi.json")
     .then((r) => (r.ok ? r.json() : null))
     .then((doc) => doc?.paths?.["/render/probe"]?.post?.requestBody?.content?.["application/json"]?.schema?.["x-explained-layers"] ?? null)

@@ -200,6 +200,8 @@ def plan_frames(req: AnimationRequest, max_cost_s: float, time_limit_s: float) -
             raise _refuse(f"track_{exc.part}", ("tracks", exc.track, exc.part), f"track {exc.track}: {exc}") from None
         t0 = time.perf_counter()
         scene = _validate_frame(data, frame_input(req.scene, data, paths), req, i, t)
+        # The first frame is bounded by the body's own validation (what it validates again is a part of
+        # the body, its values numbers the tracks set); every frame after it validates the same parts.
         if i == 0:
             each_s = time.perf_counter() - t0
             if each_s * req.frames > time_limit_s:
