@@ -154,7 +154,20 @@ def test_line_markers_name_the_chunk():
     from renderer.gpu.shader_source import LINE_STRIDE, explain_compile_error
     i = files.index("chunks/common.glsl")
     assert f"#line {i * LINE_STRIDE + 1} {i}" in src
-    assert explain_compile_error(f"0:{i * LINE_STRIDE + 7}(3): error: x", files).startswith("chunks/common.glsl:7(")
+    assert explain_compile_error(f"0:{i * LINE_STRIDE + 7}(3): error: x", dict(enumerate(files))).startswith(
+        "chunks/common.glsl:7(")
+
+
+def test_a_compile_error_names_its_chunk_in_either_stage():
+    from renderer.gpu.shader_source import LINE_STRIDE, compose, explain_compile_error
+    _, vfiles = compose("main.vert", {}, "vertex")
+    _, ffiles = compose("main.frag", {}, "fragment")
+    assert not set(vfiles) & set(ffiles)
+    files = {**vfiles, **ffiles}
+    k = next(k for k, name in ffiles.items() if name == "chunks/common.glsl")
+    # Mesa prints 0 for every source-string number: the line number alone carries the file.
+    assert explain_compile_error(f"0:{k * LINE_STRIDE + 3}(1): error: y", files).startswith("chunks/common.glsl:3(")
+    assert explain_compile_error(f"0:{3}(1): error: z", files).startswith("main.vert:3(")
 
 
 def test_second_identical_render_compiles_and_uploads_nothing():

@@ -29,7 +29,7 @@ def build_program(ctx: moderngl.Context, vertex: str, fragment: str, defines: di
     try:
         return ctx.program(vertex_shader=vs, fragment_shader=fs)
     except moderngl.Error as exc:
-        msg = explain_compile_error(str(exc), vfiles if "vertex_shader" in str(exc) else ffiles)
+        msg = explain_compile_error(str(exc), {**vfiles, **ffiles})
         raise ShaderCompileError(f"{vertex}/{fragment} with {sorted(defines)}: {msg}") from exc
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import re
+from typing import Mapping
 from pathlib import Path
 
 from .. import encode
@@ -49,11 +50,16 @@ def _line(index: int, lineno: int) -> int:
     return index * LINE_STRIDE + lineno
 
 
-def resolve(entry: str) -> tuple[str, list[str]]:
+# The stages' source-string numbers do not overlap, so a compile or link error names its chunk
+# whichever stage it came from (the driver's message says which stage only in words).
+STAGE_FIRST_INDEX = {"vertex": 0, "fragment": 1000}
+
+
+def resolve(entry: str, first: int = 0) -> tuple[str, list[str]]:
     """Splice the includes of ``shaders/<entry>``.
 
-    Returns (source without #version, list of file names indexed by the
-    source-string numbers used in its ``#line`` directives).
+    Returns (source without #version, list of file names: file ``files[i]``
+    carries the source-string number ``first + i`` in its ``#line`` directives).
     """
     files: list[str] = []
 
@@ -64,7 +70,7 @@ def resolve(entry: str) -> tuple[str, list[str]]:
         if len(stack) >= _MAX_DEPTH:
             raise ShaderSourceError(f"includes nested deeper than {_MAX_DEPTH}: {' -> '.join(stack + (rel,))}")
         files.append(rel)
-        index = len(files) - 1
+        index = first + len(files) - 1
         out = [f"#line {_line(index, 1)} {index}"]
         for lineno, line in enumerate(_read(path).splitlines(), start=1):
             m = _INCLUDE.match(line)
@@ -114,23 +120,25 @@ SPEC_DEFINES = {
 }
 
 
-def compose(entry: str, defines: dict[str, str], stage: str) -> tuple[str, list[str]]:
-    """The full source of one stage: #version, the spec's constants, the feature defines, the
-    stage define, the body."""
-    body, files = resolve(entry)
+def compose(entry: str, defines: dict[str, str], stage: str) -> tuple[str, dict[int, str]]:
+    """The full source of one stage (#version, the spec's constants, the feature defines, the
+    stage define, the body) and its files by source-string number."""
+    first = STAGE_FIRST_INDEX[stage]
+    body, files = resolve(entry, first)
     head = [GLSL_VERSION, f"#define SHADER_STAGE_{stage.upper()}"]
     head += [f"#define {k} {v}" for k, v in SPEC_DEFINES.items()]
     head += [f"#define {k} {v}".rstrip() for k, v in sorted(defines.items())]
-    return "\n".join(head) + "\n" + body, files
+    return "\n".join(head) + "\n" + body, {first + i: name for i, name in enumerate(files)}
 
 
 _ERR_LOC = re.compile(r"(?m)^(\d+):(\d+)\(")
 
 
-def explain_compile_error(message: str, files: list[str]) -> str:
-    """Replace GLSL ``<string>:<line>(`` locations with chunk file names."""
+def explain_compile_error(message: str, files: Mapping[int, str]) -> str:
+    """Replace GLSL ``<string>:<line>(`` locations with chunk file names (`files`: by source-string
+    number, both stages' together)."""
     def repl(m: re.Match) -> str:
         i, line = divmod(int(m.group(2)), LINE_STRIDE)
-        name = files[i] if 0 <= i < len(files) else f"<{i}>"
+        name = files.get(i, f"<{i}>")
         return f"{name}:{line}("
     return _ERR_LOC.sub(repl, message)
