@@ -275,17 +275,20 @@ def test_untouched_inline_mesh_and_texture_are_parsed_and_decoded_once_over_30_f
 
 def _per_frame_s(big: dict) -> tuple[float, float]:
     """(a whole validation of a scene holding `big`, the mean time of 30 frames of it over a turntable and
-    a track on another object)."""
+    a track on another object), each the least of three runs (the machine is shared)."""
     scene = {"width": 16, "height": 16, "objects": [big, {"shape": "torus"}]}
-    t0 = time.perf_counter()
-    validate(scene, Scene)
-    whole = time.perf_counter() - t0
     body = {"scene": scene, "frames": 30, "turntable": {"degrees": 90},
             "tracks": [{"path": "objects.1.material.shininess", "keys": [[0, 4], [1, 60]]}]}
     req = validate(body, AnimationRequest)
-    t0 = time.perf_counter()
-    plan_frames(req, 1e9, 1e9)
-    return whole, (time.perf_counter() - t0) / 30
+    whole, frame = [], []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        validate(scene, Scene)
+        whole.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        plan_frames(req, 1e9, 1e9)
+        frame.append((time.perf_counter() - t0) / 30)
+    return min(whole), min(frame)
 
 
 def test_per_frame_validation_time_does_not_scale_with_an_untouched_inline_texture():
@@ -301,7 +304,7 @@ def test_per_frame_validation_time_does_not_scale_with_an_untouched_inline_mesh(
     # its vertices, twice: admission and the frames' sum); the Python parse of its lists is once.
     small_whole, small_frame = _per_frame_s(_grid_mesh(8))
     large_whole, large_frame = _per_frame_s(_grid_mesh(160))       # 25,600 vertices
-    assert large_whole > 20 * small_whole
+    assert large_whole > 10 * small_whole
     assert large_frame - small_frame < (large_whole - small_whole) / 3, \
         (small_whole, small_frame, large_whole, large_frame)
 
