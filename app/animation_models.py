@@ -25,6 +25,7 @@ MAX_TRACKS = 64
 MAX_KEYS = 256
 MAX_PATH_CHARS = 200
 MAX_FPS = 100          # GIF counts frame durations in hundredths of a second
+MIN_FPS = 0.1          # a frame of 10 s: APNG writes a frame's delay as a 16-bit count of milliseconds
 
 Number = Union[StrictInt, Annotated[float, Field(strict=True, allow_inf_nan=False)]]
 KeyValue = Union[Number, list[Number]]
@@ -66,7 +67,7 @@ class AnimationRequest(StrictModel):
     frames: StrictInt = Field(24, ge=1, description="Frames N; frame i is at time i / (N - 1), a single frame at "
                                                     "time 0. At most the server's `max_animation_frames`, and "
                                                     "frames × width × height at most `max_animation_pixels`.")
-    fps: Finite = Field(12.0, gt=0, le=MAX_FPS, description="Frames per second of playback.")
+    fps: Finite = Field(12.0, ge=MIN_FPS, le=MAX_FPS, description="Frames per second of playback.")
     format: Literal["webp", "apng", "gif"] = Field(
         "webp", description="webp (animated WebP), apng (animated PNG, lossless) or gif (an adaptive palette "
                             "of 256 colours per frame). It replaces the scene's `output.format`.")

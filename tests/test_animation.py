@@ -367,6 +367,7 @@ def test_a_track_may_not_change_the_frame_size(client):
     ({**TURN, "format": "gif", "quality": 50}, ["body", "quality"]),
     ({**TURN, "format": "gif", "scene": {**SCENE, "output": {"alpha": True}}}, ["body", "scene", "output", "alpha"]),
     ({**TURN, "fps": 0}, ["body", "fps"]),
+    ({**TURN, "fps": 1e-300}, ["body", "fps"]),   # a frame longer than APNG can say (was an OverflowError)
     ({**TURN, "frames": 0}, ["body", "frames"]),
     ({**TURN, "tracks": [{"path": "ambient", "keys": [[0.5, 1], [0.1, 2]]}]}, ["body", "tracks", 0]),
 ])

@@ -10,6 +10,8 @@ from PIL import Image
 
 from renderer.limits import Limits
 
+pytestmark = pytest.mark.gl
+
 SPHERE = {"width": 64, "height": 64, "objects": [{"shape": "sphere"}]}
 
 
