@@ -24,7 +24,10 @@ pytestmark = pytest.mark.gl
 SMALL = Settings(max_width=32, max_height=32, max_pixels=32 * 32, max_segments=64, max_objects=4,
                  max_triangles_per_mesh=4096, max_triangles_per_scene=8192, max_mesh_bytes=256 * 1024,
                  max_texture_bytes=256 * 1024, max_texture_pixels=64 * 64, max_texture_side=64,
-                 max_body_bytes=2 * 1024 * 1024, render_timeout_s=30)
+                 max_body_bytes=2 * 1024 * 1024, render_timeout_s=30,
+                 # An animation of at most 4 frames: the coverage phase's boundary cases of its frames
+                 # (up to the default 240, each rendered) took two and a half minutes.
+                 max_animation_frames=4)
 
 app = create_app(SMALL)
 _limits_at_import = get_limits()
