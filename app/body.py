@@ -186,10 +186,11 @@ def parse_json(raw: bytes | bytearray) -> Any:
                                        "msg": f"invalid JSON: {exc}"}]) from None
 
 
-def validate_scene(data: Any, model: type = Scene):
-    """data validated as a Scene, or as `model` (a request model around one, app/probe_models.py)."""
+def validate_scene(data: Any, model: type = Scene, priced: Optional[list[float]] = None):
+    """data validated as a Scene, or as `model` (a request model around one, app/probe_models.py);
+    `priced` as renderer.admission.validate's."""
     try:
-        return admission.validate(data, model)
+        return admission.validate(data, model, priced)
     except ValidationError as exc:
         raise RequestValidationError(readable_errors(exc, data, model)) from None
     except RecursionError:

@@ -12,11 +12,11 @@ scene (app/probe_models.py, …) passes the context on to the scene inside it.
 """
 from __future__ import annotations
 
-from typing import Any, TypeVar
+from typing import Any, Optional, TypeVar
 
 from pydantic import BaseModel
 
-from .cost import check_cost
+from .cost import check_cost, estimate
 from .limits import get_limits
 from .scene import Scene
 from .scene.scene import ADMIT
@@ -30,6 +30,15 @@ def price(scene: Scene) -> None:
     check_cost(scene, get_limits().max_render_cost_s)
 
 
-def validate(data: Any, model: type[M] = Scene) -> M:
-    """`data` validated as `model` (a Scene, or a request model around one), every scene in it priced."""
-    return model.model_validate(data, context={ADMIT: price})
+def validate(data: Any, model: type[M] = Scene, priced: Optional[list[float]] = None) -> M:
+    """`data` validated as `model` (a Scene, or a request model around one), every scene in it priced.
+
+    `priced`, where given, gets each scene's estimated seconds appended, so that a caller who sums
+    prices (an animation's frames) does not estimate the scenes again."""
+    if priced is None:
+        return model.model_validate(data, context={ADMIT: price})
+
+    def price_and_keep(scene: Scene) -> None:
+        cost = check_cost(scene, get_limits().max_render_cost_s)
+        priced.append((cost if cost is not None else estimate(scene)).seconds)
+    return model.model_validate(data, context={ADMIT: price_and_keep})

@@ -319,18 +319,19 @@ def _shadow_terms(scene: Scene, boxes: np.ndarray, tris: np.ndarray, covered: np
     return out
 
 
-def check_cost(scene: Scene, limit_s: Optional[float]) -> None:
-    """Raise a pydantic ValidationError naming the largest term when `scene` is priced over `limit_s`.
+def check_cost(scene: Scene, limit_s: Optional[float]) -> Optional[Cost]:
+    """The scene's estimate (None when there is no limit and so no price); a pydantic ValidationError
+    naming the largest term when `scene` is priced over `limit_s`.
 
     Called through renderer.admission, from the scene model's last validator: the error's `loc` points at the
     field that drives the largest term, its message gives the numbers, its
     `ctx` the estimate, the limit and the term. None: no limit.
     """
     if limit_s is None:
-        return
+        return None
     cost = estimate(scene)
     if cost.seconds <= limit_s:
-        return
+        return cost
     from pydantic import ValidationError
     from pydantic_core import InitErrorDetails, PydanticCustomError
 

@@ -51,14 +51,10 @@ def test_a_word_in_k_d_is_said_at_k_d(server, browser):
     page.close()
 
 
-def test_a_bad_sweep_path_reads_as_a_sentence(server, browser):
+def test_a_sweep_value_the_field_does_not_take_reads_as_a_sentence(server, browser):
+    # (A sweep path that names no field: tests/test_playground_learning.py.)
     page, problems = open_playground(browser, server, expected={("/render", "422")})
-    page.fill("#sweep-path", "objects.0.material.difuse")
-    page.fill("#sweep-values", "0, 0.5")
-    page.click("#strip-run")
     status = page.locator("#strip-status")
-    expect(status).to_have_text("The sweep path objects.0.material.difuse names no field: “difuse” is not a field of "
-                                "objects.0.material (did you mean “diffuse”?).", timeout=30000)
     # A value the field does not take: the service's words under that image.
     page.fill("#sweep-path", "width")
     page.fill("#sweep-values", "64, abc")

@@ -32,7 +32,6 @@ from fastapi.exceptions import RequestValidationError
 
 from renderer.animation import (MIME, TrackError, encode_animation, encode_cost_s, frame_input, frame_scene,
                                 frame_times, path_parts, touched_paths)
-from renderer.cost import estimate
 from renderer.scene import Scene
 
 from .. import metrics
@@ -167,11 +166,12 @@ def _frame_errors(errors: list[dict], req: AnimationRequest, i: int, t: float) -
     return out
 
 
-def _validate_frame(data: dict, built: dict, req: AnimationRequest, i: int, t: float) -> Scene:
-    """The frame's scene from `built` (frame_input's dict); 422 at the track when it is invalid, the errors
-    those of the frame's plain dict (quoted from what the client's tracks made)."""
+def _validate_frame(data: dict, built: dict, req: AnimationRequest, i: int, t: float,
+                    priced: list[float]) -> Scene:
+    """The frame's scene from `built` (frame_input's dict), its price appended to `priced`; 422 at the track
+    when it is invalid, the errors those of the frame's plain dict (quoted from what the client's tracks made)."""
     try:
-        return validate_scene(built)
+        return validate_scene(built, priced=priced)
     except RequestValidationError as exc:
         errors = list(exc.errors())
     try:
@@ -192,14 +192,14 @@ def plan_frames(req: AnimationRequest, max_cost_s: float, time_limit_s: float) -
     degrees = req.turntable.degrees if req.turntable is not None else None
     paths = touched_paths(tracks, degrees)
     size = (req.scene.width, req.scene.height)
-    scenes, total, costliest = [], 0.0, (0.0, 0)
+    scenes, total, costliest, priced = [], 0.0, (0.0, 0), []
     for i, t in enumerate(frame_times(req.frames)):
         try:
             data = frame_scene(req.raw_scene, tracks, degrees, t)
         except TrackError as exc:
             raise _refuse(f"track_{exc.part}", ("tracks", exc.track, exc.part), f"track {exc.track}: {exc}") from None
         t0 = time.perf_counter()
-        scene = _validate_frame(data, frame_input(req.scene, data, paths), req, i, t)
+        scene = _validate_frame(data, frame_input(req.scene, data, paths), req, i, t, priced)
         # The first frame is bounded by the body's own validation (what it validates again is a part of
         # the body, its values numbers the tracks set); every frame after it validates the same parts.
         if i == 0:
@@ -214,7 +214,7 @@ def plan_frames(req: AnimationRequest, max_cost_s: float, time_limit_s: float) -
             raise _refuse("animation_size", ("tracks",),
                           f"frame {i} (time {t:g}) is {scene.width}×{scene.height}: every frame keeps the scene's "
                           f"size ({size[0]}×{size[1]})")
-        cost = estimate(scene).seconds
+        cost = priced[-1]         # the admission's own estimate of the frame, not made again
         total += cost
         costliest = max(costliest, (cost, i))
         scenes.append(scene)
