@@ -15,6 +15,7 @@ from renderer.camera_setup import setup_camera
 from renderer.scene.camera import Camera
 from support.playground_page import (ARTIFACTS, browser, image_pixels, open_playground, renders, server,
                                      wait_next_render)  # noqa: F401 (browser, server: fixtures)
+from support.serving import wait_for
 
 pytestmark = [pytest.mark.gl, pytest.mark.browser]
 
@@ -207,7 +208,9 @@ def test_undo_redo_and_reset(server, browser, size):
     page.focus(KD)
     page.keyboard.press("Escape")
     wait_next_render(page, n)
-    assert page.input_value(KD) == "0.8" and image_pixels(page) == first
+    assert page.input_value(KD) == "0.8"
+    # The drag's and the undo's frames may still be arriving: the stream ends on the preset's image.
+    wait_for(lambda: image_pixels(page) == first, "the preset's image after Escape", limit=60)
     expect(reset).to_be_hidden()
     n = renders(page)
     page.fill("#c-objects-0-material-shininess", "4")
