@@ -130,6 +130,7 @@ class WorkerPool:
         self._all: set[_Worker] = set()
         self._waiting = 0
         self._closed = False
+        self._forked = 0                              # workers started over the pool's life
         self._spawning: set[asyncio.Task] = set()     # held, so that the tasks are not collected
 
     def start(self) -> None:
@@ -138,6 +139,12 @@ class WorkerPool:
             self._idle = asyncio.Queue()
             for _ in range(self.workers):
                 self._replace()
+
+    @property
+    def starting(self) -> bool:
+        """Started, and no worker has come up yet: a job now would spend its time limit waiting for the
+        forkserver's imports (a second or more), so /readyz waits for this to turn False."""
+        return self._idle is not None and not self._forked and not self._closed
 
     def _replace(self) -> None:
         async def spawn():
@@ -153,6 +160,7 @@ class WorkerPool:
                     worker.stop()
                     return
                 self._all.add(worker)
+                self._forked += 1
                 self._idle.put_nowait(worker)
                 return
         self._spawning.add(task := asyncio.get_running_loop().create_task(spawn()))

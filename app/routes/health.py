@@ -36,10 +36,23 @@ async def healthz(service: RenderDep, settings: SettingsDep):
     return {"status": "ok"}
 
 
-@router.get("/readyz", summary="Readiness: the render thread is up and a 1×1 render succeeds",
+def _starting_pools(request: Request) -> list[str]:
+    """The worker pools (validation, encoding, animation) started with the server whose first worker is
+    not up yet."""
+    state = request.app.state
+    pools = [getattr(state, "validator", None) and state.validator.pool, state.render.encoder.pool,
+             getattr(state, "animation_encoder", None)]
+    return [pool.name for pool in pools if pool is not None and pool.starting]
+
+
+@router.get("/readyz", summary="Readiness: the render thread and the worker pools are up and a 1×1 render succeeds",
             responses=_NOT_READY)
-async def readyz(service: RenderDep):
+async def readyz(service: RenderDep, request: Request):
     queue = service.queue
+    starting = _starting_pools(request)
+    if starting:
+        return JSONResponse({"status": "not ready", "reason": f"the {', '.join(starting)} workers are starting"},
+                            status_code=503, headers={"Retry-After": "1"})
     if not queue.healthy:
         return JSONResponse({"status": "not ready", "reason": queue.fault or "the renderer is starting"},
                             status_code=503, headers={"Retry-After": "1"})
