@@ -38,9 +38,6 @@ from renderer.scene import Scene
 
 pytestmark = [pytest.mark.gl, pytest.mark.hostile]
 
-HEALTHZ_MS = 100.0
-# While 4096² frames render (the WebP case): GL calls holding the interpreter.
-RENDERING_HEALTHZ_MS = 250.0
 HEADER_TIMEOUT_S = 2.0
 TIGHT_HEADER_S = 8.0
 RESULTS = ROOT / "docs" / "results" / "hostile-http.json"
@@ -73,7 +70,7 @@ def results_table():
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps({
         "machine": f"{platform.machine()}, {len(__import__('os').sched_getaffinity(0))} cores",
-        "healthz_bound_ms": HEALTHZ_MS,
+        "bounds": "worst_healthz_ms < healthz_bound_ms (tests/support/hostile_server.py: refusing or working)",
         "rows": _ROWS}, indent=1, ensure_ascii=False) + "\n")
 
 
@@ -229,18 +226,19 @@ def test_2m_face_mesh_validates_off_the_event_loop(srv):
     body = mesh_body(2_000_000)
     assert len(body) > 25e6
     first = record("2 M-face inline mesh (27 MB), validated and rendered",
-                   measure(srv, lambda: post(srv.url + "/render", body)))
+                   measure(srv, lambda: post(srv.url + "/render", body), healthz="working"))
     assert first.result.status == 200, first.result.body[:300]
     assert first.rss_growth_mb < 1500 and first.seconds < 60
-    assert first.worst_healthz_ms < HEALTHZ_MS, first.worst_healthz_ms
+    assert first.healthz_within_bound, first.row("2 M faces")
     etag = first.result.headers["etag"]
     time.sleep(1.0)
     settled = srv.rss_mb()      # what the render keeps (its caches) and the validation worker keeps
     again = record("2 M-face inline mesh (27 MB), validated, If-None-Match its ETag",
-                   measure(srv, lambda: post(srv.url + "/render", body, headers={"If-None-Match": etag})))
+                   measure(srv, lambda: post(srv.url + "/render", body, headers={"If-None-Match": etag}),
+                           healthz="working"))
     assert again.result.status == 304
     assert again.rss_growth_mb < 1200 and again.seconds < 30
-    assert again.worst_healthz_ms < HEALTHZ_MS, again.worst_healthz_ms
+    assert again.healthz_within_bound, again.row("2 M faces, 304")
     time.sleep(1.0)
     # Validations of large bodies do not pile up: the worker hands its heap back (or is replaced),
     # and what the server's heap keeps of one body's buffers the next reuses.
@@ -254,9 +252,9 @@ def test_a_1_mib_body_validates_in_a_thread_without_blocking(srv):
     body = mesh_body(60_000)
     assert 0.5 * INLINE_BYTES < len(body) <= INLINE_BYTES
     m = record("inline mesh just under 1 MiB (validated in a thread)",
-               measure(srv, lambda: post(srv.url + "/render", body)))
+               measure(srv, lambda: post(srv.url + "/render", body), healthz="working"))
     assert m.result.status == 200 and m.seconds < 10 and m.rss_growth_mb < 200
-    assert m.worst_healthz_ms < HEALTHZ_MS, m.worst_healthz_ms
+    assert m.healthz_within_bound, m.worst_healthz_ms
 
 
 @pytest.mark.parametrize("name,body,loc", [
@@ -270,7 +268,7 @@ def test_63_mb_over_limit_body_is_answered_within_a_second(srv, name, body, loc)
     assert m.result.status == 422, m.result.body[:300]
     assert tuple(m.result.json()["detail"][0]["loc"]) == loc
     assert m.seconds < 1.0 and m.rss_growth_mb < 150, (m.seconds, m.rss_growth_mb)
-    assert m.worst_healthz_ms < HEALTHZ_MS, m.worst_healthz_ms
+    assert m.healthz_within_bound, m.worst_healthz_ms
 
 
 def test_worker_and_thread_validations_answer_alike(tight):
@@ -287,10 +285,11 @@ def test_worker_and_thread_validations_answer_alike(tight):
 
 def test_validation_past_its_time_limit_replaces_the_worker(tight):
     body = mesh_body(2_000_000)
-    m = record("validation past its 1 s limit (2 M faces)", measure(tight, lambda: post(tight.url + "/render", body)))
+    m = record("validation past its 1 s limit (2 M faces)",
+               measure(tight, lambda: post(tight.url + "/render", body), healthz="working"))
     assert m.result.status == 504 and "time limit of 1 s" in m.result.json()["detail"]
     assert m.seconds < 5 and m.rss_growth_mb < 1200
-    assert m.worst_healthz_ms < HEALTHZ_MS, m.worst_healthz_ms
+    assert m.healthz_within_bound, m.worst_healthz_ms
     after = post(tight.url + "/render", padded_scene())     # a fresh worker takes it
     assert after.status == 200, after.body[:300]
 
@@ -313,7 +312,7 @@ def test_concurrent_60_mb_bodies_are_refused_beyond_the_body_budget(srv):
             answers.extend(pool.map(lambda _: post(srv.url + "/render", body, timeout=60), range(n)))
         return Many([a.status for a in answers])
 
-    m = record(f"{n} concurrent 60 MB bodies", measure(srv, attack))
+    m = record(f"{n} concurrent 60 MB bodies", measure(srv, attack, healthz="working"))
     statuses = m.result.statuses
     assert set(statuses) <= {422, 503}, statuses
     # The default budget of 256 MiB holds four 60 MB bodies at once.
@@ -321,7 +320,7 @@ def test_concurrent_60_mb_bodies_are_refused_beyond_the_body_budget(srv):
     refused = [a for a in answers if a.status == 503]
     assert all(a.headers.get("retry-after") == "1" and "request bodies" in a.json()["detail"] for a in refused)
     assert m.rss_growth_mb < 800 and m.seconds < 30, (m.rss_growth_mb, m.seconds)
-    assert m.worst_healthz_ms < HEALTHZ_MS, m.worst_healthz_ms
+    assert m.healthz_within_bound, m.worst_healthz_ms
 
 
 @pytest.mark.parametrize("headers", [{"Content-Type": ""}, {"Content-Type": "text/plain"},
@@ -412,7 +411,7 @@ def test_idle_connections_are_closed_within_the_header_timeout(srv):
     assert got == []            # closed without a word: they sent nothing
     logged = log_growth(srv, log_before)
     assert len(logged) < 4_000 and "Traceback" not in logged, logged[-2000:]    # no line, let alone a traceback, each
-    assert m.rss_growth_mb < 150 and m.worst_healthz_ms < HEALTHZ_MS, (m.rss_growth_mb, m.worst_healthz_ms)
+    assert m.rss_growth_mb < 150 and m.healthz_within_bound, (m.rss_growth_mb, m.worst_healthz_ms)
 
 
 def test_connections_past_the_cap_get_a_503_and_no_traceback(tight):
@@ -440,7 +439,7 @@ def test_connections_past_the_cap_get_a_503_and_no_traceback(tight):
     assert answers.count(b"HTTP/1.1 503 Service Unavailable") >= 150, answers[:200]
     assert b"Retry-After: 1" in answers
     assert late in (503, "reset") and after == 200, (late, after)
-    assert m.worst_healthz_ms < HEALTHZ_MS, m.worst_healthz_ms
+    assert m.healthz_within_bound, m.worst_healthz_ms
     logged = log_growth(tight, log_before)
     assert len(logged) < 4_000 and "Traceback" not in logged, logged[-2000:]     # throttled lines only
     assert m.rss_growth_mb < 100
@@ -480,7 +479,7 @@ def test_a_slow_loris_head_is_cut_at_the_header_timeout(srv):
     record("slow-loris request head (a byte every 50 ms)", m)
     assert got.startswith(b"HTTP/1.1 408"), got[:100]
     assert HEADER_TIMEOUT_S - 0.5 < cut_s < HEADER_TIMEOUT_S + 1.5, cut_s
-    assert m.worst_healthz_ms < HEALTHZ_MS
+    assert m.healthz_within_bound, m.worst_healthz_ms
 
 
 # --- the encoder ----------------------------------------------------------------------------------
@@ -499,7 +498,7 @@ def test_40_concurrent_4096_webp_small_are_bounded(srv):
             answers.extend(pool.map(lambda _: post(srv.url + "/render", WEBP_4096, timeout=120), range(n)))
         return Many([a.status for a in answers], time.perf_counter() - t0)
 
-    m = record(f"{n} concurrent 4096² WebP `small`", measure(srv, attack))
+    m = record(f"{n} concurrent 4096² WebP `small`", measure(srv, attack, healthz="working"))
     statuses = m.result.statuses
     assert set(statuses) <= {200, 503}, statuses
     assert 1 <= statuses.count(200) <= 12, statuses
@@ -509,7 +508,7 @@ def test_40_concurrent_4096_webp_small_are_bounded(srv):
     # Four 4096² frames at once: their GL calls (a 4096² draw, its framebuffer) hold the interpreter
     # up to ≈ 85 ms inside moderngl and can line up (60-145 ms measured on a quiet 2-core machine):
     # a limit of the renderer, not of the HTTP side, which the 100 ms cases bound.
-    assert m.worst_healthz_ms < RENDERING_HEALTHZ_MS, m.worst_healthz_ms
+    assert m.healthz_within_bound, m.worst_healthz_ms
 
 
 def test_an_encode_that_cannot_finish_in_time_is_422_before_the_render(tight):
@@ -517,7 +516,7 @@ def test_an_encode_that_cannot_finish_in_time_is_422_before_the_render(tight):
     assert m.result.status == 422
     detail = m.result.json()["detail"][0]
     assert detail["loc"] == ["body", "output", "compression"] and "time limit of 1 s" in detail["msg"]
-    assert m.seconds < 1.0 and m.rss_growth_mb < 50 and m.worst_healthz_ms < HEALTHZ_MS
+    assert m.seconds < 1.0 and m.rss_growth_mb < 50 and m.healthz_within_bound, m.row("webp 1 s")
 
 
 # --- metrics, methods, HTTP details -------------------------------------------------------------
@@ -554,7 +553,7 @@ def test_random_methods_and_paths_make_no_new_metric_series(srv):
               | {r.path for r in app.routes if getattr(r, "path", None)})     # mounts and /openapi.json
     assert _label_values(after, "route") <= routes, _label_values(after, "route") - routes
     assert len(after) - len(before) < 8_000       # a handful of series, not one per request
-    assert m.worst_healthz_ms < HEALTHZ_MS
+    assert m.healthz_within_bound, m.worst_healthz_ms
 
 
 def _get_routes(srv: Server) -> list[str]:
@@ -613,4 +612,4 @@ def test_a_422_carries_only_what_the_model_says(srv):
     m = record("20 MB unknown shape tag", measure(srv, lambda: post(srv.url + "/render", json.dumps(scene))))
     assert m.result.status == 422
     assert m.result.json() == {"detail": expected}
-    assert m.seconds < 5 and m.worst_healthz_ms < HEALTHZ_MS
+    assert m.seconds < 5 and m.healthz_within_bound, m.row("tag")

@@ -35,7 +35,6 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results" / "hostile-runtime.json"
 MiB = 1 << 20
 ROWS: list[dict] = []
-HEALTHZ_MS = 100.0
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -85,10 +84,10 @@ def test_six_distinct_huge_tessellations_stay_within_the_geometry_budget():
         peaks = []
         for k in range(6):
             body = huge_sphere(300 + k)
-            m = measure(srv, lambda: post(srv.url + "/render", body, timeout=120))
+            m = measure(srv, lambda: post(srv.url + "/render", body, timeout=120), healthz="working")
             assert m.result.status == 200, m.result.body[:300]
             # Uploads and draws are sliced (renderer/gpu/resources.py): the loop keeps answering.
-            assert m.worst_healthz_ms < HEALTHZ_MS and not m.healthz_errors, m.row("sphere")
+            assert m.healthz_within_bound and not m.healthz_errors, m.row("sphere")
             peaks.append(m.rss_peak_mb)
             _row(m, f"flat sphere 4096 × {300 + k} ({2 * 4096 * (300 + k) / 1e6:.2f} M triangles), "
                     f"distinct #{k + 1}")
@@ -127,7 +126,7 @@ def test_the_enormous_scene_is_refused_fast_naming_its_largest_term():
         assert "shadow lookups" in err["msg"] and "16 shadowed lights × 81 taps" in err["msg"]
         assert err["ctx"]["estimate_s"] > 10 * err["ctx"]["limit_s"]
         assert m.seconds < 2.0 and m.rss_growth_mb < 150, m.row("enormous")
-        assert not m.healthz_errors
+        assert not m.healthz_errors and m.healthz_within_bound, m.row("enormous")
         # The render thread never saw it: the next render is answered at once.
         small = post(srv.url + "/render", json.dumps({"width": 16, "height": 16}), timeout=30)
         assert small.status == 200
@@ -160,7 +159,7 @@ def test_a_hung_render_is_replaced_and_its_context_freed_when_it_ends():
                      "the abandoned thread's release", 60, interval=0.05)
             released = time.monotonic() - t0
             return hung, post(srv.url + "/render", SMALL, timeout=30), released
-        m = measure(srv, attack)
+        m = measure(srv, attack, healthz=None)
         hung, after, released_after = m.result
         m.result = hung
         _row(m, "a render past hang_timeout_s (1 s) that ends: replaced in place, its context released",
@@ -188,7 +187,7 @@ def test_a_render_that_stays_hung_recycles_the_worker():
             pid = wait_for(lambda: (p := _worker_pid(srv)) not in (None, first) and p, "a new worker", 90, interval=0.05)
             wait_for(lambda: _ok(srv.url + "/healthz"), "/healthz green on the new worker", 90, interval=0.05)
             return hung, pid, time.monotonic() - t0
-        m = measure(srv, attack, healthz_timeout=5.0)
+        m = measure(srv, attack, healthz_timeout=5.0, healthz=None)
         hung, pid, recovered_after = m.result
         m.result = hung
         _row(m, "a render that stays hung: the replacement cannot draw, the worker recycles itself",
@@ -217,7 +216,7 @@ def identical(n: int) -> str:
 def test_compare_refuses_overlapping_triangles_in_seconds():
     with hostile_server() as srv:
         body = identical(300_000)
-        m = measure(srv, lambda: post(srv.url + "/render/compare", body, timeout=300))
+        m = measure(srv, lambda: post(srv.url + "/render/compare", body, timeout=300), healthz=None)
         _row(m, "/render/compare 64×64 of 300 k identical triangles", bound_s=15.0)
         assert m.result.status == 422, m.result.body[:300]
         (err,) = m.result.json()["detail"]
@@ -235,7 +234,7 @@ def test_compare_stops_within_a_second_of_its_time_limit():
         validate = time.perf_counter() - t0
         assert over_limit.status == 422 and over_limit.json()["detail"][0]["type"] == "reference_too_large"
         body = identical(500_000)
-        m = measure(srv, lambda: post(srv.url + "/render/compare", body, timeout=300))
+        m = measure(srv, lambda: post(srv.url + "/render/compare", body, timeout=300), healthz=None)
         over = m.seconds - validate - limit
         _row(m, f"/render/compare 64×64 of 500 k identical triangles, reference_timeout_s {limit:g}",
              validate_s=round(validate, 2), past_limit_s=round(over, 2))

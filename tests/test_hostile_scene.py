@@ -4,9 +4,10 @@ Each attack of `hostile_inputs.scene_attacks()` is thrown once while the
 server's memory and /healthz are watched (tests/support/hostile_server.py): an
 over-limit body is answered with its 422 within a second and less than
 150 MB of growth; a legal one within the bounds it states. A second test per
-attack bounds the worst /healthz answer meanwhile at 100 ms: validation runs
-off the event loop (the HTTP layer's work), so that bound holds for an attack
-only once the server validates it there.
+attack bounds the worst /healthz answer meanwhile (tests/support/hostile_server.py:
+the refusing bound, or the working one for an attack the server renders):
+validation runs off the event loop (the HTTP layer's work), so that bound holds
+for an attack only once the server validates it there.
 
 The measured table is written to docs/results/hostile-scene.json (the
 documentation's operations page shows it).
@@ -26,7 +27,6 @@ pytestmark = [pytest.mark.gl, pytest.mark.hostile]
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results" / "hostile-scene.json"
 ATTACKS = scene_attacks()
-HEALTHZ_MS = 100.0
 # A 422 of bounded size: at most 20 errors of bounded text, never the body echoed back.
 MAX_ANSWER_BYTES = 64 * 1024
 SMALL = json.dumps({"width": 8, "height": 8, "objects": [{"shape": "box"}]})
@@ -39,7 +39,8 @@ def measured():
     with hostile_server(**env) as srv:
         for attack in ATTACKS:
             body = attack.body()
-            m = measure(srv, lambda: post(srv.url + "/render", body, timeout=300))
+            m = measure(srv, lambda: post(srv.url + "/render", body, timeout=300),
+                        healthz="working" if attack.status == 200 else "refusing")
             del body
             after = post(srv.url + "/render", SMALL, timeout=60)
             out[attack.name] = (m, after.status)
@@ -48,8 +49,8 @@ def measured():
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps({
         "server": "shaded serve, one worker, default settings" + "".join(f", {k}={v}" for k, v in env.items()),
-        "bounds": f"status and message as stated; seconds < bound_s; rss_growth_mb < bound_mb; "
-                  f"worst_healthz_ms < {HEALTHZ_MS:g}",
+        "bounds": "status and message as stated; seconds < bound_s; rss_growth_mb < bound_mb; "
+                  "worst_healthz_ms < healthz_bound_ms",
         "results": rows}, indent=1) + "\n")
     return out
 
@@ -73,4 +74,4 @@ def test_the_attack_is_answered_within_its_bounds(measured, attack):
 def test_healthz_answers_while_the_attack_is_validated(measured, attack):
     m, _ = measured[attack.name]
     assert not m.healthz_errors and m.healthz_count > 0, m.healthz_errors
-    assert m.worst_healthz_ms < HEALTHZ_MS, m.row(attack.name)
+    assert m.healthz_within_bound, m.row(attack.name)

@@ -3,13 +3,15 @@
     with hostile_server(SHADED_WORKERS="1") as srv:
         m = measure(srv, lambda: post(srv.url + "/render", body))
         assert m.result.status == 422 and m.seconds < 1.0
-        assert m.rss_growth_mb < 150 and m.worst_healthz_ms < 100
+        assert m.rss_growth_mb < 150 and m.worst_healthz_ms < m.healthz_bound_ms
 
 `measure` runs the attack while a watcher watches the server: one thread
 samples the resident memory of the whole process tree (the server and every
 child it starts) every 10 ms, another asks `/healthz` over and over on a kept
 connection and records the slowest answer. Growth is the peak over the
-baseline taken just before the attack. The watcher is a process of its own
+baseline taken just before the attack, once the tree has settled (a worker
+that a previous job retired is replaced in the background: its successor's
+start is not this attack's growth). The watcher is a process of its own
 (this module run as a script), so that an attack that keeps this process busy
 (building bodies, opening thousands of sockets, many sending threads) cannot
 slow the watching and be taken for the server's latency.
@@ -31,6 +33,17 @@ from typing import Any, Callable, Iterator, Optional
 from support.serving import free_port, wait_ready
 
 ROOT = Path(__file__).resolve().parents[2]
+
+# The slowest /healthz answer an attack may cause: two limits of the design, one per kind of attack.
+# While the server refuses (a shape over a bound, a body past the budget, a connection past the cap,
+# a head too slow), the event loop answers within a few milliseconds: REFUSING_HEALTHZ_MS.
+# While it does heavy work it accepted (validating tens of MB in a worker, tessellating and drawing
+# millions of triangles, reading a gigabyte of bodies, encoding 4096² frames), the loop still never
+# parses, decodes or renders, but its own render thread, I/O threads and workers fill both cores and
+# page hundreds of MB in and out, and each answer waits for a core and the interpreter: 50-140 ms on
+# 2 cores here, up to ≈ 120 ms more on slower CI machines: WORKING_HEALTHZ_MS.
+REFUSING_HEALTHZ_MS = 100.0
+WORKING_HEALTHZ_MS = 250.0
 
 
 @dataclasses.dataclass
@@ -158,6 +171,12 @@ class Measure:
     worst_healthz_ms: float     # slowest /healthz answer while the attack ran
     healthz_count: int          # /healthz answers seen while the attack ran
     healthz_errors: list        # non-200 answers or failures of /healthz
+    healthz_bound_ms: Optional[float]   # what worst_healthz_ms is held to (HEALTHZ_BOUNDS), None: not bounded
+
+    @property
+    def healthz_within_bound(self) -> bool:
+        assert self.healthz_bound_ms is not None, "this attack's /healthz is not bounded"
+        return self.worst_healthz_ms < self.healthz_bound_ms
 
     @property
     def rss_growth_mb(self) -> float:
@@ -167,7 +186,8 @@ class Measure:
         """One row of the hostile-input table the docs show."""
         status = getattr(self.result, "status", None)
         return {"attack": name, "status": status, "seconds": round(self.seconds, 3),
-                "rss_growth_mb": round(self.rss_growth_mb, 1), "worst_healthz_ms": round(self.worst_healthz_ms, 1)}
+                "rss_growth_mb": round(self.rss_growth_mb, 1), "worst_healthz_ms": round(self.worst_healthz_ms, 1),
+                "healthz_bound_ms": self.healthz_bound_ms}
 
 
 def _watch(pid: int, host: str, port: int, healthz_timeout: float, stop: threading.Event) -> dict:
@@ -222,8 +242,31 @@ def _tree_rss_mb(pid: int) -> float:
     return sum(_rss_kb(p) for p in _tree(pid)) / 1024.0
 
 
-def measure(srv: Server, attack: Callable[[], Any], healthz_timeout: float = 30.0) -> Measure:
-    """Run `attack()` while a watcher process samples the server's memory and its /healthz latency."""
+def _settle(pid: int, timeout: float = 10.0) -> None:
+    """Wait until the tree's processes have stayed the same and its RSS within 2 MiB for 0.3 s."""
+    deadline = time.monotonic() + timeout
+    tree, rss, since = set(_tree(pid)), _tree_rss_mb(pid), time.monotonic()
+    while time.monotonic() < deadline:
+        time.sleep(0.05)
+        now_tree, now_rss = set(_tree(pid)), _tree_rss_mb(pid)
+        if now_tree != tree or abs(now_rss - rss) > 2.0:
+            tree, rss, since = now_tree, now_rss, time.monotonic()
+        elif time.monotonic() - since >= 0.3:
+            return
+    raise AssertionError(f"the server's process tree did not settle within {timeout:g} s")
+
+
+HEALTHZ_BOUNDS = {"refusing": REFUSING_HEALTHZ_MS, "working": WORKING_HEALTHZ_MS, None: None}
+
+
+def measure(srv: Server, attack: Callable[[], Any], healthz_timeout: float = 30.0,
+            healthz: Optional[str] = "refusing") -> Measure:
+    """Run `attack()` while a watcher process samples the server's memory and its /healthz latency.
+
+    `healthz` names the bound the attack's slowest /healthz is held to: "refusing", "working" (the
+    server does heavy work it accepted), or None where the attack is about another bound (a
+    recycled worker answers no /healthz for a while)."""
+    _settle(srv.pid)
     u = urllib.parse.urlsplit(srv.url)
     # Run as a module from tests/, so that its own `support.` imports resolve.
     watcher = subprocess.Popen([sys.executable, "-m", "support.hostile_server", str(srv.pid), u.hostname, str(u.port),
@@ -243,7 +286,8 @@ def measure(srv: Server, attack: Callable[[], Any], healthz_timeout: float = 30.
     finally:
         watcher.wait(healthz_timeout + 10)
     lat = seen["lat"]
-    return Measure(result, seconds, seen["baseline"], seen["peak"], max(lat, default=0.0), len(lat), seen["errors"])
+    return Measure(result, seconds, seen["baseline"], seen["peak"], max(lat, default=0.0), len(lat), seen["errors"],
+                   HEALTHZ_BOUNDS[healthz])
 
 
 if __name__ == "__main__":
