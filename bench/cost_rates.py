@@ -173,6 +173,28 @@ def triangle_fragments(r: Renderer, repeats: int) -> tuple[float, float]:
     return out[0], out[1]
 
 
+def objects(r: Renderer, repeats: int, n: int = 2000) -> tuple[float, float]:
+    """Seconds per object beyond its triangles and pixels, and per distinct geometry on top.
+
+    n tiny boxes that cover almost no pixel, in a 16² frame: of one size (they share a tessellation
+    and draw instanced), and of n sizes (each is built, uploaded and drawn alone: the geometry
+    cache holds fewer, so every render misses, as admission assumes), less one box."""
+    def scene(count: int, distinct: bool) -> Scene:
+        return Scene.model_validate({"width": 16, "height": 16, "objects": [
+            {"shape": "box", "size": [0.01 + (i * 1e-6 if distinct else 0.0), 0.01, 0.01],
+             "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}}
+            for i in range(count)]})
+
+    def total(s: Scene) -> float:
+        r.render(s)
+        return min(sum(r.render(s).timings.values()) for _ in range(repeats)) / 1e3
+
+    one = total(scene(1, False))
+    shared = (total(scene(n, False)) - one) / (n - 1)
+    distinct = (total(scene(n, True)) - one) / (n - 1)
+    return shared, distinct - shared
+
+
 def frame_pixels(r: Renderer, repeats: int) -> float:
     """Seconds per output pixel of an empty 4096² frame: clear, draw nothing, read back."""
     scene = Scene.model_validate({"width": 4096, "height": 4096, "objects": []})
@@ -206,6 +228,7 @@ def main() -> None:
         rates["SHADOW_TEXEL_S"] = shadow_fill(r, args.repeats)
         rates["SAMPLE_S"] = samples(r, args.repeats)
         rates["PIXEL_S"] = frame_pixels(r, args.repeats)
+        rates["OBJECT_S"], rates["GEOMETRY_S"] = objects(r, args.repeats)
         rates["COMPILE_S"], rates["COMPILE_DEFINE_S"] = compile_program(r)
         rates["QUAD_FRAGMENTS"], rates["QUAD_FRAGMENTS_MSAA"] = triangle_fragments(r, args.repeats)
     finally:

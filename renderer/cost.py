@@ -22,6 +22,11 @@ The estimate is a sum of terms, each a count times a rate:
   ((2n + 1)² with n = ⌈pcf_radius⌉ ≤ 4 under PCF, as the shader loops);
 * ``samples``: fragments times the extra samples of MSAA;
 * ``pixels``: the frame's clear and readback;
+* ``objects``: the fixed cost of every object (its transform, materials,
+  culling and instance data) and of every distinct geometry (built,
+  uploaded, bound and drawn with a call of its own, whatever its
+  triangles: 10,000 boxes of distinct sizes cost seconds, 10,000 of one
+  size draw instanced in a fraction of that);
 * ``programs``: shader programs of the scene's distinct feature sets, each
   compiled on its first use (admission assumes none is cached).
 
@@ -74,6 +79,8 @@ SAMPLE_S = 8.0e-9                 # per fragment per extra MSAA sample
 COMPILE_S = 0.02
 COMPILE_DEFINE_S = 0.006
 PIXEL_S = 1.2e-8                  # per output pixel: clear, resolve and readback
+OBJECT_S = 2.5e-5                 # per object: its matrices, materials, culling, instance data
+GEOMETRY_S = 3.2e-4               # per distinct geometry: surface, buffers, vertex array, its own draw
 
 # The device's largest texture, which bounds a point light's face (`shadows.buffers.fit_point`):
 # llvmpipe's; a smaller one only makes the buffers smaller than priced.
@@ -219,6 +226,10 @@ def estimate(scene: Scene) -> Cost:
     terms.append(Term("tessellation", float(build.sum()), _object_loc(scene, i),
                       f"{_n(sum(tris[v[0]] for v in variants.values()))} triangles in {len(variants)} distinct "
                       f"tessellations (objects[{i}]: {_n(tris[i])})", "fewer segments, rings or faces"))
+    terms.append(Term("objects", len(objs) * OBJECT_S + len(variants) * GEOMETRY_S, ("objects",),
+                      f"{len(objs):,} object{'s' * (len(objs) > 1)} in {len(variants):,} distinct "
+                      f"geometr{'ies' if len(variants) > 1 else 'y'}",
+                      "fewer objects, or objects that share a shape and its tessellation (they draw instanced)"))
     terms.append(Term("triangles", float(tris.sum()) * MAIN_TRIANGLE_S, _object_loc(scene, int(np.argmax(tris))),
                       f"{_n(tris.sum())} triangles drawn", "fewer segments, rings or faces"))
 

@@ -410,3 +410,47 @@ def test_compare_answers_422_for_a_mesh_the_reference_cannot_trace_in_time():
         assert r.status_code == 422, r.text
         (err,) = r.json()["detail"]
         assert err["type"] == "reference_too_costly" and err["loc"] == ["body", "objects", 0]
+
+
+def _boxes(n: int, distinct: bool) -> dict:
+    return {"width": 16, "height": 16, "objects": [
+        {"shape": "box", "size": [0.01 + (i * 1e-6 if distinct else 0.0), 0.01, 0.01],
+         "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}} for i in range(n)]}
+
+
+def test_objects_and_distinct_geometries_are_priced():
+    # 10,000 boxes of 12 triangles: their triangles are nothing, their count is what costs.
+    shared = cost.estimate(Scene.model_validate(_boxes(10_000, False)))
+    distinct = cost.estimate(Scene.model_validate(_boxes(10_000, True)))
+    term = {t.name: t for t in distinct.terms}["objects"]
+    one = {t.name: t for t in shared.terms}["objects"]
+    assert term.detail == "10,000 objects in 10,000 distinct geometries" and term.loc == ("objects",)
+    assert one.detail == "10,000 objects in 1 distinct geometry"
+    assert term.seconds - one.seconds == pytest.approx(9_999 * cost.GEOMETRY_S)
+    assert distinct.largest.name == "objects" and distinct.seconds > 2 * shared.seconds
+
+
+def test_ten_thousand_distinct_boxes_over_a_lowered_limit_name_the_objects():
+    old = get_limits()
+    set_limits(dataclasses.replace(old, max_render_cost_s=1.0))
+    try:
+        with pytest.raises(ValidationError) as info:
+            admission.validate(_boxes(10_000, True))
+    finally:
+        set_limits(old)
+    (err,) = info.value.errors()
+    assert err["type"] == "render_cost" and err["loc"] == ("objects",) and err["ctx"]["term"] == "objects"
+    assert "10,000 objects in 10,000 distinct geometries" in err["msg"]
+
+
+def test_a_frame_pinning_more_values_than_the_capacity_does_not_walk_them_per_miss():
+    released = []
+    lru = LRU(4, released.append)
+    walked = []
+    over = lru._over
+    lru._over = lambda: walked.append(1) or over()      # counts the eviction walk's steps
+    for k in range(1000):
+        lru.get(k, lambda: k)                           # one frame: every value pinned
+    assert len(walked) < 50 and not released            # the walk stops at once while all are pinned
+    lru.end_frame()
+    assert len(lru) == 4 and len(released) == 996

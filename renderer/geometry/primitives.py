@@ -84,26 +84,39 @@ def sphere(radius: float, segments: int, rings: int) -> Surface:
                                     dpdu.reshape(-1, 3), dpdv.reshape(-1, 3), closed=True))
 
 
-def box(size) -> Surface:
-    hx, hy, hz = (0.5 * float(c) for c in size)
+def _box_template() -> tuple[np.ndarray, ...]:
+    """The unit box's corner arrays, before scaling by the half sizes h: positions (24, 3) of n + a·r + b·u,
+    normals (24, 3), uvs (24, 2), faces (12, 3), and 2·r, 2·u (24, 3) for the tangents."""
     # (normal, right, up) per face; corners = n·h + (±right, ±up)·h
     faces = [((1, 0, 0), (0, 0, -1), (0, 1, 0)), ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
              ((0, 1, 0), (1, 0, 0), (0, 0, -1)), ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
              ((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (-1, 0, 0), (0, 1, 0))]
-    h = np.array([hx, hy, hz])
     pos, nor, uv, tri, du, dv = [], [], [], [], [], []
     for k, (n, r, u) in enumerate(faces):
         n, r, u = (np.array(x, dtype=np.float64) for x in (n, r, u))
         for (a, b) in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-            pos.append((n + a * r + b * u) * h)
+            pos.append(n + a * r + b * u)
             nor.append(n)
             uv.append(((a + 1) / 2, (b + 1) / 2))
-            du.append(2.0 * r * h)
-            dv.append(2.0 * u * h)
+            du.append(2.0 * r)
+            dv.append(2.0 * u)
         base = 4 * k
         tri += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
-    return Surface(np.array(pos), np.array(nor), np.array(uv, dtype=np.float64), np.array(tri, dtype=np.int64),
-                   np.array(du), np.array(dv), closed=True)
+    arrays = (np.array(pos), np.array(nor), np.array(uv, dtype=np.float64), np.array(tri, dtype=np.int64),
+              np.array(du), np.array(dv))
+    for a in arrays:
+        a.flags.writeable = False
+    return arrays
+
+
+# Made once: a scene of 10,000 boxes of distinct sizes builds each from it in microseconds.
+_BOX = _box_template()
+
+
+def box(size) -> Surface:
+    pos, nor, uv, tri, du, dv = _BOX
+    h = np.array([0.5 * float(c) for c in size])
+    return Surface(pos * h, nor.copy(), uv.copy(), tri.copy(), du * h, dv * h, closed=True)
 
 
 def plane(size, subdivisions: int) -> Surface:

@@ -84,7 +84,10 @@ class LRU:
 
     def _evict(self) -> None:
         """Release least recently used values, never pinned ones, while over a bound."""
-        if not self._over():
+        # Nothing is evictable while the frame pins every value: without this test, each miss of a
+        # frame that needs more values than the capacity would walk all of them (quadratic in the
+        # frame's distinct values: 10,000 distinct boxes spent seconds here).
+        if len(self._pinned) >= len(self._items) or not self._over():
             return
         for key in list(self._items):
             if not self._over():

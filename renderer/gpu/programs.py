@@ -53,15 +53,17 @@ class Programs:
         self._on_release(key)
         program.release()
 
-    def _get(self, key: tuple, vertex: str, fragment: str, defines: dict[str, str]) -> tuple[tuple, moderngl.Program]:
+    def _get(self, key: tuple, vertex: str, fragment: str,
+             defines: dict[str, str] | Callable[[], dict[str, str]]) -> tuple[tuple, moderngl.Program]:
+        """defines: the `#define`s, or what makes them (only on a miss: a hit needs the key alone)."""
         def make():
             self.compiles += 1
-            return key, build_program(self.ctx, vertex, fragment, defines)
+            return key, build_program(self.ctx, vertex, fragment, defines() if callable(defines) else defines)
         return self.cache.get(key, make)
 
     def main(self, features) -> tuple[tuple, moderngl.Program]:
         """The main pass's program of one `Features`."""
-        return self._get(("main",) + features.key(), "main.vert", "main.frag", features.defines())
+        return self._get(("main",) + features.key(), "main.vert", "main.frag", features.defines)
 
     def caster(self, planar: bool, instanced: bool = False) -> tuple[tuple, moderngl.Program]:
         """The depth pass's program, or the planar-mask pass's; instanced: the model matrix
