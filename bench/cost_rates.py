@@ -173,26 +173,48 @@ def triangle_fragments(r: Renderer, repeats: int) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def objects(r: Renderer, repeats: int, n: int = 2000) -> tuple[float, float]:
-    """Seconds per object beyond its triangles and pixels, and per distinct geometry on top.
+# One small instance of each shape, its first size parameter varied per object to make it distinct.
+_SMALL_SHAPES = {"box": {"size": [0.01, 0.01, 0.01]}, "sphere": {"radius": 0.01, "segments": 8, "rings": 4},
+                 "cylinder": {"radius": 0.01, "height": 0.01, "segments": 8},
+                 "cone": {"radius": 0.01, "height": 0.01, "segments": 8},
+                 "torus": {"radius": 0.01, "tube": 0.003, "segments": 8, "rings": 4},
+                 "plane": {"size": [0.01, 0.01]},
+                 "mesh": {"vertices": [[0, 0, 0], [0.01, 0, 0], [0, 0.01, 0]], "faces": [[0, 1, 2]]}}
 
-    n tiny boxes that cover almost no pixel, in a 16² frame: of one size (they share a tessellation
-    and draw instanced), and of n sizes (each is built, uploaded and drawn alone: the geometry
-    cache holds fewer, so every render misses, as admission assumes), less one box."""
-    def scene(count: int, distinct: bool) -> Scene:
-        return Scene.model_validate({"width": 16, "height": 16, "objects": [
-            {"shape": "box", "size": [0.01 + (i * 1e-6 if distinct else 0.0), 0.01, 0.01],
-             "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}}
-            for i in range(count)]})
 
-    def total(s: Scene) -> float:
+def _small(shape: str, i: int, distinct: bool) -> dict:
+    obj = {"shape": shape, **_SMALL_SHAPES[shape],
+           "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}}
+    d = i * 1e-6 if distinct else 0.0
+    if shape in ("box", "plane"):
+        obj["size"] = [obj["size"][0] + d] + obj["size"][1:]
+    elif shape == "mesh":
+        obj["vertices"] = [[0, 0, 0], [0.01 + d, 0, 0], [0, 0.01, 0]]
+    else:
+        obj["radius"] += d
+    return obj
+
+
+def objects(r: Renderer, repeats: int, n: int = 1000) -> tuple[float, dict[str, float]]:
+    """Seconds per object beyond its triangles and pixels, and per distinct geometry on top, by shape.
+
+    n small objects that cover almost no pixel, in a 16² frame: all alike (they share a tessellation
+    and draw instanced), and each with its own size (each is built, uploaded and drawn alone: the
+    geometry cache holds fewer, so every render misses, as admission assumes), less one object.
+    The per-object rate is the largest over the shapes."""
+    def total(objs: list) -> float:
+        s = Scene.model_validate({"width": 16, "height": 16, "objects": objs})
         r.render(s)
         return min(sum(r.render(s).timings.values()) for _ in range(repeats)) / 1e3
 
-    one = total(scene(1, False))
-    shared = (total(scene(n, False)) - one) / (n - 1)
-    distinct = (total(scene(n, True)) - one) / (n - 1)
-    return shared, distinct - shared
+    per_object, per_geometry = 0.0, {}
+    for shape in _SMALL_SHAPES:
+        one = total([_small(shape, 0, False)])
+        shared = (total([_small(shape, i, False) for i in range(n)]) - one) / (n - 1)
+        distinct = (total([_small(shape, i, True) for i in range(n)]) - one) / (n - 1)
+        per_object = max(per_object, shared)
+        per_geometry[shape] = distinct - shared
+    return per_object, per_geometry
 
 
 def frame_pixels(r: Renderer, repeats: int) -> float:
@@ -236,7 +258,8 @@ def main() -> None:
     print(f"# {r.device.renderer} | {r.device.version} | {platform.node()} | {platform.processor() or platform.machine()}"
           f" | measured in {time.perf_counter() - t0:.0f} s")
     for name, v in rates.items():
-        print(f"{name} = {v:.3g}")
+        print(f"{name} = " + ("{" + ", ".join(f'"{k}": {x:.2g}' for k, x in v.items()) + "}" if isinstance(v, dict)
+                              else f"{v:.3g}"))
 
 
 if __name__ == "__main__":

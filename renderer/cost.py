@@ -79,8 +79,10 @@ SAMPLE_S = 8.0e-9                 # per fragment per extra MSAA sample
 COMPILE_S = 0.02
 COMPILE_DEFINE_S = 0.006
 PIXEL_S = 1.2e-8                  # per output pixel: clear, resolve and readback
-OBJECT_S = 2.5e-5                 # per object: its matrices, materials, culling, instance data
-GEOMETRY_S = 3.2e-4               # per distinct geometry: surface, buffers, vertex array, its own draw
+OBJECT_S = 3.5e-5                 # per object: its matrices, materials, culling, instance data
+# Per distinct geometry, by shape, beyond its triangles: surface, buffers, vertex array, its own draw.
+GEOMETRY_S = {"box": 3.2e-4, "sphere": 6.0e-4, "cylinder": 7.8e-4, "cone": 1.1e-3, "torus": 1.25e-3,
+              "plane": 1.0e-3, "mesh": 4.5e-4}
 
 # The device's largest texture, which bounds a point light's face (`shadows.buffers.fit_point`):
 # llvmpipe's; a smaller one only makes the buffers smaller than priced.
@@ -226,7 +228,8 @@ def estimate(scene: Scene) -> Cost:
     terms.append(Term("tessellation", float(build.sum()), _object_loc(scene, i),
                       f"{_n(sum(tris[v[0]] for v in variants.values()))} triangles in {len(variants)} distinct "
                       f"tessellations (objects[{i}]: {_n(tris[i])})", "fewer segments, rings or faces"))
-    terms.append(Term("objects", len(objs) * OBJECT_S + len(variants) * GEOMETRY_S, ("objects",),
+    geometry_s = sum(GEOMETRY_S[objs[v[0]].shape] for v in variants.values())
+    terms.append(Term("objects", len(objs) * OBJECT_S + geometry_s, ("objects",),
                       f"{len(objs):,} object{'s' * (len(objs) > 1)} in {len(variants):,} distinct "
                       f"geometr{'ies' if len(variants) > 1 else 'y'}",
                       "fewer objects, or objects that share a shape and its tessellation (they draw instanced)"))

@@ -9,6 +9,7 @@ import dataclasses
 import json
 import threading
 import time
+import typing
 from pathlib import Path
 
 import numpy as np
@@ -426,7 +427,7 @@ def test_objects_and_distinct_geometries_are_priced():
     one = {t.name: t for t in shared.terms}["objects"]
     assert term.detail == "10,000 objects in 10,000 distinct geometries" and term.loc == ("objects",)
     assert one.detail == "10,000 objects in 1 distinct geometry"
-    assert term.seconds - one.seconds == pytest.approx(9_999 * cost.GEOMETRY_S)
+    assert term.seconds - one.seconds == pytest.approx(9_999 * cost.GEOMETRY_S["box"])
     assert distinct.largest.name == "objects" and distinct.seconds > 2 * shared.seconds
 
 
@@ -454,3 +455,9 @@ def test_a_frame_pinning_more_values_than_the_capacity_does_not_walk_them_per_mi
     assert len(walked) < 50 and not released            # the walk stops at once while all are pinned
     lru.end_frame()
     assert len(lru) == 4 and len(released) == 996
+
+
+def test_every_shape_has_a_geometry_rate():
+    shapes = {m.model_fields["shape"].annotation.__args__[0]
+              for m in typing.get_args(typing.get_args(Scene.model_fields["objects"].annotation)[0])[0].__args__}
+    assert set(cost.GEOMETRY_S) == shapes
