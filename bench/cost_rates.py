@@ -217,6 +217,30 @@ def objects(r: Renderer, repeats: int, n: int = 1000) -> tuple[float, dict[str, 
     return per_object, per_geometry
 
 
+def texture_states(r: Renderer, repeats: int, n: int = 1000) -> float:
+    """Seconds per distinct texture state beyond the objects': n tiny boxes of one size, each with its
+    own 2×2 PNG (decoded in validation, not timed here; uploaded, bound and drawn alone), less the
+    same boxes sharing one image."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    def png(i: int) -> str:
+        out = io.BytesIO()
+        Image.new("RGB", (2, 2), (i % 256, i // 256 % 256, 7)).save(out, "PNG")
+        return "data:image/png;base64," + base64.b64encode(out.getvalue()).decode()
+
+    def total(images: list) -> float:
+        s = Scene.model_validate({"width": 16, "height": 16, "objects": [
+            {**_small("box", i, False), "texture": {"image": im}} for i, im in enumerate(images)]})
+        r.render(s)
+        return min(sum(r.render(s).timings.values()) for _ in range(repeats)) / 1e3
+
+    one = png(0)
+    return (total([png(i) for i in range(n)]) - total([one] * n)) / (n - 1)
+
+
 def frame_pixels(r: Renderer, repeats: int) -> float:
     """Seconds per output pixel of an empty 4096² frame: clear, draw nothing, read back."""
     scene = Scene.model_validate({"width": 4096, "height": 4096, "objects": []})
@@ -251,6 +275,7 @@ def main() -> None:
         rates["SAMPLE_S"] = samples(r, args.repeats)
         rates["PIXEL_S"] = frame_pixels(r, args.repeats)
         rates["OBJECT_S"], rates["GEOMETRY_S"] = objects(r, args.repeats)
+        rates["TEXTURE_STATE_S"] = texture_states(r, args.repeats)
         rates["COMPILE_S"], rates["COMPILE_DEFINE_S"] = compile_program(r)
         rates["QUAD_FRAGMENTS"], rates["QUAD_FRAGMENTS_MSAA"] = triangle_fragments(r, args.repeats)
     finally:

@@ -23,10 +23,12 @@ The estimate is a sum of terms, each a count times a rate:
 * ``samples``: fragments times the extra samples of MSAA;
 * ``pixels``: the frame's clear and readback;
 * ``objects``: the fixed cost of every object (its transform, materials,
-  culling and instance data) and of every distinct geometry (built,
+  culling and instance data), of every distinct geometry (built,
   uploaded, bound and drawn with a call of its own, whatever its
   triangles: 10,000 boxes of distinct sizes cost seconds, 10,000 of one
-  size draw instanced in a fraction of that);
+  size draw instanced in a fraction of that) and of every distinct
+  texture and bump state (`scene.texture.binding_state`: its own
+  textures and draw);
 * ``programs``: shader programs of the scene's distinct feature sets, each
   compiled on its first use (admission assumes none is cached).
 
@@ -57,6 +59,7 @@ from .camera_setup import setup_camera
 from .features import derive_features
 from .geometry import box_corners, geometry_key, shape_bounds
 from .scene import DirectionalLight, PointLight, Scene
+from .scene.texture import binding_state
 from .scene.transform import world_matrices
 
 # Seconds per unit (see the module docstring for the machine and bench/cost_rates.py for how).
@@ -83,6 +86,7 @@ OBJECT_S = 3.5e-5                 # per object: its matrices, materials, culling
 # Per distinct geometry, by shape, beyond its triangles: surface, buffers, vertex array, its own draw.
 GEOMETRY_S = {"box": 3.2e-4, "sphere": 6.0e-4, "cylinder": 7.8e-4, "cone": 1.1e-3, "torus": 1.25e-3,
               "plane": 1.0e-3, "mesh": 4.5e-4}
+TEXTURE_STATE_S = 3.8e-4          # per distinct texture and bump state: textures uploaded and bound, its own draw
 
 # The device's largest texture, which bounds a point light's face (`shadows.buffers.fit_point`):
 # llvmpipe's; a smaller one only makes the buffers smaller than priced.
@@ -229,9 +233,12 @@ def estimate(scene: Scene) -> Cost:
                       f"{_n(sum(tris[v[0]] for v in variants.values()))} triangles in {len(variants)} distinct "
                       f"tessellations (objects[{i}]: {_n(tris[i])})", "fewer segments, rings or faces"))
     geometry_s = sum(GEOMETRY_S[objs[v[0]].shape] for v in variants.values())
-    terms.append(Term("objects", len(objs) * OBJECT_S + geometry_s, ("objects",),
+    states = len({(binding_state(o.texture), binding_state(o.bump)) for o in objs
+                  if o.texture is not None or o.bump is not None})
+    terms.append(Term("objects", len(objs) * OBJECT_S + geometry_s + states * TEXTURE_STATE_S, ("objects",),
                       f"{len(objs):,} object{'s' * (len(objs) > 1)} in {len(variants):,} distinct "
-                      f"geometr{'ies' if len(variants) > 1 else 'y'}",
+                      f"geometr{'ies' if len(variants) > 1 else 'y'}"
+                      + (f" and {states:,} distinct texture state{'s' * (states > 1)}" if states else ""),
                       "fewer objects, or objects that share a shape and its tessellation (they draw instanced)"))
     terms.append(Term("triangles", float(tris.sum()) * MAIN_TRIANGLE_S, _object_loc(scene, int(np.argmax(tris))),
                       f"{_n(tris.sum())} triangles drawn", "fewer segments, rings or faces"))

@@ -27,6 +27,7 @@ from .gpu.resources import PIECE_VERTICES, GpuGeometry, VertexArrays
 from .gpu.textures import ObjectTextures, TextureCache, object_textures
 from .lights_block import ambient_sum, pack_lights
 from .scene import Scene
+from .scene.texture import binding_state
 from .scene.transform import world_matrices
 from .shadows.participants import buffered_objects, shadowed_lights
 
@@ -159,15 +160,6 @@ class FramePlan:
         return out
 
 
-def _source_state(src) -> Optional[str]:
-    """What a texture or bump source's binding depends on: its fields, an image by its digest."""
-    if src is None:
-        return None
-    if hasattr(src, "height"):                     # a bump map: its strength and height source
-        return repr((src.strength, _source_state(src.height)))
-    return repr((src.model_dump(exclude={"image"}), src.digest or src.image))
-
-
 def _group(scene: Scene, features: list[Features]) -> list[list[int]]:
     """Scene indices by (geometry, features, texture state), groups in order of their first members.
 
@@ -177,7 +169,7 @@ def _group(scene: Scene, features: list[Features]) -> list[list[int]]:
     groups: dict[tuple, list[int]] = {}
     for i, (obj, feat) in enumerate(zip(scene.objects, features)):
         textured = feat.texture is not None or feat.bump is not None or feat.layer == "uv"
-        state = (_source_state(obj.texture), _source_state(obj.bump)) if textured else None
+        state = (binding_state(obj.texture), binding_state(obj.bump)) if textured else None
         groups.setdefault((geometry_key(obj), feat, state), []).append(i)
     return list(groups.values())
 

@@ -461,3 +461,15 @@ def test_every_shape_has_a_geometry_rate():
     shapes = {m.model_fields["shape"].annotation.__args__[0]
               for m in typing.get_args(typing.get_args(Scene.model_fields["objects"].annotation)[0])[0].__args__}
     assert set(cost.GEOMETRY_S) == shapes
+
+
+def test_distinct_texture_states_are_priced():
+    def scene(distinct: bool) -> Scene:
+        data = _boxes(1_000, False)
+        for i, obj in enumerate(data["objects"]):
+            obj["texture"] = {"procedural": {"kind": "noise", "seed": i if distinct else 0}}
+        return Scene.model_validate(data)
+    shared, distinct = ({t.name: t for t in cost.estimate(scene(d)).terms}["objects"] for d in (False, True))
+    assert shared.detail == "1,000 objects in 1 distinct geometry and 1 distinct texture state"
+    assert distinct.detail.endswith("and 1,000 distinct texture states")
+    assert distinct.seconds - shared.seconds == pytest.approx(999 * cost.TEXTURE_STATE_S)

@@ -112,3 +112,15 @@ class Texture(TextureSource):
 class Bump(StrictModel):
     height: TextureSource = Field(description="The height field h(s, t): an image (luminance) or procedural.")
     strength: Finite = Field(1.0, description="h = strength · height(s, t).")
+
+
+def binding_state(src) -> Optional[str]:
+    """What binding a texture or bump source (or None) depends on: its fields, an image by its digest.
+
+    Objects whose states are equal bind their textures once and may share a draw
+    (renderer/frame_plan.py); admission prices each distinct state (renderer/cost.py)."""
+    if src is None:
+        return None
+    if isinstance(src, Bump):                      # its strength and height source
+        return repr((src.strength, binding_state(src.height)))
+    return repr((src.model_dump(exclude={"image"}), src.digest or src.image))
