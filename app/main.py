@@ -13,6 +13,7 @@ from renderer.scene import Scene
 from . import metrics as metrics_registry
 from .body import BodyBudget
 from .middleware import RequestContext
+from .priority import prefer_the_loop
 from .recycle import supervised
 from .render_service import RenderService
 from .result_cache import ResultCache
@@ -57,6 +58,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         gc.collect()
         gc.freeze()
         gc.set_threshold(*GC_THRESHOLDS)
+        prefer_the_loop()       # the GIL's switch interval (app/priority.py)
         try:
             yield
         finally:

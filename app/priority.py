@@ -7,14 +7,26 @@ the cores they run as fast as ever; when they compete with the event loop
 core first, so that /healthz and the other cheap answers do not wait behind
 them. Python threads of the server keep its priority: one that held the GIL
 while the system preferred other work would stall the loop the longer.
+
+Between the server's own Python threads the interpreter decides: a thread
+that runs Python code gives the GIL up only when another has waited for it
+the switch interval (5 ms by default). The event loop gives it up at every
+socket call and waits again each time, so while the render thread plans a
+frame of 10,000 objects in Python, one /healthz took 50 such waits: 250 ms.
+The server sets SWITCH_INTERVAL_S instead (`prefer_the_loop`).
 """
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 # 5 nice levels: about a third of the CPU share of the loop when both want a core.
 BACKGROUND_NICENESS = 5
+
+# The longest a thread running Python code keeps the GIL from one that waits for it. Shorter costs
+# the render thread a little (a switch is ≈ 5 µs): 1 ms keeps that under 1 %.
+SWITCH_INTERVAL_S = 0.001
 
 # Mesa names the rasteriser threads it starts with a context "llvmpipe-0", "llvmpipe-1", ...
 _RASTERISER_PREFIX = "llvmpipe-"
@@ -36,3 +48,8 @@ def lower_rasteriser_threads() -> int:
         except (FileNotFoundError, ProcessLookupError):
             continue        # the thread ended between the listing and the reading
     return lowered
+
+
+def prefer_the_loop() -> None:
+    """Set the process's GIL switch interval to SWITCH_INTERVAL_S (module docstring)."""
+    sys.setswitchinterval(SWITCH_INTERVAL_S)

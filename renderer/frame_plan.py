@@ -185,6 +185,14 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
     features = derive_features(scene, buffered)
     eye = np.asarray(scene.camera.position, dtype=np.float64)
     amb_sum = ambient_sum(scene)
+    # Every object's camera-relative model, normal matrix and winding at once, in three numpy calls:
+    # per batch, 10,000 distinct geometries made 20,000 LAPACK calls, each of which gives the GIL up
+    # and takes it back, and a thread waiting for it (the event loop) lost every one of those races:
+    # it waited a second at a time.
+    models_all = worlds.copy()
+    models_all[:, :3, 3] -= eye
+    normals_all = normal_matrices(models_all) if len(models_all) else np.zeros((0, 3, 3))
+    mirrored_all = np.linalg.det(models_all[:, :3, :3]) < 0
     batches: list[Batch] = []
     uploads = 0
     for group in _group(scene, features):
@@ -204,20 +212,19 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
         uploads += textures.uploads - tex0
         index = np.array(group)
         world = worlds[index]
-        models = world.copy()
-        models[:, :3, 3] -= eye
+        models = models_all[index]
         objs = [scene.objects[i] for i in group]
         mats = [o.material for o in objs]
         emission = np.array([m.emission for m in mats], dtype=np.float64).reshape(-1, 3)
         k_a = np.array([m.k_a() for m in mats], dtype=np.float64).reshape(-1, 3)
         batches.append(Batch(
             feat, key, program, vao, geo, bound, geo.surface.closed, objs, index, models,
-            normal_matrices(models), box_corners(geo.local_bounds, world),
+            normals_all[index], box_corners(geo.local_bounds, world),
             ambient=np.minimum(emission + k_a * amb_sum, AMBIENT_MAX),
             kd=np.minimum(np.array([m.k_d() for m in mats], dtype=np.float64).reshape(-1, 3), COEFFICIENT_MAX),
             ks=np.minimum(np.array([m.k_s() for m in mats], dtype=np.float64).reshape(-1, 3), COEFFICIENT_MAX),
             shininess=np.array([m.shininess for m in mats], dtype=np.float64),
-            mirrored=np.linalg.det(models[:, :3, :3]) < 0))
+            mirrored=mirrored_all[index]))
     drawn = np.concatenate([b.index for b in batches]) if batches else np.zeros(0, dtype=int)
     corners = np.concatenate([b.corners for b in batches]) if batches else np.zeros((0, 8, 3))
     camera = setup_camera(scene.camera, scene.width, scene.height, corners[np.argsort(drawn, kind="stable")])

@@ -7,9 +7,11 @@ render (a /healthz probe waited 1.9 s behind a 2 s frame).
 """
 from __future__ import annotations
 
+import gc
 import threading
 import time
 
+import numpy as np
 import pytest
 
 from renderer.pipeline import Renderer
@@ -58,3 +60,56 @@ def test_another_thread_keeps_running_during_a_large_render(renderer):
     # The ticker only stops while a moderngl call holds the GIL (draw calls, the resolve,
     # the readback): a small part of the frame, never the whole rasterisation.
     assert max(gaps) * 1e3 < 0.4 * work, (max(gaps) * 1e3, work)
+
+
+def test_another_thread_keeps_running_while_many_distinct_geometries_are_planned(renderer):
+    # 10,000 boxes of distinct sizes: 10,000 batches of Python and numpy work on the render thread.
+    # Numpy's LAPACK calls give the GIL up and take it back at once, and a waiting thread lost
+    # every such race: with a call or two per batch, the ticker waited ≈ 1 s at a time. The frame
+    # plan now makes those calls once for all objects. (The cyclic collector is held off: its
+    # pauses are another matter.)
+    scene = Scene.model_validate({"width": 64, "height": 64, "objects": [
+        {"shape": "box", "size": [0.01 + i * 1e-6, 0.01, 0.01],
+         "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}} for i in range(10_000)]})
+    renderer.render(scene)
+    ticks: list[float] = []
+    stop = threading.Event()
+
+    def ticker():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    gc.disable()
+    t = threading.Thread(target=ticker)
+    t.start()
+    try:
+        t0 = time.perf_counter()
+        renderer.render(scene)
+        work = time.perf_counter() - t0
+    finally:
+        stop.set()
+        t.join()
+        gc.enable()
+    gaps = [b - a for a, b in zip(ticks, ticks[1:])]
+    assert work > 1.0, "the frame is too light to tell"
+    assert max(gaps) < 0.1 * work, (max(gaps), work)
+
+
+def test_the_frame_plans_linear_algebra_does_not_grow_with_its_batches(renderer, monkeypatch):
+    # What keeps the previous test's ticker running: a fixed number of LAPACK calls per frame.
+    calls = []
+    for name in ("inv", "det"):
+        real = getattr(np.linalg, name)
+        monkeypatch.setattr(np.linalg, name, lambda *a, _real=real, **k: calls.append(1) or _real(*a, **k))
+
+    def count(n: int) -> int:
+        scene = Scene.model_validate({"width": 16, "height": 16, "objects": [
+            {"shape": "box", "size": [0.01 + i * 1e-6, 0.01, 0.01], "transform": {"translate": [i * 0.02, 0, 0]}}
+            for i in range(n)]})
+        renderer.render(scene)
+        calls.clear()
+        renderer.render(scene)
+        return len(calls)
+
+    assert count(2) == count(300)

@@ -299,6 +299,13 @@ _SCANNED_MEMBERS = "has more than 64 members"
 _SCANNED_LIST = "has more than 64 items"
 
 
+def distinct_boxes(n: int) -> bytes:
+    """n tiny boxes in a grid, each of its own size: n distinct geometries."""
+    return _json({"width": 64, "height": 64, "objects": [
+        {"shape": "box", "size": [0.01 + i * 1e-6, 0.01, 0.01],
+         "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}} for i in range(n)]})
+
+
 def scene_attacks() -> list[Attack]:
     refused = [
         Attack("400,000-item objects list", lambda: many_items("objects", 400_000), 422,
@@ -353,5 +360,9 @@ def scene_attacks() -> list[Attack]:
                None, None, max_seconds=10.0, max_growth_mb=450.0),
         Attack("OBJ of 300 material groups over 100,000 vertices", lambda: _json(_mesh(obj_material_groups(), "obj")),
                200, None, None, max_seconds=5.0),
+        # The frame plan's work per geometry on the render thread, in the server's process: its
+        # numpy calls once lost the event loop the GIL for up to a second at a time (/healthz 0.2-0.7 s).
+        Attack(f"{_MAX_OBJECTS:,} boxes of distinct sizes", lambda: distinct_boxes(_MAX_OBJECTS), 200, None, None,
+               max_seconds=20.0, max_growth_mb=400.0),
     ]
     return refused + legal
