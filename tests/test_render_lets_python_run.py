@@ -36,9 +36,8 @@ def test_the_frame_is_waited_for_without_the_gil(renderer):
     assert renderer.finish_kind == "glFinish through ctypes (GIL released)"
 
 
-def test_another_thread_keeps_running_during_a_large_render(renderer):
-    scene = Scene.model_validate(HEAVY)
-    renderer.render(scene)                     # compiles and uploads out of the way
+def _longest_wait(work):
+    """(work()'s result, the longest gap in s between two ticks of a thread that ticks every 1 ms)."""
     ticks: list[float] = []
     stop = threading.Event()
 
@@ -50,16 +49,22 @@ def test_another_thread_keeps_running_during_a_large_render(renderer):
     t = threading.Thread(target=ticker)
     t.start()
     try:
-        frame = renderer.render(scene)
+        result = work()
     finally:
         stop.set()
         t.join()
+    return result, max(b - a for a, b in zip(ticks, ticks[1:]))
+
+
+def test_another_thread_keeps_running_during_a_large_render(renderer):
+    scene = Scene.model_validate(HEAVY)
+    renderer.render(scene)                     # compiles and uploads out of the way
+    frame, gap = _longest_wait(lambda: renderer.render(scene))
     work = frame.timings["shadow"] + frame.timings["draw"]
-    gaps = [b - a for a, b in zip(ticks, ticks[1:])]
     assert work > 100, "the frame is too light to tell"   # llvmpipe: several hundred ms
     # The ticker only stops while a moderngl call holds the GIL (draw calls, the resolve,
     # the readback): a small part of the frame, never the whole rasterisation.
-    assert max(gaps) * 1e3 < 0.4 * work, (max(gaps) * 1e3, work)
+    assert gap * 1e3 < 0.4 * work, (gap * 1e3, work)
 
 
 def test_another_thread_keeps_running_while_many_distinct_geometries_are_planned(renderer):
@@ -72,28 +77,19 @@ def test_another_thread_keeps_running_while_many_distinct_geometries_are_planned
         {"shape": "box", "size": [0.01 + i * 1e-6, 0.01, 0.01],
          "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}} for i in range(10_000)]})
     renderer.render(scene)
-    ticks: list[float] = []
-    stop = threading.Event()
 
-    def ticker():
-        while not stop.is_set():
-            ticks.append(time.perf_counter())
-            time.sleep(0.001)
-
-    gc.disable()
-    t = threading.Thread(target=ticker)
-    t.start()
-    try:
+    def timed() -> float:
         t0 = time.perf_counter()
         renderer.render(scene)
-        work = time.perf_counter() - t0
+        return time.perf_counter() - t0
+
+    gc.disable()
+    try:
+        work, gap = _longest_wait(timed)
     finally:
-        stop.set()
-        t.join()
         gc.enable()
-    gaps = [b - a for a, b in zip(ticks, ticks[1:])]
     assert work > 1.0, "the frame is too light to tell"
-    assert max(gaps) < 0.1 * work, (max(gaps), work)
+    assert gap < 0.1 * work, (gap, work)
 
 
 def test_the_frame_plans_linear_algebra_does_not_grow_with_its_batches(renderer, monkeypatch):
