@@ -11,9 +11,10 @@ while the system preferred other work would stall the loop the longer.
 Between the server's own Python threads the interpreter decides: a thread
 that runs Python code gives the GIL up only when another has waited for it
 the switch interval (5 ms by default). The event loop gives it up at every
-socket call and waits again each time, so while the render thread plans a
-frame of 10,000 objects in Python, one /healthz took 50 such waits: 250 ms.
-The server sets SWITCH_INTERVAL_S instead (`prefer_the_loop`).
+socket call and waits again each time: beside a render thread planning
+10,000 geometries, twenty such hand-offs to a thread on a socket took 83 ms
+(median) at 5 ms and 12 ms at 1 ms. The server sets SWITCH_INTERVAL_S
+(`prefer_the_loop`).
 """
 from __future__ import annotations
 
