@@ -1,8 +1,8 @@
 """Queued renders whose clients have gone are dropped, never run (a cancelled request costs nothing).
 
 Against real server processes: the render thread is kept busy with a slow
-scene (a million-triangle sphere at 2048² and 8 samples, seconds of
-tessellation and drawing), small renders are queued behind it on raw sockets
+scene (a million-triangle sphere over a plane at 2048² and 8 samples,
+under a PCF point light: seconds of shadow and shading work), small renders are queued behind it on raw sockets
 that are then closed, and /metrics shows them dropped while the slow one still
 draws, their slots free, and no frame rendered for them.
 """
@@ -24,8 +24,14 @@ from support.serving import uvicorn_server, wait_for
 
 pytestmark = pytest.mark.gl
 
+# Seconds of work whether or not the sphere is cached (3-4 s here, priced 8 s, under the default
+# limit): without the light and the plane a warm frame took 0.35 s and a cold one 1.5 s, too close
+# to the 1 s limit of the timeout test for a render queued behind it to outwait it.
 SLOW = {"width": 2048, "height": 2048, "output": {"samples": 8},
-        "objects": [{"shape": "sphere", "segments": 1024, "rings": 512}]}
+        "lights": [{"type": "point", "position": [2, 3, 4], "cast_shadows": True}],
+        "shadows": {"filter": "pcf", "pcf_radius": 2},
+        "objects": [{"shape": "sphere", "segments": 1024, "rings": 512},
+                    {"shape": "plane", "size": [6, 6], "transform": {"translate": [0, -1.2, 0]}}]}
 SMALL = {"width": 16, "height": 16, "objects": [{"shape": "box"}]}
 QUEUED = 3
 
