@@ -191,7 +191,7 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
     # it waited a second at a time.
     models_all = worlds.copy()
     models_all[:, :3, 3] -= eye
-    normals_all = normal_matrices(models_all) if len(models_all) else np.zeros((0, 3, 3))
+    normals_all = normal_matrices(models_all)
     mirrored_all = np.linalg.det(models_all[:, :3, :3]) < 0
     batches: list[Batch] = []
     uploads = 0

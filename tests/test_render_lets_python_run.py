@@ -16,6 +16,7 @@ import pytest
 
 from renderer.pipeline import Renderer
 from renderer.scene import Scene
+from support.hostile_inputs import box_grid
 
 pytestmark = pytest.mark.gl
 
@@ -73,9 +74,7 @@ def test_another_thread_keeps_running_while_many_distinct_geometries_are_planned
     # every such race: with a call or two per batch, the ticker waited ≈ 1 s at a time. The frame
     # plan now makes those calls once for all objects. (The cyclic collector is held off: its
     # pauses are another matter.)
-    scene = Scene.model_validate({"width": 64, "height": 64, "objects": [
-        {"shape": "box", "size": [0.01 + i * 1e-6, 0.01, 0.01],
-         "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}} for i in range(10_000)]})
+    scene = Scene.model_validate(box_grid(10_000))
     renderer.render(scene)
 
     def timed() -> float:
@@ -100,9 +99,7 @@ def test_the_frame_plans_linear_algebra_does_not_grow_with_its_batches(renderer,
         monkeypatch.setattr(np.linalg, name, lambda *a, _real=real, **k: calls.append(1) or _real(*a, **k))
 
     def count(n: int) -> int:
-        scene = Scene.model_validate({"width": 16, "height": 16, "objects": [
-            {"shape": "box", "size": [0.01 + i * 1e-6, 0.01, 0.01], "transform": {"translate": [i * 0.02, 0, 0]}}
-            for i in range(n)]})
+        scene = Scene.model_validate(box_grid(n, side=16))
         renderer.render(scene)
         calls.clear()
         renderer.render(scene)

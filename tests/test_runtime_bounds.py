@@ -28,6 +28,7 @@ from renderer.reference import deadline as ref_deadline
 from renderer.reference.mesh import TriangleMesh
 from renderer.scene import Scene
 from renderer.supervisor import RenderSupervisor
+from support.hostile_inputs import box_grid
 
 from support.metrics_text import metric
 from support.serving import wait_for
@@ -413,16 +414,10 @@ def test_compare_answers_422_for_a_mesh_the_reference_cannot_trace_in_time():
         assert err["type"] == "reference_too_costly" and err["loc"] == ["body", "objects", 0]
 
 
-def _boxes(n: int, distinct: bool) -> dict:
-    return {"width": 16, "height": 16, "objects": [
-        {"shape": "box", "size": [0.01 + (i * 1e-6 if distinct else 0.0), 0.01, 0.01],
-         "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}} for i in range(n)]}
-
-
 def test_objects_and_distinct_geometries_are_priced():
     # 10,000 boxes of 12 triangles: their triangles are nothing, their count is what costs.
-    shared = cost.estimate(Scene.model_validate(_boxes(10_000, False)))
-    distinct = cost.estimate(Scene.model_validate(_boxes(10_000, True)))
+    shared = cost.estimate(Scene.model_validate(box_grid(10_000, False)))
+    distinct = cost.estimate(Scene.model_validate(box_grid(10_000, True)))
     term = {t.name: t for t in distinct.terms}["objects"]
     one = {t.name: t for t in shared.terms}["objects"]
     assert term.detail == "10,000 objects in 10,000 distinct geometries" and term.loc == ("objects",)
@@ -436,7 +431,7 @@ def test_ten_thousand_distinct_boxes_over_a_lowered_limit_name_the_objects():
     set_limits(dataclasses.replace(old, max_render_cost_s=1.0))
     try:
         with pytest.raises(ValidationError) as info:
-            admission.validate(_boxes(10_000, True))
+            admission.validate(box_grid(10_000, True))
     finally:
         set_limits(old)
     (err,) = info.value.errors()
@@ -465,7 +460,7 @@ def test_every_shape_has_a_geometry_rate():
 
 def test_distinct_texture_states_are_priced():
     def scene(distinct: bool) -> Scene:
-        data = _boxes(1_000, False)
+        data = box_grid(1_000, False)
         for i, obj in enumerate(data["objects"]):
             obj["texture"] = {"procedural": {"kind": "noise", "seed": i if distinct else 0}}
         return Scene.model_validate(data)

@@ -40,9 +40,8 @@ def _starting_pools(request: Request) -> list[str]:
     """The worker pools (validation, encoding, animation) started with the server whose first worker is
     not up yet."""
     state = request.app.state
-    pools = [getattr(state, "validator", None) and state.validator.pool, state.render.encoder.pool,
-             getattr(state, "animation_encoder", None)]
-    return [pool.name for pool in pools if pool is not None and pool.starting]
+    pools = (state.validator.pool, state.render.encoder.pool, state.animation_encoder)
+    return [pool.name for pool in pools if pool.starting]
 
 
 @router.get("/readyz", summary="Readiness: the render thread and the worker pools are up and a 1×1 render succeeds",

@@ -299,11 +299,12 @@ _SCANNED_MEMBERS = "has more than 64 members"
 _SCANNED_LIST = "has more than 64 items"
 
 
-def distinct_boxes(n: int) -> bytes:
-    """n tiny boxes in a grid, each of its own size: n distinct geometries."""
-    return _json({"width": 64, "height": 64, "objects": [
-        {"shape": "box", "size": [0.01 + i * 1e-6, 0.01, 0.01],
-         "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}} for i in range(n)]})
+def box_grid(n: int, distinct: bool = True, side: int = 64) -> dict:
+    """A side² scene of n tiny boxes in a grid of 100 a row: each of its own size (n distinct geometries),
+    or all of one size (one geometry, drawn instanced)."""
+    return {"width": side, "height": side, "objects": [
+        {"shape": "box", "size": [0.01 + (i * 1e-6 if distinct else 0.0), 0.01, 0.01],
+         "transform": {"translate": [(i % 100) * 0.05 - 2.5, (i // 100) * 0.05 - 2.5, 0]}} for i in range(n)]}
 
 
 def scene_attacks() -> list[Attack]:
@@ -362,7 +363,7 @@ def scene_attacks() -> list[Attack]:
                200, None, None, max_seconds=5.0),
         # The frame plan's work per geometry on the render thread, in the server's process: its
         # numpy calls once lost the event loop the GIL for up to a second at a time (/healthz 0.2-0.7 s).
-        Attack(f"{_MAX_OBJECTS:,} boxes of distinct sizes", lambda: distinct_boxes(_MAX_OBJECTS), 200, None, None,
+        Attack(f"{_MAX_OBJECTS:,} boxes of distinct sizes", lambda: _json(box_grid(_MAX_OBJECTS)), 200, None, None,
                max_seconds=20.0, max_growth_mb=400.0),
     ]
     return refused + legal
