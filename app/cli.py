@@ -118,6 +118,62 @@ def _serve(args) -> int:
     return STARTUP_FAILURE if any(p.exitcode == STARTUP_FAILURE for p in supervisor.processes) else 0
 
 
+def _import(args) -> int:
+    """`shaded import model.glb -o scene.json`: the model (with its companions) as an editable scene."""
+    import base64
+
+    from pydantic import ValidationError
+
+    from renderer import admission
+    from renderer.scene.importer import export_scene
+    from renderer.scene.mesh_files import format_of_name
+
+    def fail(message: str) -> int:
+        print(f"shaded import: {message}", file=sys.stderr)
+        return 2
+
+    def uri(path: Path) -> str:
+        return "data:application/octet-stream;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+    model = Path(args.model)
+    if not model.is_file():
+        return fail(f"no model file {args.model!r}")
+    fmt = format_of_name(model.name)
+    if fmt is None:
+        return fail(f"cannot tell the format of {args.model!r}: use a .obj, .gltf, .glb, .ply, .stl or .zip file")
+    mesh: dict = {"shape": "mesh", "data": uri(model), "format": fmt}
+    try:
+        companions = {str(Path(c).relative_to(model.parent)) if Path(c).is_relative_to(model.parent)
+                      else Path(c).name: uri(Path(c)) for c in args.files}
+    except OSError as exc:
+        return fail(f"cannot read a companion file: {exc.strerror}")
+    if companions:
+        mesh["files"] = companions
+    if args.up_axis:
+        mesh["up_axis"] = args.up_axis
+    if args.unit:
+        mesh["unit"] = args.unit
+    data = {"width": args.width, "height": args.height, "objects": [mesh]}
+    try:
+        scene = admission.validate(data)
+    except ValidationError as exc:
+        from .error_format import readable_errors
+        return fail("; ".join(f"{'.'.join(map(str, e['loc'][1:])) or 'the scene'}: {e['msg']}"
+                              for e in readable_errors(exc, data)))
+    body, notes = export_scene(scene, scene.model_fields_set)
+    text = json.dumps(body, separators=(",", ":"))
+    for note in notes:
+        print(f"shaded import: {note}", file=sys.stderr)
+    if args.output == "-":
+        sys.stdout.write(text)
+    else:
+        try:
+            Path(args.output).write_text(text, encoding="utf-8")
+        except OSError as exc:
+            return fail(f"cannot write {args.output!r}: {exc.strerror}")
+    return 0
+
+
 def _report(args) -> int:
     from renderer.report.study import report
 
@@ -141,6 +197,16 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--workers", type=int, default=None)
     s.add_argument("--log-level", default=None, help="overrides SHADED_LOG_LEVEL")
     s.set_defaults(fn=_serve)
+    im = sub.add_parser("import", help="turn a model file (OBJ with MTL, glTF, GLB, PLY, STL, zip) into scene JSON")
+    im.add_argument("model", help="the model file")
+    im.add_argument("files", nargs="*", help="its companions (an OBJ's .mtl and images, a glTF's .bin and images), "
+                                             "named relative to the model's folder")
+    im.add_argument("-o", "--output", default="scene.json", help="scene JSON to write (default scene.json), or -")
+    im.add_argument("--width", type=int, default=512)
+    im.add_argument("--height", type=int, default=512)
+    im.add_argument("--up-axis", choices=("y", "z"), default=None, help="the model's up axis (z: CAD, most STL)")
+    im.add_argument("--unit", choices=("m", "cm", "mm", "km", "in", "ft"), default=None, help="the model's unit")
+    im.set_defaults(fn=_import)
     rp = sub.add_parser("report", help="measure error against run time for every quality knob")
     rp.add_argument("--quick", action="store_true", help="a small suite that finishes in under a minute")
     rp.add_argument("--out", default="report", help="directory for report.csv, report.md and report.png")

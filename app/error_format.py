@@ -124,7 +124,12 @@ class _Schema:
                         if (isinstance(seg, str) and seg in self.properties(b))
                         or (isinstance(seg, int) and b.get("type") == "array")]
                 if not fits:
-                    break               # a branch label of a union: the union is the field
+                    if isinstance(seg, str) and all(b.get("type") == "object" for b in alternatives):
+                        # A key none of an object's alternatives has (a mesh's file or arrays): unknown.
+                        owner = {"type": "object", "properties": self.properties(node)}
+                        path.append(seg)
+                        nodes.append(None)
+                    break               # else a branch label of a union: the union is the field
                 node = fits[0]
                 continue
             if isinstance(seg, str) and "properties" in node:

@@ -18,7 +18,7 @@ from .recycle import supervised
 from .render_service import RenderService
 from .result_cache import ResultCache
 from .schema_limits import apply_limits
-from .routes import animation, api_docs, compare, health, metrics, playground, presets, probe, render
+from .routes import animation, api_docs, compare, health, metrics, playground, presets, probe, render, scenes
 from .settings import Settings, get_settings
 from .validation import Validator
 
@@ -78,6 +78,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(compare.router)
     app.include_router(probe.router)
     app.include_router(animation.router)
+    app.include_router(scenes.router)
     app.include_router(health.router)
     app.include_router(presets.router)
     # The playground: GET / and its assets under /static (no catch-all, so API routes keep priority).

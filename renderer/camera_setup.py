@@ -12,7 +12,7 @@ import numpy as np
 
 from .projections import orthographic, perspective_fov
 from .scene import Camera
-from .vectors import cross3, unit
+from .scene.camera import camera_basis
 
 
 @dataclasses.dataclass(frozen=True)
@@ -33,20 +33,6 @@ class CameraSetup:
         v = np.eye(4)
         v[:3, :3] = self.rotation
         return self.projection @ v
-
-
-def camera_basis(cam: Camera) -> tuple[np.ndarray, np.ndarray]:
-    """(forward, rotation (3, 3) rows right, up, back). An `up` parallel to the view uses +z, or +x
-    when the view is along z. The reference camera's basis is this one (`reference.camera`)."""
-    eye = np.asarray(cam.position, dtype=np.float64)
-    f = unit(np.asarray(cam.target, dtype=np.float64) - eye)
-    for up in (unit(cam.up), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])):
-        r = cross3(f, up)
-        if np.linalg.norm(r) > 1e-6:
-            break
-    r = r / np.linalg.norm(r)
-    u = cross3(r, f)
-    return f, np.stack([r, u, -f])
 
 
 def _fitted_range(cam: Camera, aspect: float, boxes: list[np.ndarray], forward) -> tuple[float, float] | None:

@@ -132,7 +132,7 @@ _TESSELLATION_FIELD = {"sphere": "segments", "torus": "segments", "cylinder": "s
 
 def _object_loc(scene: Scene, i: int) -> tuple:
     """The loc of the field that sets objects[i]'s triangle count (with the union's tag, as pydantic's are)."""
-    obj = scene.objects[i]
+    obj = scene.drawables[i]
     field = _TESSELLATION_FIELD.get(obj.shape) or ("data" if getattr(obj, "data", None) is not None else "faces")
     return ("objects", i, obj.shape, field)
 
@@ -196,7 +196,7 @@ def _taps(scene: Scene) -> int:
 
 def estimate(scene: Scene) -> Cost:
     """The terms of `scene`'s render cost (see the module docstring)."""
-    objs = scene.objects
+    objs = scene.drawables
     w, h = scene.width, scene.height
     pixels = w * h
     terms = [Term("pixels", pixels * PIXEL_S, ("width",), f"{w}×{h} pixels", "a smaller image")]
@@ -281,7 +281,7 @@ def _shadow_terms(scene: Scene, boxes: np.ndarray, tris: np.ndarray, covered: np
     lights = dirs + points + spots
     if not lights:
         return []
-    objs = scene.objects
+    objs = scene.drawables
     cast = [i for i, o in enumerate(objs) if o.cast_shadows]
     receive = np.array([o.receive_shadows for o in objs])
     index = {id(l): k for k, l in enumerate(scene.lights)}

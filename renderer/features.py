@@ -36,6 +36,7 @@ class Features:
     texture_mode: Optional[str] = None     # modulate | replace
     uv: bool = False                       # texture coordinates are read (texture, bump or uv layer)
     bump: Optional[str] = None             # height source: image | checker | stripes | fake_sphere | noise
+    vertex_color: bool = False             # a mesh's per-vertex colour C is read (lit layers it colours)
     # Shadows (see renderer.shadows.participants): shadowed lights per type that this object receives
     # (0 when it does not receive), the technique and the map filter.
     num_dir_light_shadows: int = 0
@@ -102,7 +103,7 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
     out = []
     in_buffer = frozenset().union(*(buffered_objects(scene) if buffered is None else buffered))
     shadowed = shadowed_lights(scene)
-    for index, obj in enumerate(scene.objects):
+    for index, obj in enumerate(scene.drawables):
         tex = obj.texture
         texture = None
         if tex is not None and layer in ("combined", "ambient", "diffuse"):
@@ -134,6 +135,8 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
             texture_mode=tex.mode if texture is not None else None,
             uv=texture is not None or bump is not None or layer == "uv",
             bump=bump,
+            vertex_color=(obj.shape == "mesh" and obj.arrays[4] is not None and not replace
+                          and layer in ("combined", "ambient", "diffuse")),
             **shadow_features(scene, obj, direct or layer == "shadow", index in in_buffer, shadowed),
         ))
     return out

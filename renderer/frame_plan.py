@@ -167,7 +167,7 @@ def _group(scene: Scene, features: list[Features]) -> list[list[int]]:
     specifications are equal (the state the group binds once).
     """
     groups: dict[tuple, list[int]] = {}
-    for i, (obj, feat) in enumerate(zip(scene.objects, features)):
+    for i, (obj, feat) in enumerate(zip(scene.drawables, features)):
         textured = feat.texture is not None or feat.bump is not None or feat.layer == "uv"
         state = (binding_state(obj.texture), binding_state(obj.bump)) if textured else None
         groups.setdefault((geometry_key(obj), feat, state), []).append(i)
@@ -180,7 +180,7 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
 
     instancing: groups of two or more objects draw instanced; otherwise every object draws alone.
     """
-    worlds = world_matrices([obj.transform for obj in scene.objects])
+    worlds = world_matrices([obj.transform for obj in scene.drawables])
     buffered = buffered_objects(scene, worlds)
     features = derive_features(scene, buffered)
     eye = np.asarray(scene.camera.position, dtype=np.float64)
@@ -196,7 +196,7 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
     batches: list[Batch] = []
     uploads = 0
     for group in _group(scene, features):
-        obj = scene.objects[group[0]]
+        obj = scene.drawables[group[0]]
         geo = geometry_for(obj)
         if len(geo.surface.faces) == 0:
             continue  # every triangle degenerate (a vanishing size): it covers no pixel
@@ -213,7 +213,7 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
         index = np.array(group)
         world = worlds[index]
         models = models_all[index]
-        objs = [scene.objects[i] for i in group]
+        objs = [scene.drawables[i] for i in group]
         mats = [o.material for o in objs]
         emission = np.array([m.emission for m in mats], dtype=np.float64).reshape(-1, 3)
         k_a = np.array([m.k_a() for m in mats], dtype=np.float64).reshape(-1, 3)

@@ -12,6 +12,7 @@
 #include <lighting_pars>
 #include <varyings_pars_fragment>
 #include <uv_pars_fragment>
+#include <color_pars_fragment>
 #include <image_pars>
 #include <procedural_pars>
 #include <texture_pars_fragment>

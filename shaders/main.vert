@@ -6,6 +6,7 @@
 #include <lighting_pars>
 #include <transform_pars_vertex>
 #include <uv_pars_vertex>
+#include <color_pars_vertex>
 #include <image_pars>
 #include <procedural_pars>
 #include <bump_pars>
@@ -16,6 +17,7 @@ void main() {
 #include <transform_vertex>
 #include <shadowmap_vertex>
 #include <uv_vertex>
+#include <color_vertex>
 #include <bump_vertex>
 #include <gouraud_vertex>
 }

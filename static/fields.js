@@ -3,7 +3,10 @@
 // vec2/vec3 (one box per component), bool, optnum / optcolor (null = automatic / inherit).
 // min/max bound the slider only; any value typed in a box goes to the server unchanged.
 // short: the name a strip's caption uses ("k_d = 0.2"); hint: a line of help under the control;
+// file: a model file with its companions (static/models.js; `multiple`: several files at once).
 // when(get): why the field does not apply to the scene as it stands (the control is disabled), or null.
+
+import { ACCEPT } from "./models.js";
 
 const f = (key, kind, label, opts = {}) => ({ key, kind, label, ...opts });
 
@@ -25,6 +28,8 @@ export const CAMERA = [
   f("height", "num", "Ortho view height", { def: 2, min: 0.1, max: 40, step: 0.1 }),
   f("near", "optnum", "Near plane", { def: null, auto: "automatic" }),
   f("far", "optnum", "Far plane", { def: null, auto: "automatic" }),
+  f("fit", "bool", "Frame the objects (fit)", { def: false,
+    hint: "The distance (or ortho height) that frames every object, looking from Eye position towards Target; dragging the image takes over the framed camera." }),
 ];
 
 const POS = f("position", "vec3", "Position", { def: [2, 4, 3] });
@@ -61,7 +66,14 @@ export const SHAPES = {
   cone: [RADIUS, f("height", "num", "Height", { def: 2, min: 0.05, max: 10, step: 0.05 }), SEGMENTS],
   torus: [RADIUS, f("tube", "num", "Tube radius", { def: 0.25, min: 0.01, max: 2, step: 0.01 }), SEGMENTS,
     f("rings", "int", "Rings", { def: 32, min: 3, max: 128, step: 1 })],
-  mesh: [f("data", "file", "Mesh file (OBJ, PLY, STL, GLB)", { accept: ".obj,.ply,.stl,.glb" })],
+  mesh: [
+    f("data", "file", "Model file", { accept: ACCEPT, multiple: true,
+      hint: "OBJ with its MTL and images, glTF with its .bin and images, GLB, PLY, STL, or a zip of them: choose the model and the files it names together." }),
+    f("up_axis", "select", "Up axis", { def: "y", options: ["y", "z"], hint: "z for most CAD and STL files: their +z is turned to the scene's +y." }),
+    f("unit", "select", "Unit", { def: null, options: [null, "m", "cm", "mm", "km", "in", "ft"], none: "metres (as written)" }),
+    f("crease_angle", "select", "Crease angle (°)", { def: null, options: [null, "flat", "smooth", 30, 45, 60, 90], none: "the format's",
+      hint: "Normals where the file has none (or instead of its own): split where faces meet at more than this angle." }),
+  ],
 };
 
 export const OBJECT_COMMON = [

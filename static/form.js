@@ -5,6 +5,7 @@ import { getPath, setPath } from "./paths.js";
 import { el, section } from "./dom.js";
 import { describe, groupErrors } from "./errors.js";
 import { shadowSection } from "./shadows.js";
+import { meshSource } from "./models.js";
 
 const idOf = (path) => "c-" + path.replace(/[^\w]+/g, "-");
 
@@ -31,9 +32,11 @@ export { getPath, setPath, el };
 export class Form {
   // getHome(): the scene a control's reset returns to (the preset as loaded); head: an element kept
   // above the groups across rebuilds.
-  constructor(root, { getScene, onChange, onStructure, getHome = () => null, head = null }) {
+  // openModel(files, objectPath): a model's files chosen at an object's file control.
+  constructor(root, { getScene, onChange, onStructure, getHome = () => null, head = null, openModel = null }) {
     this.pendingImage = new Set();
     this.root = root; this.getScene = getScene; this.onChange = onChange; this.onStructure = onStructure;
+    this.openModel = openModel;
     this.getHome = getHome; this.head = head;
     // Escape on a control: back to the preset's value.
     root.addEventListener("keydown", (e) => {
@@ -135,10 +138,16 @@ export class Form {
       update = (force = false) => { const v = current(); auto.checked = v == null; box.disabled = v == null; if (force || document.activeElement !== box) box.value = fmt(v); };
       row.append(label, el("div", { class: "pair" }, box, el("span", { class: "check" }, auto, el("label", { for: id + "-auto" }, d.auto)), resetBtn));
     } else if (d.kind === "file") {
-      const input = el("input", { type: "file", id, accept: d.accept, "data-path": path, "aria-describedby": err.id });
-      input.addEventListener("change", () => readDataUri(input.files[0], (uri) => { set(uri); this.onStructure(); }));
-      update = () => {};
-      row.append(label, input);
+      // What the object holds now, then the picker that replaces it (the object's other fields stay).
+      const now = el("p", { class: "now", id: id + "-now" });
+      const input = el("input", { type: "file", id, accept: d.accept, multiple: d.multiple, "data-path": path, "aria-describedby": `${id}-now ${err.id}` });
+      input.addEventListener("change", () => {
+        const files = [...input.files];
+        input.value = "";
+        if (files.length && this.openModel) this.openModel(files, base);
+      });
+      update = () => { now.textContent = meshSource(getPath(this.getScene(), base)); };
+      row.append(label, input, now);
     }
     if (d.hint) row.append(el("p", { class: "hint", id: id + "-hint" }, d.hint));
     if (d.when) row.append(el("p", { class: "why", id: id + "-why", hidden: true }));
@@ -200,6 +209,12 @@ export class Form {
   }
 
   sync() { for (const u of this.updaters) u(); }
+
+  // Open the group `key` ("objects.0") and the groups it sits in.
+  reveal(key) {
+    const d = this.root.querySelector(`details[data-key="${CSS.escape(key)}"]`);
+    for (let x = d; x; x = x.parentElement.closest("details")) x.open = true;
+  }
 
   // Accessible names with their context: each group is named by where it sits ("Object 1
   // (sphere) › Material"), each control by its group and its own label ("Object 1 (sphere) ›
@@ -271,19 +286,25 @@ export class Form {
       const head = el("div", { class: "row", "data-path": base }, el("label", { for: shapeSel.id }, "Shape"), shapeSel,
         el("p", { class: "err", "data-err-for": base, hidden: true }));
       const remove = el("button", { type: "button", class: "small", onclick: () => { s.objects.splice(i, 1); this.onStructure(); } }, `Remove object ${i + 1}`);
+      // A model file's own materials and textures apply where the object sets none of its own.
+      const fromFile = shape === "mesh" && o.data != null;
+      const fileNote = fromFile && el("p", { class: "note file-materials" }, "Material, Texture and Bump map: left untouched, the file's own " +
+        "materials and textures are used; a value set here replaces the file's, for every part of the model.");
       return section(`Object ${i + 1} (${shape})`, base, [
         head, ...F.SHAPES[shape].map((d) => this.field(base, d)), ...F.OBJECT_COMMON.map((d) => this.field(base, d)),
         this.group("Transform", `${base}.transform`, F.TRANSFORM),
-        this.group("Material", `${base}.material`, F.MATERIAL),
+        fileNote,
+        this.group(fromFile ? "Material (the file's unless set)" : "Material", `${base}.material`, F.MATERIAL),
         this.texture(`${base}.texture`, o, "texture", "Texture", F.TEXTURE_MODE),
         this.texture(`${base}.bump.height`, o, "bump", "Bump map", []),
         remove]);
     });
     const addShape = el("select", { id: "add-object-shape", "aria-label": "Shape of the new object" },
-      ...Object.keys(F.SHAPES).filter((t) => t !== "mesh").map((t) => el("option", { value: t }, t)));
+      ...Object.keys(F.SHAPES).map((t) => el("option", { value: t }, t)));
+    // A new mesh is the placeholder tetrahedron until a file is chosen at its Model file control.
     const add = el("button", { type: "button", id: "add-object", onclick: () => {
       if (!Array.isArray(s.objects)) s.objects = [];
-      s.objects.push({ shape: addShape.value }); this.onStructure();
+      s.objects.push(addShape.value === "mesh" ? convertShape({}, "mesh") : { shape: addShape.value }); this.onStructure();
     } }, "Add object");
     return section(`Objects (${objs.length})`, "objects", [...items, el("div", { class: "add", "data-path": "objects" }, addShape, add),
       el("p", { class: "err", "data-err-for": "objects", hidden: true })]);

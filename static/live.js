@@ -3,7 +3,9 @@
 // carrying the newest state, so a drag shows a stream of frames; states that were superseded before
 // they could be sent are dropped. The full-size frame follows on release, or once the drag has
 // paused for SETTLE_MS. A typed edit waits EDIT_MS, then asks for the full frame at once, aborting a
-// full-size request whose state it supersedes.
+// full-size request whose state it supersedes. A large body (a model file) reports its upload's
+// progress (static/upload.js).
+import { postJson } from "./upload.js";
 
 export const PREVIEW_SCALE = 0.5;   // per axis: a quarter of the pixels
 const SETTLE_MS = 250;              // a pause this long in a drag brings the full-size frame
@@ -22,8 +24,9 @@ export function previewScene(scene) {
 export class LiveRenderer {
   // getScene(): the current scene; show(result), fail(result): a response reached the page.
   // result: {kind: "preview" | "full", response, blob?, detail?, text?, ms, size: [w, h] (full size)}.
-  constructor({ getScene, show, fail, busy }) {
-    Object.assign(this, { getScene, show, fail, busy: busy || (() => {}) });
+  // progress(sent, total, done, kind): a large body's upload under way (bytes).
+  constructor({ getScene, show, fail, busy, progress }) {
+    Object.assign(this, { getScene, show, fail, busy: busy || (() => {}), progress: progress || null });
     this.inflight = null;        // {ctl, kind}
     this.wantPreview = false;
     this.wantFull = false;
@@ -104,7 +107,8 @@ export class LiveRenderer {
     const t0 = performance.now();
     const result = { kind, size, seq: ++this.seq };
     try {
-      const r = await fetch("/render", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(scene), signal: ctl.signal });
+      const onProgress = this.progress && ((sent, total, done) => { if (this.inflight === mine) this.progress(sent, total, done, kind); });
+      const r = await postJson("/render", JSON.stringify(scene), { signal: ctl.signal, onProgress });
       result.response = r;
       if (r.ok) result.blob = await r.blob();
       else if (r.status === 422) result.detail = (await r.json()).detail;

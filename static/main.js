@@ -11,6 +11,9 @@ import { describe, detailLine, didYouMean, groupErrors } from "./errors.js";
 import { AnimationPlayer } from "./animation.js";
 import { CLICK_SLOP_PX, Explainer } from "./explain.js";
 import { EquationPanel } from "./equation.js";
+import { ModelOpener } from "./opener.js";
+import { withGeometry } from "./models.js";
+import { megabytes } from "./upload.js";
 
 const $ = (id) => document.getElementById(id);
 // The scene a first visit shows: the camera above the floor so that the floor, a shadow on it and a
@@ -39,6 +42,7 @@ const form = new Form($("controls"), {
   head: $("edit-bar"),
   onChange: (path, { live, key } = {}) => { changed(key); if (live) renderer.live(); else renderer.edit(); },
   onStructure: () => { form.build(); changed(); renderer.edit(0); },
+  openModel: (files, base) => opener.open(files, Number(base.split(".")[1])),
 });
 $("controls").addEventListener("submit", (e) => e.preventDefault());
 
@@ -46,7 +50,7 @@ $("controls").addEventListener("submit", (e) => e.preventDefault());
 // the undo step (`key`: what the edit merges with, static/history.js), the lights' marks.
 function changed(key = null) {
   edits.commit(scene, key);
-  overlay.draw(scene);
+  drawOverlay();
   showJson();
   form.sync();
   form.refresh();
@@ -58,12 +62,23 @@ function changed(key = null) {
 // ---------- the main view: previews while dragging, the full frame on release ----------
 const view = $("view");
 let frames = 0, renders = 0, shownSeq = 0, shownUrl = null, downloadUrl = null, shownSize = [384, 384];
+// The camera the server framed (its X-Camera header) while `camera.fit` is on: the lights' marks use
+// it, and dragging the image starts from it.
+let fitted = null;
 const renderer = new LiveRenderer({
   getScene,
   show: showFrame,
   fail: showFailure,
-  busy: (on, kind) => { if (on) view.dataset.busy = kind; else delete view.dataset.busy; },
+  busy: (on, kind) => { if (on) view.dataset.busy = kind; else { delete view.dataset.busy; $("upload").hidden = true; } },
+  progress: showUpload,
 });
+// A large body (a model) going out: how much of it, in the status line and a bar.
+function showUpload(sent, total, done) {
+  const bar = $("upload");
+  bar.hidden = done;
+  bar.max = total; bar.value = sent;
+  $("status").textContent = done ? `Uploaded ${megabytes(total)}; rendering…` : `Uploading ${megabytes(sent)} of ${megabytes(total)}…`;
+}
 // A pointer down on a slider or the image is a drag: previews stream until it comes up.
 document.addEventListener("pointerdown", (e) => { edits.begin(); if (e.target.matches?.('input[type="range"]')) renderer.hold(); });
 window.addEventListener("pointerup", () => { renderer.release(); edits.end(); });
@@ -90,6 +105,8 @@ async function showFrame(res) {
   }
   if (prevShown && prevShown !== downloadUrl) URL.revokeObjectURL(prevShown);
   shownSize = res.size;
+  readFitted(res.response.headers.get("X-Camera"));
+  $("upload").hidden = true;
   frames += 1;
   view.dataset.frames = String(frames);
   form.clearErrors();
@@ -115,6 +132,7 @@ async function showFrame(res) {
 
 function showFailure(res) {
   view.dataset.state = "error";
+  $("upload").hidden = true;
   const box = $("general-error");
   if (res.detail) {
     const lines = form.showErrors(res.detail);
@@ -201,6 +219,19 @@ function showTiming(timing, features) {
   $("features").replaceChildren(...(features || "").split(",").map((s) => s.trim()).filter(Boolean).map((s) => el("li", {}, s)));
 }
 
+// The scene as the image shows it: with the framed camera while `camera.fit` is on.
+function viewScene() {
+  const c = scene.camera;
+  return c && typeof c === "object" && c.fit && fitted ? { ...scene, camera: { ...c, ...fitted } } : scene;
+}
+function drawOverlay() { overlay.draw(viewScene()); }
+function readFitted(header) {
+  let used = null;
+  try { used = header ? JSON.parse(header) : null; } catch { /* no camera: nothing framed */ }
+  fitted = used && Array.isArray(used.position) && Array.isArray(used.target) ? used : null;
+  if (fitted) drawOverlay();
+}
+
 // ---------- the JSON panel ----------
 const jsonBox = $("json");
 function showJson() {
@@ -225,7 +256,7 @@ function readJson() {
   $("json-error").hidden = true;
   scene = parsed;
   edits.commit(scene, "json");
-  overlay.draw(scene);
+  drawOverlay();
   form.build();
   form.refresh();
   markStale();
@@ -264,7 +295,7 @@ function forgetSharedScene() {
 }
 window.addEventListener("hashchange", () => {
   const s = readHash();
-  if (s) { scene = s; homeCamera = structuredClone(s.camera ?? null); edits.reset(s); overlay.draw(s); form.build(); showJson(); renderer.edit(0); }
+  if (s) { scene = s; homeCamera = structuredClone(s.camera ?? null); edits.reset(s); drawOverlay(); form.build(); showJson(); renderer.edit(0); }
 });
 
 // ---------- camera: drag to orbit, shift-drag (or right button) to pan, wheel to zoom; keys too ----------
@@ -272,6 +303,14 @@ const round = (a) => a.map((x) => Math.round(x * 1000) / 1000);
 function cam() {
   scene.camera = scene.camera && typeof scene.camera === "object" ? scene.camera : {};
   const c = scene.camera;
+  // A framed camera moves on from where the server put it: its position (and height) are taken
+  // over, and fit turned off, so that zooming changes the distance.
+  if (c.fit && fitted) {
+    c.position = round(fitted.position); c.target = round(fitted.target);
+    if (typeof fitted.height === "number") c.height = fitted.height;
+    delete c.fit; delete c.margin;
+    fitted = null;
+  }
   const pos = Array.isArray(c.position) ? c.position.map(Number) : [0, 0, 5];
   const tgt = Array.isArray(c.target) ? c.target.map(Number) : [0, 0, 0];
   return { c, pos, tgt };
@@ -378,7 +417,7 @@ $("preset").addEventListener("change", async () => {
   scene = await r.json();
   homeCamera = structuredClone(scene.camera ?? null);
   edits.reset(scene);
-  overlay.draw(scene);
+  drawOverlay();
   labelSpec = info && info.labels ? info.labels : null;
   form.pendingImage.clear();
   resetSweep(info && info.sweep);
@@ -600,8 +639,37 @@ async function runCompare(sc) {
   done("ok", `Compared at ${sc.width} × ${sc.height}. Features: ${c.features.join(", ")}`);
 }
 
+// ---------- a model file: the Open model picker, files dropped onto the image ----------
+const opener = new ModelOpener({
+  stage, button: $("open-model"), input: $("open-model-files"), note: $("model-note"),
+  place: placeModel, holds: (i, data) => Array.isArray(scene.objects) && scene.objects[i]?.data === data,
+});
+// A model's mesh fields into the scene. As the scene's only object (index null), framed by the
+// camera (its direction kept; the near and far planes automatic); else as object `index`'s
+// geometry, its other fields kept. No material is written: the file's own are used.
+function placeModel(mesh, index) {
+  fitted = null;
+  if (index == null) {
+    const { near, far, margin, fit, ...keep } = scene.camera && typeof scene.camera === "object" ? scene.camera : {};
+    scene.camera = { ...keep, fit: true };
+    homeCamera = structuredClone(scene.camera);
+    scene.objects = [withGeometry({}, mesh)];
+    labelSpec = null;
+    index = 0;
+  } else {
+    if (!Array.isArray(scene.objects)) scene.objects = [];
+    scene.objects[index] = withGeometry(scene.objects[index], mesh);
+  }
+  form.build();
+  form.reveal(`objects.${index}`);
+  changed();
+  drawLabels();
+  renderer.edit(0);
+  return index;
+}
+
 // ---------- start ----------
-overlay.draw(scene);
+drawOverlay();
 form.build();
 showJson();
 equation.update();

@@ -35,6 +35,7 @@ VALUES = {
     "shadow_filter": [None, "hard", "pcf"],
     "shadow_offset": [None, "normal", "explicit"],
     "instanced": [False, True],
+    "vertex_color": [False, True],
 }
 
 # Shadowed lights per type (dir, point, spot) for the shadow combinations.
@@ -56,6 +57,7 @@ def _combinations():
                        uv=layer == "uv", diffuse=layer in ("combined", "diffuse"),
                        specular=layer in ("combined", "specular"))
     yield from _texture_combinations()
+    yield from _vertex_colour_combinations()
     yield from _shadow_combinations()
     # Per-instance transforms and materials in every shading mode and layer, lit or not.
     for shading, layer, spec in itertools.product(VALUES["shading"], VALUES["layer"], [False, True]):
@@ -80,6 +82,19 @@ def _texture_combinations():
     for shading, bump, layer in itertools.product(VALUES["shading"], VALUES["bump"][1:], ["normal", "specular"]):
         yield Features(shading=shading, bump=bump, layer=layer, uv=True, diffuse=False,
                        num_point_lights=1 if layer == "specular" else 0, specular=layer == "specular")
+
+
+def _vertex_colour_combinations():
+    # Vertex colours in every shading mode and the layers they colour, with a texture, a bump map
+    # (not both with flat instancing: instanceable() says so) and instanced.
+    for shading, layer, texture, bump, instanced in itertools.product(
+            VALUES["shading"], ["combined", "ambient", "diffuse"], [None, "image"], [None, "noise"], VALUES["instanced"]):
+        if instanced and shading == "flat" and bump is not None:
+            continue
+        yield Features(shading=shading, layer=layer, vertex_color=True, num_point_lights=1, specular=True,
+                       diffuse=layer in ("combined", "diffuse"), texture=texture,
+                       texture_mode=texture and "modulate", bump=bump, uv=texture is not None or bump is not None,
+                       instanced=instanced)
 
 
 def _shadow_combinations():

@@ -246,7 +246,7 @@ def test_a_long_media_type_is_not_echoed():
 # ---------------------------------------------------------------- mesh files: budget, one parse
 
 def test_distinct_mesh_files_over_the_budget_are_refused_before_parsing(calls, limits):
-    loads = calls(mesh_files, "load_mesh_file")
+    loads = calls(mesh_files, "load_model_file")
     one, two = H.obj_vertex_at(0.5), H.obj_vertex_at(0.25)
     size = payload_bytes(mesh(one, "obj")["data"]) + payload_bytes(mesh(two, "obj")["data"])
     assert len(one) + len(two) <= size <= len(one) + len(two) + 4   # from the base64 length: padding counts
@@ -258,7 +258,7 @@ def test_distinct_mesh_files_over_the_budget_are_refused_before_parsing(calls, l
 
 
 def test_the_same_mesh_file_parses_once(calls):
-    loads = calls(mesh_files, "load_mesh_file")
+    loads = calls(mesh_files, "load_model_file")
     scene = Scene.model_validate({"objects": [mesh(TRIANGLE_OBJ, "obj")] * 20 + [
         mesh(TRIANGLE_OBJ, "obj", texture={"procedural": {"kind": "checker"}})]})
     assert len(loads) == 1
@@ -266,32 +266,40 @@ def test_the_same_mesh_file_parses_once(calls):
 
 
 def test_a_failing_mesh_file_parses_once_and_fails_at_each_use(calls):
-    loads = calls(mesh_files, "load_mesh_file")
+    loads = calls(mesh_files, "load_model_file")
     errs = errors({"objects": [mesh(H.obj_vertex_at(1e308), "obj")] * 5})
     assert len(loads) == 1 and [e["loc"] for e in errs] == [("objects", i, "mesh", "data") for i in range(5)]
 
 
-@pytest.mark.parametrize("raw,what", [
-    (H.obj_vertex_at(1e308), "the OBJ file's vertices[0]"),
-    (H.obj_vertex_at(-2e15), "the OBJ file's vertices[0]"),
-    (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1e300 0\nvt 0 1\nf 1/1 2/2 3/3\n", "the OBJ file's texture coordinates[1]"),
+_OBJ_NUMBERS = "the vertex's numbers must be finite and of magnitude at most 1e+15"
+
+
+@pytest.mark.parametrize("raw,message", [
+    (H.obj_vertex_at(1e308), f"the OBJ file's line 1: {_OBJ_NUMBERS}"),
+    (H.obj_vertex_at(-2e15), f"the OBJ file's line 1: {_OBJ_NUMBERS}"),
+    (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1e300 0\nvt 0 1\nf 1/1 2/2 3/3\n",
+     "the OBJ file's line 5: the texture coordinate's numbers must be finite and of magnitude at most 1e+15"),
     (struct.pack("<80sI", b"", 1) + struct.pack("<12f", 0, 0, 1, 0, 0, 0, 3e38, 0, 0, 0, 1, 0) + b"\0\0",
-     "the STL file's vertices[1]"),
+     "the STL file's vertices[1] must hold finite numbers of magnitude ≤ 1e+15"),
 ])
-def test_numbers_in_mesh_files_follow_the_rules_of_inline_data(raw, what):
+def test_numbers_in_mesh_files_follow_the_rules_of_inline_data(raw, message):
     fmt = "stl" if raw[:4] == b"\0\0\0\0" else "obj"
     e = only({"objects": [mesh(raw, fmt)]})
-    assert e["msg"] == f"{what} must hold finite numbers of magnitude ≤ 1e+15"
+    assert e["msg"] == message
 
 
-def test_an_obj_with_material_groups_is_one_part_with_every_vertex_in_order():
+def test_an_obj_with_material_groups_is_a_part_per_material_with_its_own_vertices():
+    # A part keeps only the vertices its faces use (no copy of the whole file per `usemtl`), and the
+    # parts together draw every face of the file once.
     raw = H.obj_material_groups(vertices=2000, groups=50)
     plain = b"\n".join(l for l in raw.split(b"\n") if not l.startswith(b"usemtl"))
-    with_groups = Scene.model_validate({"objects": [mesh(raw, "obj")]}).objects[0].arrays
-    without = Scene.model_validate({"objects": [mesh(plain, "obj")]}).objects[0].arrays
-    assert len(with_groups[0]) == 2000
-    for a, b in zip(with_groups, without):
-        assert (a is None and b is None) or np.array_equal(a, b)
+    grouped = Scene.model_validate({"objects": [mesh(raw, "obj")]})
+    without = Scene.model_validate({"objects": [mesh(plain, "obj")]}).drawables
+    materials = {l for l in raw.split(b"\n") if l.startswith(b"usemtl")}
+    assert len(grouped.drawables) == len(materials) and len(without) == 1
+    assert sum(len(o.arrays[0]) for o in grouped.drawables) <= 2000 + 3 * len(materials)
+    corners = lambda objs: sorted(map(tuple, np.concatenate([o.arrays[0][o.arrays[1]].reshape(-1, 9) for o in objs])))
+    assert corners(grouped.drawables) == corners(without)
 
 
 @pytest.fixture
@@ -309,24 +317,26 @@ REFUSED_FILES = {
     "ascii ply counts": (H.ply_ascii_lines(0).replace(b"vertex 3", b"vertex 100000000"), "ply",
                          "at least 600000002 bytes of ASCII"),
     "binary ply counts": (H.ply_claiming_a_billion_vertices(), "ply", "elements, 12000000000 bytes of vertex alone"),
-    "ply texture file": (H.ply_texture_file(), "ply", "PLY file names a texture file"),
+    "ply texture file": (H.ply_texture_file(), "ply", "the PLY file's TextureFile comment names the file 'texture.png', "
+                         "which the mesh's `files` does not hold (it holds none)"),
     "ply header line": (b"ply\nformat ascii 1.0\nelement vertex 3\nnonsense\nend_header\n", "ply",
                         "its header line 'nonsense' is not an element or property declaration"),
-    "glb without a view": (H.glb_accessor_without_view(), "glb", "GLB accessors[1] has no bufferView"),
-    "glb nodes": (H.glb_many_nodes(5000), "glb", "GLB file has 5000 parts"),
-    "glb image": (H.glb_with_image(H.bilevel_png(64)), "glb", "GLB file embeds 1 image"),
+    "glb without a view": (H.glb_accessor_without_view(), "glb",
+                           "the GLB file's accessor 1 (mesh 0 primitive 0 NORMAL) has 50000000 elements where POSITION has 3"),
+    "glb nodes": (H.glb_many_nodes(5000), "glb", "the GLB file's scene has 5000 parts, over the limit of 4096"),
+    "glb image bomb": (H.glb_with_image(H.bilevel_png(8192)), "glb", "texture image is too large: 8192×8192 pixels"),
     "glb count": (H.glb({**H.glb_triangle()[0], "accessors": [
         {"bufferView": 0, "componentType": 5126, "count": 10**8, "type": "VEC3"}]}, H.glb_triangle()[1]), "glb",
-        "GLB accessors[0] needs 1200000000 bytes of a bufferView of 36"),
+        "the GLB file's mesh 0 primitive 0 has 33333333 triangles, over the limit of 500000"),
     "glb sparse": (H.glb({**H.glb_triangle()[0], "accessors": [
         {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "sparse": {"count": 1}}]},
-        H.glb_triangle()[1]), "glb", "sparse accessors are not supported"),
+        H.glb_triangle()[1]), "glb", "sparse indices have componentType None, not an unsigned integer type"),
     "glb buffer": (H.glb({**H.glb_triangle()[0], "buffers": [{"byteLength": 10**9}]}, H.glb_triangle()[1]), "glb",
-                   "GLB buffers[0] declares 1000000000 bytes but holds 36"),
+                   "the GLB file's buffer 0 holds 36 bytes but declares byteLength 1000000000"),
     "glb view": (H.glb({**H.glb_triangle()[0], "bufferViews": [{"buffer": 0, "byteOffset": 30, "byteLength": 36}]},
-                       H.glb_triangle()[1]), "glb", "GLB bufferViews[0] lies outside its buffer"),
+                       H.glb_triangle()[1]), "glb", "the GLB file's buffer view 0 reads past the end of buffer 0"),
     "glb json": (b"glTF" + struct.pack("<II", 2, 28) + struct.pack("<I", 8) + b"JSON" + b"{nope!!}", "glb",
-                 "GLB JSON chunk is not valid JSON (at byte 1)"),
+                 "the GLB file's JSON does not parse (line 1, column 2)"),
     "ascii stl facets": (b"solid x\n" + b"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
                          b"endloop\nendfacet\n" * 500_001 + b"endsolid x\n", "stl",
                          "the STL file's facets make up to 500001 triangles, over the limit of 500000"),
@@ -342,9 +352,11 @@ def test_mesh_files_are_checked_before_trimesh_parses_them(name, limits, trimesh
 
 
 def test_glb_nodes_placing_a_mesh_count_its_triangles_each_time(limits, trimesh_never_called):
-    limits(max_triangles_per_mesh=99)
+    # Each placement is a part the scene draws: its triangles count against the scene's limit, before
+    # any part is built.
+    limits(max_triangles_per_scene=99)
     e = only({"objects": [mesh(H.glb_many_nodes(100), "glb")]})
-    assert "the GLB file's nodes make up to 100 triangles, over the limit of 99" in e["msg"]
+    assert "the GLB file's scene has 100 triangles, over the limit of 99" in e["msg"]
 
 
 def _ply_binary(faces: int, corners: int) -> bytes:
@@ -363,7 +375,7 @@ def test_binary_ply_polygons_count_their_fans(limits, trimesh_never_called):
 def test_valid_mesh_files_still_load():
     ply = Scene.model_validate({"objects": [mesh(_ply_binary(faces=2, corners=3), "ply")]}).objects[0]
     glb = Scene.model_validate({"objects": [mesh(H.glb(*H.glb_triangle(3)), "glb")]}).objects[0]
-    obj = Scene.model_validate({"objects": [mesh(b"mtllib a.mtl\nusemtl a\n" + TRIANGLE_OBJ, "obj")]}).objects[0]
+    obj = Scene.model_validate({"objects": [mesh(b"usemtl a\n" + TRIANGLE_OBJ, "obj")]}).objects[0]
     ascii_ply = Scene.model_validate({"objects": [mesh(H.ply_ascii_lines(0), "ply")]}).objects[0]
     assert (ply.triangle_count(), glb.triangle_count(), obj.triangle_count(), ascii_ply.triangle_count()) == (2, 3, 1, 1)
     assert obj.arrays[3] is not None

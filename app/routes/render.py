@@ -1,6 +1,8 @@
 """POST /render: a scene in, an image out."""
 from __future__ import annotations
 
+import json
+
 from fastapi import APIRouter, HTTPException, Request, Response
 from fastapi.exceptions import RequestValidationError
 
@@ -57,7 +59,8 @@ async def render(request: Request, service: RenderDep, settings: SettingsDep) ->
 
     `Server-Timing` lists the stages that ran (validate, queue, geometry, draw,
     readback, encode, and shadow when a light casts shadows) in milliseconds;
-    `X-Render-Features` lists the feature set used to specialise the shaders.
+    `X-Render-Features` lists the feature set used to specialise the shaders; with `camera.fit`,
+    `X-Camera` gives the camera used (JSON: position, target, and height when orthographic).
     """
     v = await validated_request(request, settings, f"{request.app.version} | {service.queue.device_tag}")
     scene, validate_ms, etag = v.scene, v.ms, v.etag
@@ -77,7 +80,7 @@ async def render(request: Request, service: RenderDep, settings: SettingsDep) ->
     if hit is not None:
         metrics.RESULT_CACHE.labels("hit").inc()
         headers = {"Server-Timing": server_timing({"validate": validate_ms}), "X-Render-Features": hit.features,
-                   "ETag": etag, "X-Cache": "hit"}
+                   "ETag": etag, "X-Cache": "hit", **camera_header(scene)}
         return Response(content=hit.body, media_type=hit.media_type, headers=headers)
     if encodes_inline(scene):
         done = await service.render(scene, lambda f: encode_image(f.pixels, scene.output), request)
@@ -103,8 +106,19 @@ async def render(request: Request, service: RenderDep, settings: SettingsDep) ->
     metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
     stages = {"validate": validate_ms, "queue": done.queue_ms, **done.frame.timings, "encode": encode_ms}
     headers = {"Server-Timing": server_timing(stages), "X-Render-Features": ", ".join(done.frame.features),
-               "ETag": etag}
+               "ETag": etag, **camera_header(scene)}
     if cache.max_bytes:
         metrics.RESULT_CACHE.labels("miss").inc()
         cache.put(etag, CachedImage(body, MIME[scene.output.format], headers["X-Render-Features"]))
     return Response(content=body, media_type=MIME[scene.output.format], headers=headers)
+
+
+def camera_header(scene) -> dict[str, str]:
+    """X-Camera: the fitted camera as JSON, so a client can keep it; nothing without `camera.fit`."""
+    cam = scene.camera
+    if not cam.fit:
+        return {}
+    used = {"position": list(cam.position), "target": list(cam.target)}
+    if cam.projection == "orthographic":
+        used["height"] = cam.height
+    return {"X-Camera": json.dumps(used, separators=(",", ":"))}

@@ -54,7 +54,7 @@ def build_surface(obj) -> Surface:
     raise ValueError(f"unknown shape {shape!r}")
 
 
-FLAT_ATTRIBUTES = ("a_position", "a_face_normal", "a_centroid", "a_uv")
+FLAT_ATTRIBUTES = ("a_position", "a_face_normal", "a_centroid", "a_uv", "a_face_color")
 
 
 def per_corner(a: np.ndarray) -> np.ndarray:
@@ -69,8 +69,8 @@ def per_corner(a: np.ndarray) -> np.ndarray:
 def flat_arrays(s: Surface, names=FLAT_ATTRIBUTES) -> dict[str, np.ndarray]:
     """De-indexed corner arrays for flat shading, each float32 of shape (3m, k), only those in `names`.
 
-    Each corner carries its triangle's position, geometric normal, centroid
-    and uv. Only the asked attributes are made, in float32 (what the GPU
+    Each corner carries its triangle's position, geometric normal, centroid,
+    uv and colour (the mean of its corners' vertex colours: one colour a face). Only the asked attributes are made, in float32 (what the GPU
     reads), so that a large tessellation's transient arrays stay as small
     as its buffers.
     """
@@ -86,12 +86,14 @@ def flat_arrays(s: Surface, names=FLAT_ATTRIBUTES) -> dict[str, np.ndarray]:
         out["a_centroid"] = per_corner(p.mean(axis=1).astype(np.float32))
     if "a_uv" in names:
         out["a_uv"] = s.uvs[s.faces].reshape(-1, 2).astype(np.float32)
+    if "a_face_color" in names and s.colors is not None:
+        out["a_face_color"] = per_corner(s.colors[s.faces].mean(axis=1).astype(np.float32))
     return out
 
 
 def surface_bytes(s: Surface) -> int:
     """Bytes of a surface's arrays (what a cached tessellation keeps on the CPU side)."""
-    arrays = (s.positions, s.normals, s.uvs, s.faces, s.dpdu, s.dpdv)
+    arrays = (s.positions, s.normals, s.uvs, s.faces, s.dpdu, s.dpdv, s.colors)
     return sum(a.nbytes for a in arrays if a is not None)
 
 

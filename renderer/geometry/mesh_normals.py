@@ -47,14 +47,15 @@ def vertex_normals(vertices: np.ndarray, faces: np.ndarray, fn: np.ndarray, norm
     return unit_rows(np.asarray(normals, dtype=np.float64))
 
 
-def mesh_surface(vertices: np.ndarray, faces: np.ndarray, normals, uvs) -> Surface:
+def mesh_surface(vertices: np.ndarray, faces: np.ndarray, normals, uvs, colors=None) -> Surface:
+    """The GL path's surface of a mesh's arrays (those of `Mesh.arrays`); colors (n, 3) or None."""
     fn = face_normals(vertices, faces)
     fn_unit, _ = unit_rows(fn)
     vn, bad = vertex_normals(vertices, faces, fn, normals)
     uv = np.zeros((len(vertices), 2)) if uvs is None else np.asarray(uvs, dtype=np.float64)
     closed = bounds_a_solid(vertices, faces)
     if not bad.any():
-        return Surface(vertices, vn, uv, faces, closed=closed)
+        return Surface(vertices, vn, uv, faces, closed=closed, colors=colors)
     # Split each bad vertex: every face corner that uses it gets a private copy.
     pos, nor, tex = [vertices], [vn], [uv]
     faces = faces.copy()
@@ -66,4 +67,5 @@ def mesh_surface(vertices: np.ndarray, faces: np.ndarray, normals, uvs) -> Surfa
     nor.append(fn_unit[fi])
     tex.append(uv[idx])
     faces[fi, ci] = n0 + np.arange(len(idx))
-    return Surface(np.vstack(pos), np.vstack(nor), np.vstack(tex), faces, closed=closed)
+    col = None if colors is None else np.vstack([colors, colors[idx]])
+    return Surface(np.vstack(pos), np.vstack(nor), np.vstack(tex), faces, closed=closed, colors=col)

@@ -29,8 +29,8 @@ class Surface:
 
     positions (n, 3) f64, normals (n, 3) f64 unit, uvs (n, 2) f64,
     faces (m, 3) i64 counter-clockwise seen from outside; dpdu, dpdv (n, 3)
-    f64: the analytic ∂P/∂u, ∂P/∂v, or None (meshes: see `geometry.tangents`).
-    closed: the triangles bound a solid and face out of it, so that from
+    f64: the analytic ∂P/∂u, ∂P/∂v, or None (meshes: see `geometry.tangents`); colors (n, 3)
+    f64: a mesh's vertex colours, or None. closed: the triangles bound a solid and face out of it, so that from
     outside the solid no back face is ever seen (the main pass may cull them).
     """
     positions: np.ndarray
@@ -40,6 +40,7 @@ class Surface:
     dpdu: Optional[np.ndarray] = None
     dpdv: Optional[np.ndarray] = None
     closed: bool = False
+    colors: Optional[np.ndarray] = None
 
 
 def _grid_faces(rows: int, cols: int) -> np.ndarray:

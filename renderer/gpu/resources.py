@@ -121,7 +121,7 @@ class GpuGeometry:
             out.update(flat_arrays(self.surface, [n for n in base if n in FLAT_ATTRIBUTES]))
         else:
             smooth = {"a_position": self.surface.positions, "a_normal": self.surface.normals,
-                      "a_uv": self.surface.uvs}
+                      "a_uv": self.surface.uvs, "a_color": self.surface.colors}
             out.update({n: smooth[n] for n in base})
         return out
 
@@ -153,7 +153,8 @@ class GpuGeometry:
 
     def _make_arrays(self, program: moderngl.Program, flat: bool, extra: list) -> VertexArrays:
         variant = "flat" if flat else "smooth"
-        names = ["a_position", "a_uv"] + (["a_face_normal", "a_centroid"] if flat else ["a_normal"])
+        names = ["a_position", "a_uv"] + (["a_face_normal", "a_centroid", "a_face_color"] if flat
+                                          else ["a_normal", "a_color"])
         names += list(tangents.FLAT_ATTRIBUTES if flat else tangents.SMOOTH_ATTRIBUTES)
         read = [n for n in names if isinstance(program.get(n, None), moderngl.Attribute)]
         self._upload(variant, read)

@@ -18,7 +18,8 @@ import math
 
 import numpy as np
 
-from ..camera_setup import camera_basis, fit_depth_range
+from ..camera_setup import fit_depth_range
+from ..scene.camera import camera_basis
 from ..scene import Camera, Scene
 from ..vectors import unit
 

@@ -69,9 +69,10 @@ def _box_enter(o, inv, lo, hi, t_max):
 
 
 class TriangleMesh:
-    """vertices (n, 3), faces (m, 3), normals (n, 3) or None, uvs (n, 2) or None; object space."""
+    """vertices (n, 3), faces (m, 3), normals (n, 3) or None, uvs (n, 2) or None, colors (n, 3) or None;
+    object space."""
 
-    def __init__(self, vertices, faces, normals=None, uvs=None):
+    def __init__(self, vertices, faces, normals=None, uvs=None, colors=None):
         self.v = np.asarray(vertices, dtype=np.float64)
         self.f = np.asarray(faces, dtype=np.int64)
         p = self.v[self.f]                                         # (m, 3, 3)
@@ -88,6 +89,7 @@ class TriangleMesh:
         self.has_uv = uvs is not None
         self.corner_uv = (np.zeros((len(self.f), 3, 2)) if uvs is None
                           else np.asarray(uvs, dtype=np.float64)[self.f])
+        self.corner_colors = None if colors is None else np.asarray(colors, dtype=np.float64)[self.f]  # (m, 3, 3)
         self._corner_tangents = None
         keep = np.nonzero(~degenerate)[0]
         self._root = _build(self.centroid, p.min(1), p.max(1), keep) if len(keep) else None

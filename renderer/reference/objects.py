@@ -73,7 +73,7 @@ class PreparedObject:
 def prepare(scene: Scene) -> list[PreparedObject]:
     srgb = scene.output.encoding == "srgb"
     out = []
-    for i, obj in enumerate(scene.objects):
+    for i, obj in enumerate(scene.drawables):
         M = obj.transform.to_matrix()
         Minv = np.linalg.inv(M)
         shape = make_shape(obj)

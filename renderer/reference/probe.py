@@ -106,6 +106,8 @@ def _explain_hit(scene: Scene, prep: PreparedObject, bd: Breakdown, vis: np.ndar
     zero = np.zeros(3)
     modulate = bd.texture is not None and not bd.replace
     t = bd.texture[j] if modulate else 1.0
+    if bd.vertex_color is not None:        # C scales what a modulating texture scales
+        t = t * bd.vertex_color[j]
     ambient_shown = layer in ("combined", "ambient") and not bd.replace
     diffuse_shown = layer in ("combined", "diffuse") and bd.terms is not None
     specular_shown = layer in ("combined", "specular") and bd.terms is not None and bd.with_specular
@@ -157,13 +159,17 @@ def _explain_hit(scene: Scene, prep: PreparedObject, bd: Breakdown, vis: np.ndar
     if bd.texture is not None:
         texture = {"mode": "replace" if bd.replace else "modulate", "color": _vec(bd.texture[j]),
                    "st": _vec(bd.st[j])}
-    hit = {"object": prep.index, "shape": prep.obj.shape, "triangle": int(part) if prep.is_mesh else None,
+    source = scene.source_of(prep.index)
+    piece = prep.index - scene.source_of_first(source)      # which part of a model file
+    hit = {"object": source, **({"part": piece} if scene.objects[source] is not prep.obj else {}),
+           "shape": prep.obj.shape, "triangle": int(part) if prep.is_mesh else None,
            "point": _vec(P), "normal": _vec(normal[j]), "uv": _vec(bd.uv[j]), "front": bool(bd.front[j])}
     terms = {
         "emission": _vec(emission * t if ambient_shown else zero),
         "global_ambient": _vec(k_a * np.asarray(scene.ambient, dtype=np.float64) * t if ambient_shown else zero),
         "lights": lights,
         "texture": texture,
+        **({"vertex_color": _vec(bd.vertex_color[j])} if bd.vertex_color is not None else {}),
         "material": {"ambient": _vec(k_a), "diffuse": _vec(k_d), "specular": _vec(k_s),
                      "shininess": float(mat.shininess), "emission": _vec(emission)},
     }

@@ -43,7 +43,8 @@ class Breakdown:
     lights: per light the factors of `direct_terms(detail=...)` at the evaluation points,
     each (n, …), or (n, 3, …) at the corners; points, views, normals: where the equation was
     evaluated, each (n, 3) for the hit or the flat centroid or (n, 3, 3) for the Gouraud corners
-    (None there when no lit term is evaluated); weights: the corners' barycentric weights (n, 3), None elsewhere.
+    (None there when no lit term is evaluated); weights: the corners' barycentric weights (n, 3), None elsewhere;
+    vertex_color: C at the hits where it scales k_a and k_d.
     """
     uv: np.ndarray
     view: np.ndarray
@@ -59,6 +60,7 @@ class Breakdown:
     views: np.ndarray | None
     normals: np.ndarray | None
     weights: np.ndarray | None
+    vertex_color: np.ndarray | None = None      # (n, 3): a mesh's vertex colour C at the hits, or None
 
 
 @dataclasses.dataclass
@@ -204,6 +206,15 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         _, corner_n = vertex_stage(scene, cam, prep, part, front, False)
         N = unit(np.einsum("ij,ijk->ik", bary, corner_n))
     ambient = np.broadcast_to(ambient_term(scene, mat), P.shape).copy()
+    # A mesh's vertex colour C scales k_a and k_d as a modulating texture does (color_pars_vertex.glsl):
+    # interpolated as the normal is, or the mean of the triangle's corners under flat shading.
+    C = None
+    if prep.is_mesh and prep.shape.corner_colors is not None and not replace \
+            and layer in ("combined", "ambient", "diffuse"):
+        corner_c = prep.shape.corner_colors[part]
+        C = corner_c.mean(axis=1) if prep.mode == "flat" else np.einsum("ij,ijk->ik", bary, corner_c)
+        ambient *= C
+        diffuse = diffuse * C
 
     # Texture and layer: texture_fragment.glsl, then layer_fragment.glsl and output_fragment.glsl.
     T = None
@@ -245,5 +256,5 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         textured = T is not None and layer != "uv"
         breakdown = Breakdown(surf.uv, V, front, ambient_term(scene, mat), T if textured else None,
                               tex.lookup(surf.uv) if textured else None, replace, with_specular, terms, factors,
-                              points, views, normals, bary if gouraud else None)
+                              points, views, normals, bary if gouraud else None, C)
     return Fragments(np.asarray(color, dtype=np.float64), N, vis, breakdown)

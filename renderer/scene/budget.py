@@ -73,23 +73,31 @@ def _raise(errors: list[InitErrorDetails]) -> None:
 
 
 def check_mesh_files(objects: list) -> None:
-    """Sum the bytes of the distinct mesh files among a scene's raw `objects` (before any is parsed).
+    """Sum the bytes of the distinct mesh files and companions among a scene's raw `objects` (before any
+    is parsed).
 
-    Raises a ValidationError naming (index, "mesh", "data") of the file that passes
-    `max_scene_mesh_bytes`; the caller validates the `objects` field, which prefixes the loc.
+    Raises a ValidationError naming (index, "mesh", "data") or (index, "mesh", "files", name) of the
+    payload that passes `max_scene_mesh_bytes`; the caller validates the `objects` field, which
+    prefixes the loc.
     """
     limit = get_limits().max_scene_mesh_bytes
     seen, total = set(), 0
     for i, obj in enumerate(objects):
-        data = obj.get("data") if isinstance(obj, dict) and obj.get("shape") == "mesh" else None
-        if not isinstance(data, str) or data in seen:
+        if not (isinstance(obj, dict) and obj.get("shape") == "mesh"):
             continue
-        seen.add(data)
-        total += payload_bytes(data)
-        if total > limit:
-            _raise([_error((i, "mesh", "data"), "value_error",
-                           f"the scene's distinct mesh files hold up to {total} bytes with this one, "
-                           f"over the limit of {limit} bytes per scene", {"limit": limit})])
+        files = obj.get("files")
+        payloads = [((i, "mesh", "data"), obj.get("data"))]
+        if isinstance(files, dict):
+            payloads += [((i, "mesh", "files", name), text) for name, text in files.items()]
+        for loc, data in payloads:
+            if not isinstance(data, str) or data in seen:
+                continue
+            seen.add(data)
+            total += payload_bytes(data)
+            if total > limit:
+                _raise([_error(loc, "value_error",
+                               f"the scene's distinct mesh files hold up to {total} bytes with this one, "
+                               f"over the limit of {limit} bytes per scene", {"limit": limit})])
 
 
 def decode_images(sources: list[tuple[tuple, Any]]) -> None:

@@ -16,32 +16,18 @@ before parsing:
   lists fan into against the triangle limit.
 - OBJ: the triangles its faces fan into (from a count of the file's tokens)
   against the triangle limit.
-- GLB: buffers, bufferViews and accessors within the bytes they describe,
-  the triangles its nodes place against the triangle limit, and its parts
-  (meshes' primitives, nodes) against `max_mesh_file_parts`.
-
-A mesh file gives geometry only (positions, faces, normals, texture
-coordinates): its materials are not used, colours come from the object's
-`material` and images from its `texture` and `bump`. Files that carry or
-name an image (GLB `images`, a PLY `TextureFile`) are refused, so that a
-client never gets an untextured render of a file it sent with its texture;
-OBJ material libraries (`mtllib`, `usemtl`) are accepted, as nearly every
-exporter writes them and they hold no image (the library file is never
-read: nothing outside the request is). Each check raises ValueError with a
-message naming what passes which bound.
+glTF and GLB files bound their own layout as they are read
+(renderer/scene/gltf_file.py). Each check raises ValueError with a message
+naming what passes which bound.
 """
 from __future__ import annotations
 
-import json
 import struct
 
 import numpy as np
 
 from ..limits import Limits
 from .base import echo
-
-_TEXTURE_HINT = "give the image in the object's `texture` (or `bump`) field instead"
-
 
 # ---------------------------------------------------------------- tokens
 
@@ -124,8 +110,6 @@ def check_ply(raw: bytes, limits: Limits) -> None:
     newline = raw.find(b"\n", end)
     start = len(raw) if newline < 0 else newline + 1
     lines = raw[:end].decode("ascii", errors="replace").splitlines()
-    if "texturefile" in raw[:end].decode("ascii", errors="replace").lower():
-        raise ValueError(f"PLY file names a texture file: mesh files give geometry only; {_TEXTURE_HINT}")
     fmt = lines[1].split() if len(lines) > 1 else []
     if len(fmt) < 2 or fmt[0] != "format" or fmt[1] not in ("ascii", "binary_little_endian", "binary_big_endian"):
         raise ValueError(f"{_NOT_PLY}: its header's second line must be "
@@ -220,92 +204,3 @@ def _items(doc: dict, key: str) -> list:
     if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
         raise ValueError(f"GLB `{key}` must be a list of objects")
     return items
-
-
-def check_glb(raw: bytes, limits: Limits) -> None:
-    """Refuse a GLB that names files, embeds images, or whose layout passes its bytes or the limits."""
-    if len(raw) < 20 or raw[:4] != b"glTF":
-        raise ValueError("GLB data does not start with a glTF binary header")
-    length, ctype = struct.unpack("<I4s", raw[12:20])
-    if ctype != b"JSON" or 20 + length > len(raw):
-        raise ValueError("GLB data has no complete JSON chunk")
-    try:
-        doc = json.loads(raw[20:20 + length])
-    except RecursionError:
-        raise ValueError("GLB JSON chunk is nested too deeply") from None
-    except ValueError as exc:
-        at = f" (at byte {exc.pos})" if isinstance(exc, json.JSONDecodeError) else ""
-        raise ValueError(f"GLB JSON chunk is not valid JSON{at}") from None
-    if not isinstance(doc, dict):
-        raise ValueError("GLB JSON chunk is not an object")
-    for key in ("buffers", "images"):
-        for i, item in enumerate(_items(doc, key)):
-            uri = item.get("uri")
-            if isinstance(uri, str) and not uri.startswith("data:"):
-                raise ValueError(f"GLB {key}[{i}] refers to an external file {echo(uri[:80])}: "
-                                 "only self-contained GLB files are accepted")
-    images = _items(doc, "images")
-    if images:
-        raise ValueError(f"GLB file embeds {len(images)} image{'s' * (len(images) > 1)}: mesh files give geometry "
-                         f"only; {_TEXTURE_HINT}")
-    buffers = [_buffer_length(raw, 20 + length, i, b) for i, b in enumerate(_items(doc, "buffers"))]
-    views = []
-    for i, view in enumerate(_items(doc, "bufferViews")):
-        b = _int(view.get("buffer"), f"bufferViews[{i}].buffer")
-        offset, size = _int(view.get("byteOffset", 0), f"bufferViews[{i}].byteOffset"), \
-            _int(view.get("byteLength"), f"bufferViews[{i}].byteLength")
-        if b >= len(buffers) or offset + size > buffers[b]:
-            raise ValueError(f"GLB bufferViews[{i}] lies outside its buffer")
-        stride = _int(view.get("byteStride", 0), f"bufferViews[{i}].byteStride")
-        views.append((size, stride))
-    counts = []
-    for i, acc in enumerate(_items(doc, "accessors")):
-        if "sparse" in acc:
-            raise ValueError(f"GLB accessors[{i}] is sparse: sparse accessors are not supported")
-        if "bufferView" not in acc:
-            raise ValueError(f"GLB accessors[{i}] has no bufferView: accessors of zeros are not accepted")
-        v = _int(acc.get("bufferView"), f"accessors[{i}].bufferView")
-        count = _int(acc.get("count"), f"accessors[{i}].count", 1)
-        element = _COMPONENT_SIZES.get(acc.get("componentType"), 0) * _TYPE_COUNTS.get(acc.get("type"), 0)
-        if v >= len(views) or not element:
-            raise ValueError(f"GLB accessors[{i}] names no bufferView, component type or type it can be read with")
-        size, stride = views[v]
-        if stride and stride < element:
-            raise ValueError(f"GLB accessors[{i}]: its bufferView's byteStride is shorter than an element")
-        need = _int(acc.get("byteOffset", 0), f"accessors[{i}].byteOffset") + (count - 1) * (stride or element) + element
-        if need > size:
-            raise ValueError(f"GLB accessors[{i}] needs {need} bytes of a bufferView of {size}")
-        counts.append(count)
-    meshes = []
-    for i, mesh in enumerate(_items(doc, "meshes")):
-        triangles = 0
-        for j, prim in enumerate(_items(mesh, "primitives")):
-            attrs = prim.get("attributes")
-            index = prim.get("indices", attrs.get("POSITION") if isinstance(attrs, dict) else None)
-            n = counts[index] if isinstance(index, int) and 0 <= index < len(counts) else 0
-            mode = prim.get("mode", 4)
-            triangles += n // 3 if mode == 4 else max(n - 2, 0) if mode in (5, 6) else 0
-        meshes.append((len(mesh.get("primitives", [])), triangles))
-    nodes = _items(doc, "nodes")
-    placed = [meshes[n["mesh"]] for n in nodes if isinstance(n.get("mesh"), int) and 0 <= n["mesh"] < len(meshes)]
-    parts = max(len(nodes), sum(p for p, _ in meshes), sum(p for p, _ in placed))
-    if parts > limits.max_mesh_file_parts:
-        raise ValueError(f"GLB file has {parts} parts (nodes, or primitives of its meshes as they are and as its "
-                         f"nodes place them), over the limit of {limits.max_mesh_file_parts}")
-    _check_triangles(sum(t for _, t in placed), limits, "the GLB file's nodes")
-
-
-def _buffer_length(raw: bytes, json_end: int, i: int, buffer: dict) -> int:
-    """The bytes buffer i holds: the BIN chunk (buffer 0 without a uri) or its data URI, as trimesh reads it."""
-    declared = _int(buffer.get("byteLength"), f"buffers[{i}].byteLength")
-    uri = buffer.get("uri")
-    if isinstance(uri, str):
-        comma = uri.find(",")
-        have = (len(uri) - comma - 1) * 3 // 4 if comma >= 0 else 0
-    elif i == 0 and len(raw) >= json_end + 8 and raw[json_end + 4:json_end + 8] == b"BIN\0":
-        have = min(struct.unpack("<I", raw[json_end:json_end + 4])[0], len(raw) - json_end - 8)
-    else:
-        have = 0
-    if declared > have:
-        raise ValueError(f"GLB buffers[{i}] declares {declared} bytes but holds {have}")
-    return declared

@@ -1,100 +1,116 @@
-"""Mesh files (OBJ, PLY, STL, GLB) decoded from bytes with trimesh.
+"""Model files (OBJ with MTL, glTF and GLB, PLY, STL, or a zip of one with its companions) read from bytes.
 
-Files are loaded from memory with no resolver, so a file can never make the
-service read another path (a GLB or OBJ naming `../x` fails to load), and
-with no materials (a mesh file gives geometry only). What a file's headers
-promise is checked against its length and the limits before trimesh parses
-it (renderer/scene/mesh_checks.py), and every number it holds passes the
-rules of inline data: finite, of magnitude at most MAX_MAGNITUDE.
+The format comes from the `format` field, else the data URI's type, else
+the bytes themselves (never a browser's guess alone: a type that names no
+model format is sniffed). A file's companions — an OBJ's material library and
+images, a glTF's buffers and images, a PLY's texture — come from the mesh's
+`files` (name → data URI, under the names the file writes) or from the zip
+archive that is the `data`; nothing outside the request is ever read.
+
+What a file's headers promise is checked against its length and the limits
+before it is parsed (renderer/scene/mesh_checks.py and each reader), and
+every number it holds passes the rules of inline data: finite, of magnitude
+at most MAX_MAGNITUDE (renderer/scene/types.py).
 """
 from __future__ import annotations
 
-import io
 import struct
-from typing import Optional
+from typing import Callable, Optional
 
-import numpy as np
-
-from ..limits import get_limits
-from . import mesh_checks
+from ..limits import Limits, get_limits
+from .model_file import Companions, ModelFile
 from .payloads import decode_base64_payload
-from .types import check_finite_rows
 
+FORMATS = ("obj", "ply", "stl", "glb", "gltf", "zip")
+# Data URI types and what they say; None: a generic type (the bytes decide).
 _MIME_FORMATS = {
-    "model/obj": "obj", "text/plain": None, "model/stl": "stl", "application/sla": "stl",
-    "model/x.stl-binary": "stl", "model/gltf-binary": "glb", "application/ply": "ply", "model/ply": "ply",
-    "text/x-obj": "obj", "application/octet-stream": None,
+    "model/obj": "obj", "text/x-obj": "obj", "model/stl": "stl", "application/sla": "stl",
+    "model/x.stl-binary": "stl", "model/x.stl-ascii": "stl", "application/vnd.ms-pki.stl": "stl",
+    "model/gltf-binary": "glb", "model/gltf+json": "gltf", "application/ply": "ply", "model/ply": "ply",
+    "application/zip": "zip", "application/x-zip-compressed": "zip",
 }
-_CHECKS = {"stl": mesh_checks.check_stl, "obj": mesh_checks.check_obj, "ply": mesh_checks.check_ply,
-           "glb": mesh_checks.check_glb}
+_EXTENSIONS = {"obj": "obj", "ply": "ply", "stl": "stl", "glb": "glb", "gltf": "gltf", "zip": "zip"}
 
 
 def _sniff(raw: bytes) -> Optional[str]:
     if raw[:4] == b"glTF":
         return "glb"
+    if raw[:4] == b"PK\x03\x04":
+        return "zip"
     if raw[:3] == b"ply":
         return "ply"
     if len(raw) >= 84 and 84 + 50 * struct.unpack("<I", raw[80:84])[0] == len(raw):
         return "stl"
-    head = raw[:512].lstrip()
+    head = raw[:4096].lstrip()
+    if head[:1] == b"{" and b'"asset"' in raw[:1 << 20]:
+        return "gltf"
     if head[:5].lower() == b"solid":
         return "stl"
-    if any(line.strip().startswith((b"v ", b"f ", b"o ", b"vn ", b"vt ")) for line in head.splitlines()):
+    if any(line.strip().startswith((b"v ", b"f ", b"o ", b"vn ", b"vt ", b"mtllib ", b"g ")) for line in head.splitlines()):
         return "obj"
     return None
 
 
-def load_mesh_file(data: str, fmt: Optional[str]):
-    """Decode a mesh file: returns (vertices (n,3), faces (m,3), normals or None, uvs (n,2) or None)."""
-    import trimesh
+def format_of_name(name: str) -> Optional[str]:
+    """The format a file name's extension says (case-insensitive), or None."""
+    dot = name.rfind(".")
+    return _EXTENSIONS.get(name[dot + 1:].lower()) if dot >= 0 else None
 
+
+def _read(fmt: str, raw: bytes, companions: Companions, limits: Limits) -> ModelFile:
+    # The readers import on first use: a service that is sent no model file never loads them (nor trimesh).
+    from . import mesh_checks
+    from .gltf_file import read_gltf
+    from .obj_file import read_obj
+    from .ply_stl import read_ply, read_stl
+
+    if fmt == "obj":
+        mesh_checks.check_obj(raw, limits)
+        return read_obj(raw, companions, limits)
+    if fmt == "ply":
+        return read_ply(raw, companions, limits)
+    if fmt == "stl":
+        return read_stl(raw, limits)
+    return read_gltf(raw, companions, limits, binary=fmt == "glb")
+
+
+def _companion(data: str, name: str, limits: Limits) -> Callable[[], bytes]:
+    """The bytes of `files[name]`, decoded when the file first names it."""
+    return lambda: decode_base64_payload(data, f"files[{name!r}]", limits.max_mesh_bytes)[0]
+
+
+def load_model_file(data: str, fmt: Optional[str], files: Optional[dict[str, str]] = None,
+                    entry: Optional[str] = None) -> ModelFile:
+    """Read a mesh's `data` (with its `files`) into a `ModelFile`; ValueError names what is wrong."""
     limits = get_limits()
     raw, mime = decode_base64_payload(data, "mesh data", limits.max_mesh_bytes)
     if fmt is None and mime is not None:
         fmt = _MIME_FORMATS.get(mime)
-        if mime not in _MIME_FORMATS:
-            raise ValueError(f"mesh data type {mime!r} is not supported: use OBJ, PLY, STL or GLB")
     if fmt is None:
         fmt = _sniff(raw)
         if fmt is None:
-            raise ValueError("mesh format could not be recognised: set `format` to obj, ply, stl or glb")
-    _CHECKS[fmt](raw, limits)
-    if fmt == "obj":
-        raw = mesh_checks.neutral_obj(raw)
-    name = fmt.upper()
-    try:
-        loaded = trimesh.load(io.BytesIO(raw), file_type=fmt, process=False, maintain_order=True,
-                              resolver=None, skip_materials=True)
-    except Exception:  # trimesh raises many types on corrupt input; each is a bad upload.
-        # Its messages name its internals (and buffers' addresses): ours names the format.
-        raise ValueError(f"mesh data could not be read as {name}: the file is damaged or not {name}") from None
-    if isinstance(loaded, trimesh.Scene):
-        meshes = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
-        if not meshes:
-            raise ValueError(f"{name} file holds no triangle mesh")
-        mesh = trimesh.util.concatenate(meshes) if len(meshes) > 1 else meshes[0]
-    elif isinstance(loaded, trimesh.Trimesh):
-        mesh = loaded
-    else:
-        raise ValueError(f"{name} file holds no triangle mesh (it holds points or lines)")
-    v = np.asarray(mesh.vertices, dtype=np.float64)
-    f = np.asarray(mesh.faces, dtype=np.int64)
-    if len(f) == 0 or len(v) == 0:
-        raise ValueError(f"{name} file holds no triangles")
-    if len(v) > limits.max_vertices_per_mesh:
-        raise ValueError(f"{name} file holds {len(v)} vertices, over the limit of {limits.max_vertices_per_mesh}")
-    check_finite_rows(v, f"the {name} file's vertices")
-    uv = None
-    visual = getattr(mesh, "visual", None)
-    if visual is not None and getattr(visual, "kind", None) == "texture":
-        uv_attr = getattr(visual, "uv", None)
-        if uv_attr is not None and len(uv_attr) == len(v):
-            uv = np.asarray(uv_attr, dtype=np.float64)
-            check_finite_rows(uv, f"the {name} file's texture coordinates")
-    normals = None
-    if fmt in ("obj", "glb", "ply") and "vertex_normals" in mesh._cache.cache:
-        n = np.asarray(mesh.vertex_normals, dtype=np.float64)
-        if n.shape == v.shape:
-            check_finite_rows(n, f"the {name} file's normals")
-            normals = n
-    return v, f, normals, uv
+            raise ValueError("mesh format could not be recognised from the data's bytes: set `format` to one of "
+                             + ", ".join(FORMATS))
+    supplied = {name: _companion(text, name, limits) for name, text in (files or {}).items()}
+    base = ""
+    if fmt == "zip":
+        from .archives import read_zip
+
+        if files:
+            raise ValueError("a zip archive carries its companions itself: give `files` or a zip, not both")
+        main, raw, supplied = read_zip(raw, limits, entry)
+        fmt = format_of_name(main)
+        if fmt in (None, "zip"):
+            raise ValueError(f"the archive's entry {main!r} is not an OBJ, PLY, STL, glTF or GLB file")
+        base = main.rsplit("/", 1)[0] if "/" in main else ""
+    elif entry is not None:
+        raise ValueError("`entry` names the main file of a zip archive; this data is not one")
+    companions = Companions(supplied, base)
+    model = _read(fmt, raw, companions, limits)
+    if not model.parts:
+        raise ValueError(f"the {fmt.upper()} file holds no triangles")
+    unused = sorted(set(companions.names()) - companions.used) if files else []
+    if unused:
+        raise ValueError(f"the {fmt.upper()} file never names {', '.join(repr(n) for n in unused[:8])} "
+                         "of the mesh's `files`")
+    return model

@@ -1,7 +1,6 @@
 """Scene objects: analytic primitives and triangle meshes."""
 from __future__ import annotations
 
-import hashlib
 import itertools
 from typing import Annotated, Any, Callable, Literal, Optional, Union, get_args
 
@@ -13,9 +12,10 @@ from .alternatives import Alternative, OneOfSchema
 from . import budget
 from .base import StrictModel, errors_of, known_tag
 from .material import Material
+from .mesh_arrays import checked_arrays, digest_of, with_normals
 from .texture import Bump, Texture
 from .transform import Transform
-from .types import MAX_MAGNITUDE, Positive, Vec2, check_finite_rows
+from .types import MAX_MAGNITUDE, Positive, check_finite_rows
 
 Shading = Literal["flat", "gouraud", "phong"]
 
@@ -171,28 +171,56 @@ Normals = _array_validator(3, float, "normals", _vertex_rows)
 UVs = _array_validator(2, float, "uvs", _vertex_rows)
 
 
+Colors = _array_validator(3, float, "colors", _vertex_rows)
+CreaseAngle = Union[Literal["flat", "smooth"], Annotated[float, Field(strict=True, ge=0, le=180)]]
+
+
 class Mesh(OneOfSchema, ObjectBase):
-    """A triangle mesh: a mesh file (`data`) or inline arrays (`vertices`, `faces`)."""
+    """A triangle mesh: a model file (`data`, with its `files`) or inline arrays (`vertices`, `faces`)."""
 
     # The schema is the oneOf of the two (renderer/scene/alternatives.py says why); validation is below.
     schema_alternatives = (
-        Alternative("MeshFile", "A triangle mesh read from an OBJ, PLY, STL or GLB file.",
-                    required=("data",), leaves_out=("vertices", "faces", "normals", "uvs")),
+        Alternative("MeshFile", "A model read from an OBJ (with its MTL), glTF, GLB, PLY or STL file, "
+                                "or a zip archive holding one with its companions.",
+                    required=("data",), leaves_out=("vertices", "faces", "normals", "uvs", "colors")),
         Alternative("MeshArrays", "A triangle mesh given as inline arrays.",
-                    required=("vertices", "faces"), leaves_out=("data", "format")),
+                    required=("vertices", "faces"), leaves_out=("data", "format", "files", "entry")),
     )
-    shape: Literal["mesh"] = Field(description="A triangle mesh: inline arrays or a mesh file.")
-    data: Optional[str] = Field(None, description="An OBJ, PLY, STL or GLB file as a data URI or base64.")
-    format: Optional[Literal["obj", "ply", "stl", "glb"]] = Field(
-        None, description="Format of `data`; guessed from the data URI's type or the bytes when absent.")
+    shape: Literal["mesh"] = Field(description="A triangle mesh: inline arrays or a model file.")
+    data: Optional[str] = Field(
+        None, description="An OBJ, glTF, GLB, PLY or STL file, or a zip archive of one with its companions, "
+                          "as a data URI or base64.")
+    format: Optional[Literal["obj", "ply", "stl", "glb", "gltf", "zip"]] = Field(
+        None, description="Format of `data`; from the data URI's type or the bytes when absent.")
+    files: Optional[dict[str, str]] = Field(
+        None, description="The files `data` names (an OBJ's .mtl and images, a glTF's .bin and images, a PLY's "
+                          "texture), each a data URI or base64, under the name the file writes (extension).")
+    entry: Optional[str] = Field(
+        None, description="The main file inside a zip `data`; by default the one model file at the top level.")
+    crease_angle: Optional[CreaseAngle] = Field(
+        None, description="Normals where the file or arrays give none: split at this angle in degrees, \"flat\" "
+                          "(each face its own) or \"smooth\" (averaged over every face at a vertex). Default: "
+                          "smooth for arrays, 60 for OBJ and PLY files, flat for STL and glTF (extension). Given "
+                          "with a file that has normals, it replaces them.")
+    up_axis: Literal["y", "z"] = Field(
+        "y", description="The model's up axis: z (most CAD and STL files) is turned to the scene's +y, before "
+                         "`transform` (extension).")
+    unit: Optional[Literal["m", "cm", "mm", "km", "in", "ft"]] = Field(
+        None, description="The model's length unit, scaled to metres before `transform` (scene units are then "
+                          "metres; glTF is metres already) (extension).")
     vertices: Optional[Vertices] = Field(None, description="n×3 vertex positions (instead of `data`).")
     faces: Optional[Faces] = Field(None, description="m×3 vertex indices, counter-clockwise seen from outside.")
     normals: Optional[Normals] = Field(
         None, description="n×3 vertex normals; area-weighted face-normal averages when absent.")
     uvs: Optional[UVs] = Field(None, description="n×2 texture coordinates.")
+    colors: Optional[Colors] = Field(
+        None, description="n×3 vertex colours in [0, 1]: the surface colour C per vertex (extension).")
 
     _arrays: Optional[tuple] = PrivateAttr(None)
     _digest: Optional[str] = PrivateAttr(None)
+    _parts: Optional[list] = PrivateAttr(None)
+    _file: Any = PrivateAttr(None)
+    _drawn: Optional[list] = PrivateAttr(None)
 
     @model_validator(mode="after")
     def _build(self):
@@ -201,70 +229,109 @@ class Mesh(OneOfSchema, ObjectBase):
         if self._digest is not None:
             return self
         if self.data is not None:
-            if self.vertices is not None or self.faces is not None or self.normals is not None or self.uvs is not None:
+            if self.vertices is not None or self.faces is not None or self.normals is not None or self.uvs is not None \
+                    or self.colors is not None:
                 raise ValueError("give either `data` or `vertices`/`faces`, not both")
             with errors_of("data", self.data):
-                self._arrays, self._digest = _mesh_file(self.data, self.format)
-        else:
-            if self.vertices is None or self.faces is None:
-                raise ValueError("a mesh needs `data`, or `vertices` and `faces`")
-            if self.format is not None:
-                raise ValueError("`format` applies to `data` only")
-            self._arrays, self._digest = _checked_arrays(self.vertices, self.faces, self.normals, self.uvs)
+                self._file = _mesh_file(self.data, self.format, self.files, self.entry, self.crease_angle)
+            self._parts = self._file.parts
+            self._digest = digest_of([p.digest for p in self._parts])
+            with errors_of("data", self.data):
+                self._drawn = file_objects(self)
+            return self
+        if self.vertices is None or self.faces is None:
+            raise ValueError("a mesh needs `data`, or `vertices` and `faces`")
+        for name in ("format", "files", "entry"):
+            if getattr(self, name) is not None:
+                raise ValueError(f"`{name}` applies to `data` only")
+        normals, angle = self.normals, self.crease_angle
+        if normals is not None and angle is not None:
+            raise ValueError("give `normals` or `crease_angle`, not both")
+        self._arrays, self._digest = checked_arrays(*with_normals(
+            self.vertices, self.faces, normals, self.uvs, self.colors, angle or "smooth"))
         if (self.texture is not None or self.bump is not None) and self._arrays[3] is None:
             raise ValueError("this mesh has no texture coordinates (uvs), so it cannot take a texture or bump map")
+        if self.up_axis != "y" or self.unit is not None:
+            self._drawn = file_objects(self)
         return self
 
     @property
     def arrays(self) -> tuple:
-        """(vertices (n,3) f64, faces (m,3) i64, normals (n,3) f64 or None, uvs (n,2) f64 or None)."""
+        """(vertices (n,3) f64, faces (m,3) i64, normals (n,3) f64 or None, uvs (n,2) f64 or None,
+        colors (n,3) f64 or None). A file's parts are joined in its root space (the parts are what is drawn)."""
+        if self._arrays is None:
+            self._arrays = _joined(self._parts)
         return self._arrays
 
     @property
     def digest(self) -> str:
         return self._digest
 
+    @property
+    def drawn(self) -> list["Mesh"]:
+        """What the scene draws for this object: itself, or one mesh object per part of its file."""
+        return [self] if self._drawn is None else self._drawn
+
+    @property
+    def file_lights(self) -> list:
+        """The lights its model file defines (model_file.FileLight), in the file's root space."""
+        return [] if self._file is None else self._file.lights
+
+    @property
+    def file_cameras(self) -> list:
+        """The cameras its model file defines (model_file.FileCamera)."""
+        return [] if self._file is None else self._file.cameras
+
+    @property
+    def file_format(self) -> Optional[str]:
+        return None if self._file is None else self._file.format
+
+    @property
+    def file_notes(self) -> list[str]:
+        """What its file holds that is not drawn, one phrase each."""
+        return [] if self._file is None else self._file.notes
+
     def triangle_count(self) -> int:
+        if self._parts is not None:
+            return sum(len(o.arrays[1]) for o in self.drawn)
         return len(self._arrays[1])
 
 
-def _checked_arrays(v: np.ndarray, f: np.ndarray, n: Optional[np.ndarray], uv: Optional[np.ndarray]):
-    """The mesh's arrays, checked against each other and the limits, and their content digest."""
-    nv = len(v)
-    if len(f) == 0:
-        raise ValueError("a mesh needs at least one face")
-    if f.min() < 0 or f.max() >= nv:
-        bad = int(np.argmax((f < 0).any(axis=1) | (f >= nv).any(axis=1)))
-        raise ValueError(f"faces[{bad}] indexes a vertex outside 0..{nv - 1}")
-    if n is not None and len(n) != nv:
-        raise ValueError(f"normals has {len(n)} rows but there are {nv} vertices")
-    if uv is not None and len(uv) != nv:
-        raise ValueError(f"uvs has {len(uv)} rows but there are {nv} vertices")
-    limit = get_limits().max_triangles_per_mesh
-    if len(f) > limit:
-        raise ValueError(f"mesh has {len(f)} triangles, over the limit of {limit}")
-    arrays = (np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int64),
-              None if n is None else np.ascontiguousarray(n, dtype=np.float64),
-              None if uv is None else np.ascontiguousarray(uv, dtype=np.float64))
-    h = hashlib.blake2b(digest_size=16)
-    for a in arrays:
-        h.update(b"-" if a is None else repr(a.shape).encode() + a.tobytes())
-    return arrays, h.hexdigest()
+def _joined(parts: list) -> tuple:
+    """A file's parts (`PartArrays`) joined into one mesh's arrays in the file's root space."""
+    if len(parts) == 1 and np.array_equal(parts[0].matrix, np.eye(4)):
+        return parts[0].arrays          # one part in place: its arrays, shared by every use of the file
+    vs, fs, ns, uvs, cs, base = [], [], [], [], [], 0
+    for p in parts:
+        v, f, n, uv, c = p.arrays
+        m = p.matrix
+        vs.append(v @ m[:3, :3].T + m[:3, 3])
+        fs.append(f + base)
+        base += len(v)
+        ns.append(None if n is None else n @ np.linalg.inv(m[:3, :3]))
+        uvs.append(uv)
+        cs.append(c)
+
+    def join(rows, width):
+        if all(r is None for r in rows):
+            return None
+        return np.vstack([np.zeros((len(v), width)) if r is None else r for r, v in zip(rows, vs)])
+    return (np.vstack(vs), np.vstack(fs), join(ns, 3), join(uvs, 2), join(cs, 3))
 
 
-def _mesh_file(data: str, fmt: Optional[str]):
-    """A mesh file's checked arrays and digest; within a scene, parsed once per distinct file (or failure)."""
-    from .mesh_files import load_mesh_file
+def _mesh_file(data: str, fmt: Optional[str], files: Optional[dict], entry: Optional[str], angle):
+    """A model file's `FileParts`; within a scene, read once per distinct file (or failure)."""
+    from .file_objects import read_parts
 
     scene = budget.current()
-    key = (data, fmt)
+    key = (data, fmt, None if files is None else tuple(sorted(files.items())), entry, angle)
     if scene is not None and key in scene.meshes:
         known = scene.meshes[key]
         if isinstance(known, ValueError):
             raise ValueError(str(known))
         return known
     try:
-        result = _checked_arrays(*load_mesh_file(data, fmt))
+        result = read_parts(data, fmt, files, entry, angle)
     except ValueError as exc:
         if scene is not None:
             scene.meshes[key] = exc
@@ -272,6 +339,11 @@ def _mesh_file(data: str, fmt: Optional[str]):
     if scene is not None:
         scene.meshes[key] = result
     return result
+
+
+def file_objects(mesh: "Mesh") -> list:
+    from .file_objects import part_objects
+    return part_objects(mesh)
 
 
 _OBJECT_TYPES = (Sphere, Box, Plane, Cylinder, Cone, Torus, Mesh)

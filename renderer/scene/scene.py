@@ -3,12 +3,13 @@ from __future__ import annotations
 
 from typing import Any, Iterator, Literal
 
-from pydantic import Field, ModelWrapValidatorHandler, ValidationInfo, field_validator, model_validator
+from pydantic import Field, ModelWrapValidatorHandler, PrivateAttr, ValidationInfo, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
 from ..limits import get_limits
 from . import budget
-from .base import StrictModel
+from .base import StrictModel, errors_of, field_error
+from .camera_fit import fit_camera
 from .camera import Camera
 from .lights import Light, default_lights
 from .objects import SceneObject
@@ -64,6 +65,55 @@ class Scene(StrictModel):
             budget.check_mesh_files(v)
         return v
 
+    _drawables: list = PrivateAttr(default_factory=list)
+    _sources: list = PrivateAttr(default_factory=list)
+
+    @model_validator(mode="after")
+    def _expand(self) -> "Scene":
+        # Before the limits and the price, which count what is drawn: a model file's parts (Mesh.drawn).
+        drawn, sources = [], []
+        for i, obj in enumerate(self.objects):
+            parts = obj.drawn if obj.shape == "mesh" else [obj]
+            drawn.extend(parts)
+            sources.extend([i] * len(parts))
+        limit = get_limits().max_objects
+        if len(drawn) > limit:
+            raise ValueError(f"the scene's objects and the parts of their model files are {len(drawn)} objects "
+                             f"to draw, over the limit of {limit}")
+        self._drawables, self._sources = drawn, sources
+        return self
+
+    @model_validator(mode="after")
+    def _fit(self) -> "Scene":
+        cam = self.camera
+        if not cam.fit:
+            return self
+        named = None if cam.fit is True else cam.fit
+        if named is not None:
+            bad = [i for i in named if not 0 <= i < len(self.objects)]
+            if bad:
+                raise field_error("camera", cam.fit, f"camera.fit names object {bad[0]}, but the scene has "
+                                                     f"{len(self.objects)} objects")
+        objs = [o for o, i in zip(self._drawables, self._sources) if named is None or i in named]
+        with errors_of("camera", cam.fit):
+            fields = fit_camera(cam if cam.margin is not None else cam.model_copy(update={"margin": 0.1}),
+                                objs, self.width, self.height, cam.model_fields_set)
+        self.camera = cam.model_copy(update=fields)
+        return self
+
+    @property
+    def drawables(self) -> list:
+        """What is drawn, in order: each object, or the parts of its model file in the file's order."""
+        return self._drawables
+
+    def source_of(self, index: int) -> int:
+        """The index in `objects` of drawable `index`: what the client's paths and messages count."""
+        return self._sources[index]
+
+    def source_of_first(self, source: int) -> int:
+        """The index among `drawables` of the first that object `source` draws."""
+        return self._sources.index(source)
+
     @model_validator(mode="after")
     def _limits(self, info: ValidationInfo) -> "Scene":
         lim = get_limits()
@@ -73,7 +123,7 @@ class Scene(StrictModel):
         if tris > lim.max_triangles_per_scene:
             raise ValueError(f"the scene has {tris} triangles, over the limit of {lim.max_triangles_per_scene}")
         sh = self.shadows
-        if sh.technique == "map" and any(o.cast_shadows for o in self.objects) and sh.map_size is not None:
+        if sh.technique == "map" and any(o.cast_shadows for o in self.drawables) and sh.map_size is not None:
             texels = self._shadow_buffers() * sh.map_size ** 2
             if texels > lim.max_shadow_texels:
                 raise ValueError(f"the shadow buffers of the casting lights need {texels} texels at map_size "
@@ -97,7 +147,14 @@ class Scene(StrictModel):
 
     def _texture_sources(self) -> Iterator[tuple[tuple, Any]]:
         """(loc of the `image` field, texture source) of every object's texture and bump height, in order."""
-        for i, obj in enumerate(self.objects):
+        for k, obj in enumerate(self.drawables):
+            i = self._sources[k]
+            if self.objects[i] is not obj:      # a model file's part: its images came in `data` or `files`
+                if obj.texture is not None:
+                    yield ("objects", i, obj.shape, "data"), obj.texture
+                if obj.bump is not None:
+                    yield ("objects", i, obj.shape, "data"), obj.bump.height
+                continue
             if obj.texture is not None:
                 yield ("objects", i, obj.shape, "texture", "image"), obj.texture
             if obj.bump is not None:

@@ -22,7 +22,7 @@ from .planar import planar_receiver
 
 
 def shadows_active(scene: Scene) -> bool:
-    return scene.shadows.technique != "none" and any(o.cast_shadows for o in scene.objects)
+    return scene.shadows.technique != "none" and any(o.cast_shadows for o in scene.drawables)
 
 
 def light_casts(scene: Scene, light) -> bool:
@@ -125,19 +125,19 @@ def buffered_objects(scene: Scene, worlds: Optional[list] = None,
     lights = [l for group in shadowed_lights(scene) for l in group]
     if not lights or scene.shadows.technique != "map":
         return [frozenset() for _ in lights]
-    cast = [i for i, o in enumerate(scene.objects) if o.cast_shadows]
-    if not any(scene.objects[i].shape == "plane" for i in cast):
+    cast = [i for i, o in enumerate(scene.drawables) if o.cast_shadows]
+    if not any(scene.drawables[i].shape == "plane" for i in cast):
         return [frozenset(cast) for _ in lights]          # only planes are ever left out
     if boxes is not None:
         corners = boxes
     else:
         if worlds is None:
-            worlds = [o.transform.to_matrix() for o in scene.objects]
-        part = [i for i, o in enumerate(scene.objects) if o.cast_shadows or o.receive_shadows]
-        corners = dict(zip(part, box_corners(np.stack([shape_bounds(scene.objects[i]) for i in part]),
+            worlds = [o.transform.to_matrix() for o in scene.drawables]
+        part = [i for i, o in enumerate(scene.drawables) if o.cast_shadows or o.receive_shadows]
+        corners = dict(zip(part, box_corners(np.stack([shape_bounds(scene.drawables[i]) for i in part]),
                                              np.stack([worlds[i] for i in part]))))
-    casters = [(scene.objects[i], corners[i]) for i in cast]
-    receivers = [(o, corners[i]) for i, o in enumerate(scene.objects) if o.receive_shadows]
+    casters = [(scene.drawables[i], corners[i]) for i in cast]
+    receivers = [(o, corners[i]) for i, o in enumerate(scene.drawables) if o.receive_shadows]
     return [frozenset(cast[j] for j in occluding_casters(l, casters, receivers)) for l in lights]
 
 

@@ -10,6 +10,11 @@
 #else
     vec3 specular_term = vec3(0.0);
 #endif
+#ifdef USE_VERTEX_COLOR
+    // The vertex colour is the surface colour C of k_a and k_d: it modulates as a texture does.
+    ambient_term *= v_color;
+    diffuse_term *= v_color;
+#endif
 #if defined(TEXTURE_MODE_MODULATE)
     // modulate: T ⊙ (emission + ambient + diffuse) + specular (highlights keep the light's colour).
     ambient_term *= texture_color;
