@@ -58,6 +58,7 @@ nav:
   - Scenes:
       - The scene format: scenes.md
       - Scene reference: reference/scene.md
+      - Importing models: importing.md
       - Gallery: gallery.md
   - How it renders:
       - Lighting and decisions: lighting.md

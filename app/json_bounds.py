@@ -9,8 +9,8 @@ how many items it holds so far; it refuses, as soon as the bytes arrive and
 for about 10 ms per megabyte:
 
 - a mesh's `faces` with more rows than max_triangles_per_mesh, and its
-  `vertices`, `normals` or `uvs` with more rows than that many faces can
-  index;
+  `vertices`, `normals`, `uvs` or `colors` with more rows than that many
+  faces can index;
 - `objects` and `lights` longer than sixteen times the scene's limits
   (shorter ones are the scene model's to count and word: its pre-checks
   count them before validating an item);
@@ -54,7 +54,7 @@ def list_bounds(limits: Limits) -> dict[str, tuple[int, str]]:
     rows = 3 * tris
     return {"faces": (tris, "rows (max_triangles_per_mesh)"),
             **{k: (rows, f"rows ({tris} triangles, max_triangles_per_mesh, index at most {rows} vertices)")
-               for k in ("vertices", "normals", "uvs")},
+               for k in ("vertices", "normals", "uvs", "colors")},
             # Sixteen times the scene model's own limit: a list that long is refused here, before it
             # is parsed (5 M items of `1,` made ≈ 200 MB of Python objects); shorter ones reach the
             # model, which counts them before validating an item and words the refusal.

@@ -311,21 +311,32 @@ def test_a_large_model_shows_its_upload(server, browser, tmp_path):
 def test_open_model_is_within_reach_on_a_phone(server, browser):
     page, problems = open_playground(browser, server, **PHONE)
     button = page.locator("#open-model")
-    for scroll in (0, 1200, 5000):   # the image and its bar stay pinned while the controls scroll
-        page.evaluate(f"window.scrollTo(0, {scroll})")
-        page.wait_for_timeout(100)
-        box = button.bounding_box()
-        assert box and box["y"] >= 0 and box["y"] + box["height"] <= PHONE["height"] and box["x"] + box["width"] <= PHONE["width"], (scroll, box)
-        at = page.evaluate("([x, y]) => document.elementFromPoint(x, y)?.id", [box["x"] + box["width"] / 2, box["y"] + box["height"] / 2])
-        assert at == "open-model", (scroll, at)
-    assert box["height"] >= 24
+    # At the top of the page, beside the title, within the screen and not covered.
+    box = button.bounding_box()
+    assert box and box["y"] >= 0 and box["y"] + box["height"] <= PHONE["height"] / 4 and box["x"] + box["width"] <= PHONE["width"], box
+    at = page.evaluate("([x, y]) => document.elementFromPoint(x, y)?.id", [box["x"] + box["width"] / 2, box["y"] + box["height"] / 2])
+    assert at == "open-model" and box["height"] >= 24, (at, box)
+    assert abs(box["y"] - page.locator("header h1").bounding_box()["y"]) < 12
+    assert page.is_hidden("#model-hint")   # no room for it; nothing is dropped on a phone
+    # With the keyboard, from the top of the page: the third stop, after the skip link and the preset.
+    page.evaluate("window.scrollTo(0, 5000)")
+    page.evaluate("document.activeElement && document.activeElement.blur(); window.focus()")
+    stops = []
+    for _ in range(4):
+        page.keyboard.press("Tab")
+        stops.append(page.evaluate("document.activeElement.id"))
+        if stops[-1] == "open-model":
+            break
+    assert stops[-1] == "open-model", stops
+    assert page.evaluate("document.getElementById('open-model').getBoundingClientRect().top") >= 0   # scrolled into view
     n = renders(page)
     with page.expect_file_chooser() as chooser:
-        button.click()
+        page.keyboard.press("Enter")
     chooser.value.set_files([str(p) for p in FUZE])
     wait_next_render(page, n)
     page.evaluate("window.scrollTo(0, 0)")
     assert scene_json(page)["objects"][0]["files"]
+    assert page.is_visible("#model-note")
     rgb = pixels(page)
     st = colour_stats(rgb, object_mask(rgb, background(page)))
     assert st["share"] > 0.03, st

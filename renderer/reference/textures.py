@@ -6,8 +6,9 @@ s' = 1 − |(s mod 2) − 1| and then addresses s' as ``clamp`` does (the
 formula of docs/textures.md, the GL path's too). ``nearest`` reads the texel containing
 the wrapped point; ``linear`` blends the four texels whose centres surround
 it (OpenGL's rule, wrap applied to texel indices); ``mipmap`` is trilinear over
-a pyramid of 2×2 box-filtered levels (each side halved, rounded down, down
-to 1×1), the level chosen from the exact screen footprint of the pixel
+a pyramid of levels (each side halved, rounded down, down to 1×1; each
+texel the bilinear sample of the level above at its centre, which for even
+sides is the 2×2 box average), the level chosen from the exact screen footprint of the pixel
 (ρ = the larger of |∂(s·C, t·R)/∂x| and |∂(s·C, t·R)/∂y| from ray
 differentials, λ = log₂ ρ; λ ≤ 0 reads level 0 with ``linear``).
 
@@ -69,16 +70,24 @@ def _linear(tex: np.ndarray, s, t, wrap):
     return top * (1 - fv) + bot * fv
 
 
+def _halve(a: np.ndarray, axis: int) -> np.ndarray:
+    """Level k+1 along one axis: size ⌊n/2⌋ (at least 1), each texel the bilinear sample of level k at its
+    centre, as a linear-filtered blit of the level above does (how Mesa builds mipmaps). Even sizes give
+    the 2×2 box average; odd ones weigh the neighbours by where the centre falls."""
+    n = a.shape[axis]
+    m = max(n // 2, 1)
+    x = (np.arange(m) + 0.5) * (n / m) - 0.5
+    i0 = np.clip(np.floor(x).astype(np.int64), 0, n - 1)
+    i1 = np.minimum(i0 + 1, n - 1)
+    f = (x - np.floor(x)).reshape([-1 if k == axis else 1 for k in range(a.ndim)])
+    return np.take(a, i0, axis=axis) * (1.0 - f) + np.take(a, i1, axis=axis) * f
+
+
 def mip_pyramid(tex: np.ndarray) -> list[np.ndarray]:
-    """Levels of 2×2 box averages (odd last rows/columns dropped), level 0 first, down to 1×1."""
+    """Levels of halved sides (`_halve`, rows then columns), level 0 first, down to 1×1."""
     levels = [tex]
     while levels[-1].shape[0] > 1 or levels[-1].shape[1] > 1:
-        a = levels[-1]
-        r, c = max(a.shape[0] // 2, 1), max(a.shape[1] // 2, 1)
-        ry = 2 if a.shape[0] > 1 else 1
-        cx = 2 if a.shape[1] > 1 else 1
-        a = a[:r * ry, :c * cx]
-        levels.append(a.reshape(r, ry, c, cx, -1).mean(axis=(1, 3)))
+        levels.append(_halve(_halve(levels[-1], 0), 1))
     return levels
 
 

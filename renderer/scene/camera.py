@@ -4,7 +4,7 @@ from __future__ import annotations
 from typing import Literal, Optional, Union
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, StrictBool, StrictInt, model_validator
 
 from ..vectors import cross3, unit
 from .base import StrictModel
@@ -26,7 +26,7 @@ class Camera(StrictModel):
         None, description="Near plane distance; automatic (fitted to the scene's bounds) when absent.")
     far: Optional[Positive] = Field(
         None, description="Far plane distance; automatic (fitted to the scene's bounds) when absent.")
-    fit: Optional[Union[bool, list[int]]] = Field(
+    fit: Optional[Union[StrictBool, list[StrictInt]]] = Field(
         None, description="Frame the objects (true) or the objects of these indices: the view direction of "
                           "position → target is kept (a three-quarter view when neither is given), the distance "
                           "(perspective) or height (orthographic) chosen so that they fill the view with "
