@@ -31,6 +31,19 @@ def make_shape(obj):
     raise ValueError(f"unknown shape {s!r}")
 
 
+def polygon_mesh(obj) -> TriangleMesh:
+    """A primitive's polygon mesh: flat and Gouraud shading are defined on the polygons (Hill 8.3), so
+    the reference shades the tessellation the object's `segments` and `rings` ask for, with the
+    shape's exact normals at its vertices, as the lecture does. (Phong shading is checked against the
+    exact surface: its error is the tessellation's.) The vertices are the scene specification's
+    tessellation of the shape (renderer.geometry.build_surface), the mesh's input here as a mesh
+    file's arrays are; the intersection and the shading are the reference's own."""
+    from ..geometry import build_surface
+
+    s = build_surface(obj)
+    return TriangleMesh(s.positions, s.faces, s.normals, s.uvs)
+
+
 @dataclasses.dataclass
 class PreparedObject:
     """One object: M (4, 4) object → world, its inverse, the normal matrix (3, 3) = M⁻ᵀ."""
@@ -40,7 +53,7 @@ class PreparedObject:
     M: np.ndarray
     Minv: np.ndarray
     normal_matrix: np.ndarray
-    mode: str                 # "exact" for analytic shapes; flat | gouraud | phong for meshes
+    mode: str                 # "exact" for analytic shapes under Phong shading; flat | gouraud | phong for meshes
     texture: TextureSampler | None
     bump: TextureSampler | None
 
@@ -76,8 +89,9 @@ def prepare(scene: Scene) -> list[PreparedObject]:
     for i, obj in enumerate(scene.drawables):
         M = obj.transform.to_matrix()
         Minv = np.linalg.inv(M)
-        shape = make_shape(obj)
-        mode = scene.shading_of(obj) if isinstance(shape, TriangleMesh) else "exact"
+        mode = scene.shading_of(obj)
+        shape = polygon_mesh(obj) if obj.shape != "mesh" and mode in ("flat", "gouraud") else make_shape(obj)
+        mode = mode if isinstance(shape, TriangleMesh) else "exact"
         tex = TextureSampler(obj.texture, decode_srgb=srgb) if obj.texture is not None else None
         bump = TextureSampler(obj.bump.height) if obj.bump is not None else None
         out.append(PreparedObject(i, obj, shape, M, Minv, Minv[:3, :3].T, mode, tex, bump))
