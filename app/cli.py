@@ -100,6 +100,10 @@ def _serve(args) -> int:
     if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
         # Before the workers start, so that every one of them writes its metrics where /metrics sums them.
         os.environ["PROMETHEUS_MULTIPROC_DIR"] = tempfile.mkdtemp(prefix="shaded-metrics-")
+    from .memory_ledger import ENV, create_ledger
+    if not os.environ.get(ENV):
+        # One ledger for every worker, so that memory is admitted for the pod, not per worker.
+        os.environ[ENV] = create_ledger()
     # The guarded protocol and loop (app/server.py): a connection cap, a request-head timeout, quiet
     # refusals, connections accepted a batch at a time.
     config = uvicorn.Config("app.main:app", host=args.host or s.host, port=args.port or s.port, workers=workers,

@@ -12,6 +12,7 @@ from renderer.scene import Scene
 
 from . import metrics as metrics_registry
 from .body import BodyBudget
+from .memory_ledger import Ledger, in_flight_budget
 from .middleware import RequestContext
 from .priority import prefer_the_loop
 from .recycle import supervised
@@ -45,6 +46,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.render = RenderService(settings)     # the render queue, the encoder, the reference pool
         app.state.result_cache = ResultCache(settings.result_cache_bytes)
         app.state.body_budget = BodyBudget(settings.body_buffer_bytes)
+        app.state.memory = Ledger(in_flight_budget(settings)[0])   # shared by the pod's workers
         app.state.validator = Validator(settings.validation_workers, settings.validation_queue_size,
                                         settings.validation_timeout_s, settings.limits())
         if supervised():    # `shaded serve`: the first large body finds its worker up
@@ -64,6 +66,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         finally:
             app.state.validator.close()
             app.state.render.close()
+            app.state.memory.close()
             metrics_registry.worker_exited()
 
     # /docs and /redoc from assets served here, never a CDN (app/routes/api_docs.py). Each operationId

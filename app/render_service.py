@@ -15,12 +15,15 @@ dropped;desc="timeout"`.
 """
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import time
-from typing import Callable, Optional
+from typing import AsyncIterator, Callable, Optional
 
 from fastapi import HTTPException, Request
 
+from renderer.memory import render_peak
 from renderer.pipeline import Frame
 from renderer.scene import Scene
 
@@ -68,6 +71,11 @@ async def disconnected(request: Request) -> None:
         pass
 
 
+# Set while a request holds its render's memory (RenderService.memory), so a render inside the block
+# does not reserve it twice.
+_memory_held: contextvars.ContextVar[bool] = contextvars.ContextVar("memory_held", default=False)
+
+
 class RenderService:
     def __init__(self, settings: Settings):
         self.settings = settings
@@ -78,8 +86,31 @@ class RenderService:
         if supervised():    # `shaded serve`: the first slow encode finds its worker up
             self.encoder.pool.start()
 
+    @contextlib.asynccontextmanager
+    async def memory(self, request: Request, scene: Scene, what: str = "this scene's render") -> AsyncIterator[None]:
+        """The render's estimated peak (renderer/memory.py) reserved in the pod's ledger for the block
+        (app/memory_ledger.py): a route that encodes after the render holds it through the encode."""
+        if _memory_held.get():
+            yield
+            return
+        s = self.settings
+        async with request.app.state.memory.hold(render_peak(scene), s.memory_wait_s, s.retry_after_s, what,
+                                                 ("body",)):
+            token = _memory_held.set(True)
+            try:
+                yield
+            finally:
+                _memory_held.reset(token)
+
     async def render(self, scene: Scene, encode: Optional[Callable[[Frame], bytes]] = None,
                      request: Optional[Request] = None) -> RenderOutcome:
+        if request is None or _memory_held.get():
+            return await self._render(scene, encode, request)
+        async with self.memory(request, scene):
+            return await self._render(scene, encode, request)
+
+    async def _render(self, scene: Scene, encode: Optional[Callable[[Frame], bytes]] = None,
+                      request: Optional[Request] = None) -> RenderOutcome:
         """Render on the render thread (and with `encode`, frame → bytes, encode there after the frame),
         mapping the queue's states to HTTP errors: 503 full or failed, 504 past the time limit, 499 when
         the client of `request` disconnected before the render started (it is dropped)."""

@@ -6,6 +6,7 @@ from typing import Optional
 from fastapi import HTTPException, Request
 
 from renderer.limits import get_limits
+from renderer.memory import body_peak
 
 from . import metrics
 from .body import read_body, require_json
@@ -23,6 +24,18 @@ async def validated_request(request: Request, settings, etag_salt: Optional[str]
     declared = request.headers.get("content-length")
     if declared is not None and declared.isdigit() and int(declared) > INLINE_BYTES:
         validator.pool.start()      # the workers fork while the body arrives
+    # The body's peak reserved before a byte is read: its declared length, else the largest body.
+    length = int(declared) if declared is not None and declared.isdigit() else settings.max_body_bytes
+    if length > settings.max_body_bytes:
+        return await _validated(request, settings, etag_salt, model)        # its 413 reserves nothing
+    async with state.memory.hold(body_peak(length), settings.memory_wait_s, settings.retry_after_s,
+                                 "this body", ("body",)):
+        return await _validated(request, settings, etag_salt, model)
+
+
+async def _validated(request: Request, settings, etag_salt: Optional[str], model: Optional[type]) -> Validated:
+    state = request.app.state
+    validator = state.validator
     body = await read_body(request, settings.max_body_bytes, settings.body_read_timeout_s, state.body_budget,
                            get_limits(), settings.retry_after_s, validator.scan_pool)
     try:

@@ -55,6 +55,15 @@ class Settings(BaseSettings):
         30.0, gt=0, description="Time limit of one encode, waiting included: 422 for an encode estimated to pass "
                                 "it alone, 503 when the queue's estimated work would, 504 past it.")
 
+    memory_limit_bytes: Optional[int] = Field(
+        None, ge=1, description="The pod's memory limit the requests in flight are admitted against "
+                                "(app/memory_ledger.py); absent: the container's own (cgroup), else the machine's.")
+    memory_headroom: float = Field(
+        0.1, ge=0, lt=1, description="Share of the memory limit kept free of every estimate (allocator slack, "
+                                     "estimates' error).")
+    memory_wait_s: float = Field(
+        2.0, ge=0, description="Time a request waits for the memory its peak needs before 503 with Retry-After.")
+
     reference_max_rays: int = Field(
         1_048_576, ge=1, description="/render/compare: most reference rays (pixels × supersamples); 422 above.")
     reference_max_triangles: int = Field(

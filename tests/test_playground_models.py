@@ -83,6 +83,13 @@ def background(page):
     return scene_json(page).get("background", [0, 0, 0])
 
 
+def intercept_file_choosers(page) -> None:
+    """Playwright turns on its interception of file choosers when a listener is added, without
+    waiting; one added early is on before a key press (quicker than a click) opens the chooser."""
+    page.on("filechooser", lambda chooser: None)
+    page.wait_for_timeout(200)
+
+
 def test_dropping_an_obj_with_its_mtl_and_texture(server, browser):
     page, problems = open_playground(browser, server, **DESKTOP)
     first = scene_json(page)
@@ -176,6 +183,7 @@ def test_opening_a_glb_through_the_picker(server, browser):
     if not glb.exists():
         glb = next((MODELS / "gltf").glob("*.glb"))
     page, problems = open_playground(browser, server, **DESKTOP)
+    intercept_file_choosers(page)
     assert page.is_visible("#open-model")
     n = renders(page)
     with page.expect_file_chooser() as chooser:
@@ -271,6 +279,7 @@ def test_a_large_model_shows_its_upload(server, browser, tmp_path):
     big_obj(model)
     assert model.stat().st_size > 2_000_000
     page, problems = open_playground(browser, server, **DESKTOP)
+    intercept_file_choosers(page)
     # What the status line and the progress bar show while it goes out, the upload slowed to ~2 MB/s.
     page.evaluate("""() => {
         window.__status = [];
@@ -310,6 +319,7 @@ def test_a_large_model_shows_its_upload(server, browser, tmp_path):
 
 def test_open_model_is_within_reach_on_a_phone(server, browser):
     page, problems = open_playground(browser, server, **PHONE)
+    intercept_file_choosers(page)
     button = page.locator("#open-model")
     # At the top of the page, beside the title, within the screen and not covered.
     box = button.bounding_box()

@@ -82,27 +82,28 @@ async def render(request: Request, service: RenderDep, settings: SettingsDep) ->
         headers = {"Server-Timing": server_timing({"validate": validate_ms}), "X-Render-Features": hit.features,
                    "ETag": etag, "X-Cache": "hit", **camera_header(scene)}
         return Response(content=hit.body, media_type=hit.media_type, headers=headers)
-    if encodes_inline(scene):
-        done = await service.render(scene, lambda f: encode_image(f.pixels, scene.output), request)
-        body, encode_ms = done.body, done.encode_ms
-    else:
-        encoder = service.encoder
-        try:
-            ticket = encoder.admit(scene.output, scene.width, scene.height)   # before the render it would waste
-        except EncodeTooSlow as exc:
-            raise RequestValidationError([{"type": "value_error", "loc": exc.loc, "msg": str(exc)}]) from None
-        except EncoderBusy as exc:
-            metrics.REJECTED.labels("encoder").inc()
-            raise unavailable(exc, exc.retry_after_s) from None
-        try:
-            done = await service.render(scene, request=request)
-            body, encode_ms = await encoder.run(ticket, done.frame.pixels, scene.output)
-        except EncodeTimeout as exc:
-            raise HTTPException(504, str(exc)) from None
-        except EncodeFailed as exc:
-            raise unavailable(exc, settings.retry_after_s) from None
-        finally:
-            ticket.drop()
+    async with service.memory(request, scene):       # the render's peak, held through its encode
+        if encodes_inline(scene):
+            done = await service.render(scene, lambda f: encode_image(f.pixels, scene.output), request)
+            body, encode_ms = done.body, done.encode_ms
+        else:
+            encoder = service.encoder
+            try:
+                ticket = encoder.admit(scene.output, scene.width, scene.height)   # before the render it would waste
+            except EncodeTooSlow as exc:
+                raise RequestValidationError([{"type": "value_error", "loc": exc.loc, "msg": str(exc)}]) from None
+            except EncoderBusy as exc:
+                metrics.REJECTED.labels("encoder").inc()
+                raise unavailable(exc, exc.retry_after_s) from None
+            try:
+                done = await service.render(scene, request=request)
+                body, encode_ms = await encoder.run(ticket, done.frame.pixels, scene.output)
+            except EncodeTimeout as exc:
+                raise HTTPException(504, str(exc)) from None
+            except EncodeFailed as exc:
+                raise unavailable(exc, settings.retry_after_s) from None
+            finally:
+                ticket.drop()
     metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
     stages = {"validate": validate_ms, "queue": done.queue_ms, **done.frame.timings, "encode": encode_ms}
     headers = {"Server-Timing": server_timing(stages), "X-Render-Features": ", ".join(done.frame.features),
