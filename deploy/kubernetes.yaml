@@ -62,9 +62,16 @@ spec:
             - {name: SHADED_QUEUE_SIZE, value: "8"}
             - {name: SHADED_RENDER_TIMEOUT_S, value: "30"}
             - {name: SHADED_MAX_REQUESTS_PER_WORKER, value: "50000"}
+          # Memory is admitted like time (docs/operations.md, "Memory"): the pod's limit, read from its
+          # cgroup, less 2 workers × (200 MiB baseline + 896 MiB of cache budgets), 2 × 110 MiB of
+          # validation workers, 60 MiB of supervisor and 10 % headroom leaves 1,214 MiB for requests in
+          # flight at 4 GiB: room for the largest body (64 MiB of inline arrays: 840 MiB at its peak)
+          # or a 4096² frame with 4× multisampling (1,080 MiB) alone, and for many small ones at once.
+          # At 3 GiB it would leave 292 MiB, and such requests would be refused as too large (422).
+          # Changing SHADED_WORKERS or a cache budget moves the in-flight share by the same arithmetic.
           resources:
-            requests: {cpu: "2", memory: 1Gi}
-            limits: {memory: 3Gi}
+            requests: {cpu: "2", memory: 2Gi}
+            limits: {memory: 4Gi}
             # On GPU nodes (NVIDIA device plugin), add: limits: {nvidia.com/gpu: 1}, and on clusters
             # with several runtimes, runtimeClassName: nvidia in the pod spec. The image asks the
             # NVIDIA toolkit for the "graphics" driver capability (EGL).

@@ -280,6 +280,69 @@ def test_image_size_is_reported(built):
     assert built.size_bytes < 520e6, report
 
 
+def _manifest_limits() -> tuple[str, dict[str, str]]:
+    """deploy/kubernetes.yaml's memory limit and its container's environment."""
+    import yaml
+
+    docs = [d for d in yaml.safe_load_all((ROOT / "deploy" / "kubernetes.yaml").read_text()) if d]
+    deployment = next(d for d in docs if d.get("kind") == "Deployment")
+    container = deployment["spec"]["template"]["spec"]["containers"][0]
+    return container["resources"]["limits"]["memory"], {e["name"]: e["value"] for e in container["env"]}
+
+
+def _heavy_mesh(faces: int = 2_000_000) -> bytes:
+    """A 16 MB inline mesh of 2 M faces: legal, well within the body limit, heavy to parse and draw."""
+    verts = "[" + ",".join(f"[{i % 7},{i % 5},{i % 3}]" for i in range(1000)) + "]"
+    rows = ",".join(f"[{i % 1000},{(i + 1) % 1000},{(i + 7) % 1000}]" for i in range(faces))
+    return ('{"width":256,"height":256,"camera":{"fit":true},"objects":[{"shape":"mesh","vertices":' + verts
+            + ',"faces":[' + rows + ']}]}').encode()
+
+
+@pytest.mark.container
+def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(built):
+    """The image run with the manifest's memory limit and settings, sent heavy legal requests six at a
+    time: no OOM kill, no dropped connection, every answer 200, 413, 422 or 503, ready afterwards."""
+    import concurrent.futures
+
+    limit, env = _manifest_limits()
+    assert limit.endswith("Gi")
+    name = f"shaded-pod-{os.getpid()}"
+    port = free_port()
+    args = ["run", "--detach", "--health-interval=disable", "--name", name, "--memory", limit[:-2] + "g",
+            "--memory-swap", limit[:-2] + "g", "--read-only", "--read-only-tmpfs=false",
+            "--tmpfs", "/tmp:rw,mode=0777", "--tmpfs", f"{os.path.dirname(CACHE_DIR)}:rw,mode=0777",
+            "--cap-drop=ALL", "--security-opt=no-new-privileges"]
+    for k, v in env.items():
+        args += ["--env", f"{k}={v}"]
+    podman(*args, "--publish", f"127.0.0.1:{port}:{env['SHADED_PORT']}", IMAGE)
+    try:
+        c = _wait_ready(Running(name, f"http://127.0.0.1:{port}", 0), time.monotonic())
+        workers = sorted(line for line in podman("top", name, "pid", "args").stdout.splitlines()
+                         if "multiprocessing.spawn" in line)
+        mesh = _heavy_mesh()
+        big = {fmt: json.dumps({"width": 4096, "height": 4096, "output": {"format": fmt, "samples": 4},
+                                "objects": [{"shape": "sphere"}]}).encode() for fmt in ("png", "jpeg", "webp")}
+        bodies = [mesh] * 6 + list(big.values()) * 2
+
+        def send(body: bytes) -> int:
+            return httpx.post(f"{c.url}/render", content=body, headers={"content-type": "application/json"},
+                              timeout=180).status_code
+
+        with concurrent.futures.ThreadPoolExecutor(len(bodies)) as pool:
+            statuses = list(pool.map(send, bodies))    # a dropped connection raises here
+        assert set(statuses) <= {200, 413, 422, 503}, statuses
+        assert statuses.count(200) >= 2, statuses
+        state = json.loads(podman("inspect", name).stdout)[0]["State"]
+        assert state["Running"] and not state["OOMKilled"], state
+        after = sorted(line for line in podman("top", name, "pid", "args").stdout.splitlines()
+                       if "multiprocessing.spawn" in line)
+        assert after == workers, "a worker was replaced (killed) during the run"
+        assert httpx.get(f"{c.url}/readyz", timeout=12).status_code == 200
+        print(f"\npod as deployed ({limit}): statuses {statuses}")
+    finally:
+        podman("rm", "--force", "--time", "5", name, check=False)
+
+
 @pytest.mark.container
 def test_containers_stop_cleanly(containers):
     """Last: SIGTERM reaches uvicorn as PID 1, which lets the workers finish and exits 0."""
