@@ -79,7 +79,14 @@ class ShadedServer:
 
 
 def post_render(conn: http.client.HTTPConnection, body: bytes) -> tuple[float, bytes, dict]:
-    """POST /render on a kept-alive connection: (wall ms, body, headers)."""
+    """POST /render on a kept-alive connection: (wall ms, body, headers).
+
+    The server closes a connection idle past its keep-alive timeout (5 s), which a rotation of
+    4096² frames outlasts: the connection is opened again first, outside the timed request."""
+    if conn.sock is not None and _closed_by_peer(conn.sock):
+        conn.close()
+    if conn.sock is None:
+        conn.connect()
     t0 = time.perf_counter()
     conn.request("POST", "/render", body=body, headers={"Content-Type": "application/json"})
     r = conn.getresponse()
@@ -88,6 +95,20 @@ def post_render(conn: http.client.HTTPConnection, body: bytes) -> tuple[float, b
     if r.status != 200:
         raise RuntimeError(f"/render answered {r.status}: {data[:500]!r}")
     return wall, data, {k.lower(): v for k, v in r.getheaders()}
+
+
+def _closed_by_peer(sock) -> bool:
+    """Whether the server has closed the connection (a readable socket with nothing to read)."""
+    import select
+    import socket
+
+    readable, _, _ = select.select([sock], [], [], 0)
+    if not readable:
+        return False
+    try:
+        return sock.recv(1, socket.MSG_PEEK) == b""
+    except OSError:
+        return True
 
 
 def server_timing(header: str) -> dict[str, float]:

@@ -114,8 +114,9 @@ def _deflate_stripe(flat: np.ndarray, c: int, last: bool) -> tuple[bytes, int, i
     return data, _fast_zlib.adler32(rows), rows.nbytes
 
 
-def _deflate_parallel(flat: np.ndarray, c: int) -> bytes:
-    """The zlib stream of the Sub-filtered rows of `flat` (h, w·c), stripes deflated side by side."""
+def _deflate_parallel(flat: np.ndarray, c: int) -> list[bytes]:
+    """The zlib stream of the Sub-filtered rows of `flat` (h, w·c), stripes deflated side by side, as its
+    pieces in order (joined once, with the rest of the file, by `encode_png_fast`)."""
     pool = _stripe_pool()
     n = min(STRIPES, flat.shape[0])
     bounds = np.linspace(0, flat.shape[0], n + 1).astype(int)
@@ -124,11 +125,16 @@ def _deflate_parallel(flat: np.ndarray, c: int) -> bytes:
     for _, a, length in parts:
         adler = _adler32_combine(adler, a, length)
     # 0x78 0x01: deflate, 32 KiB window, the "fastest" level flag (0x7801 is a multiple of 31).
-    return b"\x78\x01" + b"".join(d for d, _, _ in parts) + struct.pack(">I", adler)
+    return [b"\x78\x01", *(d for d, _, _ in parts), struct.pack(">I", adler)]
 
 
 def encode_png_fast(pixels: np.ndarray) -> bytes:
-    """PNG of uint8 pixels (h, w, 3 or 4), row 0 at the top; any strides (a flipped view needs no copy)."""
+    """PNG of uint8 pixels (h, w, 3 or 4), row 0 at the top; any strides (a flipped view needs no copy).
+
+    The file is joined once from its pieces: each concatenation of a 4096² frame's 37 MB of deflate
+    data is a copy into fresh memory, whose page faults cost more than the copy (about 80 ms each on
+    the 2-core box), all with the GIL held.
+    """
     if _fast_zlib is None:
         return _pillow(pixels, "PNG", compress_level=_PNG_LEVEL["fast"])
     h, w, c = pixels.shape
@@ -136,9 +142,14 @@ def encode_png_fast(pixels: np.ndarray) -> bytes:
     if h * w >= PARALLEL_MIN_PIXELS and STRIPES > 1:
         idat = _deflate_parallel(flat, c)
     else:
-        idat = _fast_zlib.compress(_sub_filtered(flat, c), 1)
+        idat = [_fast_zlib.compress(_sub_filtered(flat, c), 1)]
     ihdr = struct.pack(">IIBBBBB", w, h, 8, 6 if c == 4 else 2, 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", ihdr) + _chunk(b"IDAT", idat) + _chunk(b"IEND", b""))
+    crc = zlib.crc32(b"IDAT")
+    for piece in idat:
+        crc = zlib.crc32(piece, crc)
+    size = sum(len(piece) for piece in idat)
+    return b"".join([b"\x89PNG\r\n\x1a\n", _chunk(b"IHDR", ihdr), struct.pack(">I", size), b"IDAT", *idat,
+                     struct.pack(">I", crc), _chunk(b"IEND", b"")])
 
 
 def _pillow(pixels: np.ndarray, fmt: str, **options) -> bytes:

@@ -249,7 +249,7 @@ def test_untouched_inline_mesh_and_texture_are_parsed_and_decoded_once_over_30_f
     import renderer.scene.objects as objects
 
     counts = {"decode": 0, "mesh": 0}
-    decode, checked = images.EncodedImage.decode, objects._checked_arrays
+    decode, checked = images.EncodedImage.decode, objects.checked_arrays
 
     def counting_decode(self):
         counts["decode"] += 1
@@ -260,7 +260,7 @@ def test_untouched_inline_mesh_and_texture_are_parsed_and_decoded_once_over_30_f
         return checked(*a)
 
     monkeypatch.setattr(images.EncodedImage, "decode", counting_decode)
-    monkeypatch.setattr(objects, "_checked_arrays", counting_arrays)
+    monkeypatch.setattr(objects, "checked_arrays", counting_arrays)
     mesh = {**_grid_mesh(100, uvs=True), "texture": _image_texture(256)}
     body = {"scene": {"width": 32, "height": 32, "objects": [mesh, {"shape": "sphere"}]}, "frames": 30,
             "turntable": {"degrees": 90},

@@ -180,10 +180,13 @@ def test_fast_encodes_run_on_the_render_thread_and_give_the_same_bytes(client, m
     assert route.encodes_inline(Scene.model_validate({**SPHERE, "output": {"format": "jpeg"}}))
     assert not route.encodes_inline(Scene.model_validate({**SPHERE, "output": {"compression": "small"}}))
     assert not route.encodes_inline(Scene.model_validate({**SPHERE, "output": {"format": "webp"}}))
-    assert not route.encodes_inline(Scene.model_validate({**SPHERE, "width": 1025, "height": 1024}))
-    inline = client.post("/render", json=SPHERE)
-    monkeypatch.setattr(route, "INLINE_ENCODE_PIXELS", 0)   # the same scene through the encoder thread
-    pooled = client.post("/render", json=SPHERE)
+    assert route.encodes_inline(Scene.model_validate({**SPHERE, "width": 4096, "height": 4096}))
+    assert not route.encodes_inline(Scene.model_validate({**SPHERE, "width": 1025, "height": 1024,
+                                                          "output": {"format": "jpeg"}}))
+    jpeg = {**SPHERE, "output": {"format": "jpeg"}}
+    inline = client.post("/render", json=jpeg)
+    monkeypatch.setattr(route, "INLINE_ENCODE_PIXELS", 0)   # the same scene through the encoder process
+    pooled = client.post("/render", json=jpeg)
     assert inline.status_code == pooled.status_code == 200
     assert inline.content == pooled.content
     for r in (inline, pooled):

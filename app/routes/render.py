@@ -39,17 +39,20 @@ _IMAGE_RESPONSES = {
 }
 
 
-# Frames encoded on the render thread right after their readback (fast PNG or
-# JPEG up to this many pixels, 1-4 ms): cheaper than a hop to the encoder
-# thread and back. Slower encoders (zlib level 9, WebP) keep the encoder thread,
-# so that the render thread can draw the next frame meanwhile.
+# Frames encoded on the render thread right after their readback: fast PNGs at every size (ISA-L
+# deflates in stripes with the GIL released: a 4096² frame of noise holds it 33 ms at most, and a
+# frame sent to the encoder process instead costs a 48 MB copy each way, more than the encode),
+# and JPEGs up to this many pixels (Pillow, 1-4 ms). Slower encoders (zlib level 9, WebP, large
+# JPEGs) keep the encoder process, which a time limit can stop, and the render thread draws the
+# next frame meanwhile.
 INLINE_ENCODE_PIXELS = 1024 * 1024
 
 
 def encodes_inline(scene: Scene) -> bool:
     out = scene.output
-    fast = (out.format == "png" and out.compression == "fast") or out.format == "jpeg"
-    return fast and scene.width * scene.height <= INLINE_ENCODE_PIXELS
+    if out.format == "png" and out.compression == "fast":
+        return True
+    return out.format == "jpeg" and scene.width * scene.height <= INLINE_ENCODE_PIXELS
 
 
 @router.post("/render", openapi_extra=SCENE_BODY, responses=_IMAGE_RESPONSES, response_class=Response,
