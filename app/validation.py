@@ -38,6 +38,11 @@ log = logging.getLogger("shaded.validation")
 INLINE_BYTES = 1 << 20
 
 _OK, _INVALID, _FAILED = "ok", "invalid", "failed"
+# Seconds a validation process takes per body byte, its worst kind of body (inline arrays: a 27 MB
+# body with a 2 M-face mesh parses and validates in 3.2 s on the quiet 2-core box), times four for a
+# box whose cores are busy rendering. A large body is refused with 503 when the estimated work of
+# those admitted before it would keep it past the time limit, rather than answered 504 once it has.
+SECONDS_PER_BODY_BYTE = 5e-7
 
 
 @dataclasses.dataclass
@@ -100,6 +105,7 @@ class Validator:
         self.scan_pool = concurrent.futures.ThreadPoolExecutor(2, thread_name_prefix="shaded-scan")
         self.pool = WorkerPool("validate", "app.validation:validate_job", workers, queue_size, timeout_s, limits,
                                decode=pickle.loads)
+        self._backlog_s = 0.0       # estimated seconds of the large bodies admitted and not yet done
         error_format.prepare()      # the first invalid scene's 422 does not wait for the schema it is said in
 
     async def validate(self, raw: bytes | bytearray, etag_salt: Optional[str] = None,
@@ -115,6 +121,11 @@ class Validator:
                 # shape scan and the model's budgets), the client is not kept waiting for it.
                 raise ValidationTimeout(f"validating the scene passed its time limit of {self.timeout_s:g} s") from None
         else:
+            estimate = len(raw) * SECONDS_PER_BODY_BYTE
+            if (self._backlog_s + estimate) / self.pool.workers > self.timeout_s and self._backlog_s > 0:
+                raise ValidationBusy(f"the large scenes already admitted would keep this one past the validation "
+                                     f"time limit of {self.timeout_s:g} s")
+            self._backlog_s += estimate
             try:
                 result = await self.pool.run((etag_salt, model), raw)
             except PoolBusy:
@@ -125,6 +136,8 @@ class Validator:
                     from None
             except PoolFailed:
                 raise ValidatorFailed("the scene validator failed") from None
+            finally:
+                self._backlog_s -= estimate
         value, etag = _outcome(result)
         scene = value if model is None else value.scene
         return Validated(scene, etag, (time.perf_counter() - t0) * 1e3, None if model is None else value)

@@ -77,7 +77,7 @@ function showUpload(sent, total, done) {
   const bar = $("upload");
   bar.hidden = done;
   bar.max = total; bar.value = sent;
-  $("status").textContent = done ? `Uploaded ${megabytes(total)}; rendering…` : `Uploading ${megabytes(sent)} of ${megabytes(total)}…`;
+  $("status").textContent = done ? `Uploaded ${megabytes(total)}; rendering…` : `Uploading ${(sent / 1e6).toFixed(1)} of ${megabytes(total)}…`;
 }
 // A pointer down on a slider or the image is a drag: previews stream until it comes up.
 document.addEventListener("pointerdown", (e) => { edits.begin(); if (e.target.matches?.('input[type="range"]')) renderer.hold(); });

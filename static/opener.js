@@ -5,7 +5,7 @@
 // opened with, for the same object.
 import { el } from "./dom.js";
 import { ACCEPT, MODEL_EXTENSIONS, extOf, modelNotes, readModel } from "./models.js";
-import { megabytes } from "./upload.js";
+import { fileSize } from "./upload.js";
 
 const hasFiles = (e) => [...(e.dataTransfer?.types || [])].includes("Files");
 const isModel = (f) => MODEL_EXTENSIONS.includes(extOf(f.name));
@@ -71,8 +71,8 @@ export class ModelOpener {
     const at = this.place(model.mesh, index);
     this.last = { files, data: model.mesh.data, index: at };
     const companions = Object.keys(model.mesh.files || {});
-    this.show([{ text: `Opened ${model.main.name} (${model.format.toUpperCase()}, ${megabytes(model.bytes)}` +
-      `${companions.length ? ` with ${companions.join(", ")}` : ""}).` }, ...modelNotes(model)]);
+    this.show([{ text: `Opened ${model.main.name}${index == null ? "" : ` as object ${at + 1}`} (${model.format.toUpperCase()}, ` +
+      `${fileSize(model.bytes)}${companions.length ? ` with ${companions.join(", ")}` : ""}).` }, ...modelNotes(model)]);
   }
 
   show(lines) {

@@ -42,5 +42,6 @@ function headersOf(xhr) {
   return h;
 }
 
-// "3.2 MB": a byte count for the status line.
+// "3.2 MB": a byte count for the status line; "12 KB" below a megabyte, where "0.0 MB" says nothing.
 export const megabytes = (n) => `${(n / 1e6).toFixed(n < 1e7 ? 1 : 0)} MB`;
+export const fileSize = (n) => (n < 1e6 ? `${Math.max(1, Math.round(n / 1e3))} KB` : megabytes(n));

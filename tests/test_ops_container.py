@@ -291,9 +291,11 @@ def _manifest_limits() -> tuple[str, dict[str, str]]:
 
 
 def _heavy_mesh(faces: int = 2_000_000) -> bytes:
-    """A 16 MB inline mesh of 2 M faces: legal, well within the body limit, heavy to parse and draw."""
-    verts = "[" + ",".join(f"[{i % 7},{i % 5},{i % 3}]" for i in range(1000)) + "]"
-    rows = ",".join(f"[{i % 1000},{(i + 1) % 1000},{(i + 7) % 1000}]" for i in range(faces))
+    """A 16 MB inline mesh of 2 M faces: legal, well within the body limit, heavy to parse, validate
+    and upload. Its faces are slivers along a line (two corners shared), so that their memory is all
+    spent and llvmpipe's rasteriser has next to nothing to fill."""
+    verts = "[" + ",".join(f"[{i % 7},{i % 5},{i % 3}]" for i in range(10)) + "]"
+    rows = ",".join(f"[{i % 10},{i % 10},{(i + 3) % 10}]" for i in range(faces))
     return ('{"width":256,"height":256,"camera":{"fit":true},"objects":[{"shape":"mesh","vertices":' + verts
             + ',"faces":[' + rows + ']}]}').encode()
 
@@ -325,8 +327,11 @@ def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(built):
         bodies = [mesh] * 6 + list(big.values()) * 2
 
         def send(body: bytes) -> int:
-            return httpx.post(f"{c.url}/render", content=body, headers={"content-type": "application/json"},
-                              timeout=180).status_code
+            r = httpx.post(f"{c.url}/render", content=body, headers={"content-type": "application/json"},
+                           timeout=180)
+            if r.status_code != 200:
+                print(r.status_code, r.text[:200])
+            return r.status_code
 
         with concurrent.futures.ThreadPoolExecutor(len(bodies)) as pool:
             statuses = list(pool.map(send, bodies))    # a dropped connection raises here

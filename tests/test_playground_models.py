@@ -1,7 +1,8 @@
 """The playground opens model files, in Chromium against a real server: a multi-file OBJ (OBJ, MTL
 and JPEG) dropped onto the image, a GLB chosen through the Open model picker, an OBJ whose MTL was
 not dropped (the message names it; dropping the MTL and its image next completes the model), a large
-model's upload shown while it goes out, and the picker within reach on a phone. Each model becomes
+model's upload shown while it goes out, a zip, an object's own Model file control, and the picker
+within reach on a phone. Each model becomes
 the scene's one mesh object, framed by `camera.fit`, with the file's own materials: the image shows
 their texture. Screenshots go to test-artifacts/."""
 from __future__ import annotations
@@ -9,6 +10,7 @@ from __future__ import annotations
 import base64
 import json
 import math
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +25,8 @@ MODELS = Path(__file__).parent / "data" / "models"
 OBJ = MODELS / "obj"
 FUZE = [OBJ / "fuze.obj", OBJ / "fuze.obj.mtl", OBJ / "fuze uv.jpg"]
 # What Chromium on Linux types these files as: the page must not send it (the service refuses .obj's).
-BROWSER_TYPES = {".obj": "application/x-tgif", ".mtl": "", ".jpg": "image/jpeg", ".glb": "model/gltf-binary"}
+BROWSER_TYPES = {".obj": "application/x-tgif", ".mtl": "", ".jpg": "image/jpeg", ".glb": "model/gltf-binary",
+                 ".zip": "application/zip"}
 DESKTOP = {"width": 1440, "height": 900}
 PHONE = {"width": 390, "height": 844}
 
@@ -97,6 +100,16 @@ def test_dropping_an_obj_with_its_mtl_and_texture(server, browser):
     obj_text = FUZE[0].read_text()
     mtl_text = FUZE[1].read_text()
     assert "mtllib ./fuze.obj.mtl" in obj_text and "map_Kd fuze uv.jpg" in mtl_text
+
+    # Files dragged over the image mark it as the place to drop them.
+    page.evaluate("""() => {
+        const dt = new DataTransfer(); dt.items.add(new File(['v 0 0 0'], 'a.obj'));
+        document.getElementById('view').dispatchEvent(new DragEvent('dragenter', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }""")
+    assert "drop" in page.get_attribute("#stage", "class")
+    shot(page, "playground-models-drag-over")
+    page.evaluate("document.getElementById('view').dispatchEvent(new DragEvent('dragleave', { bubbles: true, dataTransfer: new DataTransfer() }))")
+    assert "drop" not in (page.get_attribute("#stage", "class") or "")
 
     n = renders(page)
     drop(page, FUZE)
@@ -215,6 +228,46 @@ def test_opening_a_glb_through_the_picker(server, browser):
     assert "fit" not in cam
     d_fit = math.dist(camera["position"], camera["target"])
     assert math.dist(cam["position"], cam["target"]) < d_fit * 0.95
+
+    # Add object offers a mesh (the placeholder tetrahedron); its Model file control takes a glTF
+    # with its .bin and image, in place of the arrays, the other object and the camera unchanged.
+    before = scene_json(page)
+    n = renders(page)
+    page.select_option("#add-object-shape", "mesh")
+    page.click("#add-object")
+    wait_next_render(page, n)
+    assert "vertices" in scene_json(page)["objects"][1]
+    n = renders(page)
+    gltf = MODELS / "gltf"
+    page.set_input_files("#c-objects-1-data", [str(gltf / "BoxTextured.gltf"), str(gltf / "BoxTextured0.bin"), str(gltf / "CesiumLogoFlat.png")])
+    wait_next_render(page, n)
+    after = scene_json(page)
+    box = after["objects"][1]
+    assert box["format"] == "gltf" and sorted(box["files"]) == ["BoxTextured0.bin", "CesiumLogoFlat.png"]
+    assert not {"vertices", "faces", "uvs"} & set(box)
+    assert after["objects"][0] == before["objects"][0] and after["camera"] == before["camera"]
+    assert "GLTF file" in page.inner_text("#c-objects-1-data-now")
+    shot(page, "playground-models-glb-and-gltf")
+    assert problems == [], problems
+    page.close()
+
+
+def test_dropping_a_zip(server, browser, tmp_path):
+    archive = tmp_path / "fuze.zip"
+    with zipfile.ZipFile(archive, "w") as z:
+        for p in FUZE:
+            z.write(p, p.name)
+    page, problems = open_playground(browser, server, **DESKTOP)
+    n = renders(page)
+    drop(page, [archive])
+    wait_next_render(page, n)
+    mesh = scene_json(page)["objects"][0]
+    assert mesh["format"] == "zip" and "files" not in mesh
+    assert "its companions inside" in page.inner_text("#c-objects-0-data-now")
+    set_control(page, "#c-output-layer", "diffuse")
+    rgb = pixels(page)
+    st = colour_stats(rgb, object_mask(rgb, background(page)))
+    assert st["saturated"] > 0.3, st   # the JPEG in the archive
     assert problems == [], problems
     page.close()
 
