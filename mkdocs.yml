@@ -73,4 +73,5 @@ nav:
       - Operations and limits: operations.md
       - Testing: testing.md
       - Deployment: deploy.md
+      - Batch renders: batch.md
   - Architecture: architecture.md

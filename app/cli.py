@@ -185,6 +185,13 @@ def _report(args) -> int:
     return 0
 
 
+def _batch(args) -> int:
+    """`shaded batch INPUT -o OUT`: many scenes to images and a manifest (app/batch_cli.py)."""
+    from .batch_cli import run
+
+    return run(args)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="shaded", description="Render shaded images of 3D scenes.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -218,6 +225,19 @@ def main(argv: list[str] | None = None) -> int:
     rp.add_argument("--repeats", type=int, default=None, help="timed renders per setting (3 quick, 7 full)")
     rp.add_argument("--scenes", nargs="*", default=None, help="only these scenes of the suite")
     rp.set_defaults(fn=_report)
+    b = sub.add_parser("batch", help="render many scenes to images and a manifest, resumable and sharded")
+    b.add_argument("input", help="a folder of *.json scenes, a .jsonl file (one scene a line), "
+                                 "or a .json grid file ({\"scene\": …, \"grid\": …})")
+    b.add_argument("-o", "--output", required=True, help="folder for the images and manifest.jsonl")
+    b.add_argument("--processes", type=int, default=None,
+                   help="render processes, each with its own GL context (default: the CPUs this process may use)")
+    which = b.add_mutually_exclusive_group()
+    which.add_argument("--shard", default=None, metavar="I/N",
+                       help="render only shard I of N: the scenes whose index among the sorted names is I mod N")
+    which.add_argument("--shards", type=int, default=None, metavar="N",
+                       help="N shards, this one named by JOB_COMPLETION_INDEX (a Kubernetes Indexed Job)")
+    b.add_argument("--format", choices=("png", "jpeg", "webp"), default=None, help="set every scene's output.format")
+    b.set_defaults(fn=_batch)
     args = p.parse_args(argv)
     return args.fn(args)
 

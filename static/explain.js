@@ -179,7 +179,7 @@ export function pixelColumn(p, n, answer, scene) {
   }
   const h = p.hit, t = p.terms, m = t.material, tex = t.texture;
   col.append(
-    lineOf(`Object ${h.object} (${h.shape}${h.triangle == null ? "" : `, triangle ${h.triangle}`}), ${h.front ? "front" : "back"} side, at ${rgb(h.point)}`),
+    lineOf(`Object ${h.object + 1} (${h.shape}${h.part == null ? "" : `, part ${h.part + 1}`}${h.triangle == null ? "" : `, triangle ${h.triangle}`}), ${h.front ? "front" : "back"} side, at ${rgb(h.point)}`),
     lineOf("N = ", q("N", rgb(h.normal)), "   V = ", q("V", rgb(p.view))),
     shadingLine(p.shading));
   if (tex) col.append(lineOf(sym("T"), " = ", q("T", rgb(tex.color)), ` at (s, t) = ${rgb(tex.st)}: `,

@@ -5,7 +5,6 @@ from __future__ import annotations
 import io
 import pathlib
 import struct
-import time
 
 import numpy as np
 import pytest
@@ -194,8 +193,10 @@ def test_parts_limit():
         obj(text, limits=Limits(max_mesh_file_parts=4))
 
 
-def test_a_large_file_reads_fast():
-    n = 330                                  # about 20 MB: n² quads of v/vt/vn corners
+def test_a_large_file_reads_whole():
+    # Its speed is measured where speed is (python -m bench.memory_rates and the request-path bench),
+    # not asserted here: this checks that a 20 MB file of n² quads with v/vt/vn corners reads right.
+    n = 330
     u = np.linspace(0, 1, n + 1)
     x, y = (a.ravel() for a in np.meshgrid(u, u))
     v = np.stack([x, y, np.sin(x)], axis=1)
@@ -207,9 +208,7 @@ def test_a_large_file_reads_fast():
     lines += [b"f %d/%d/%d %d/%d/%d %d/%d/%d %d/%d/%d" % tuple(r) for r in q.tolist()]
     raw = b"\n".join(lines) + b"\n"
     assert len(raw) > 18e6
-    start = time.perf_counter()
     part = read_obj(raw, Companions({}), LIMITS).parts[0]
-    assert time.perf_counter() - start < 2.0
     assert part.faces.shape == (2 * n * n, 3) and part.vertices.shape == ((n + 1) ** 2, 3)
     assert np.allclose(part.vertices[part.faces[0]], v[[0, 1, n + 2]])
 

@@ -155,3 +155,41 @@ def test_autoscalers_target_the_deployment_and_the_queue_metric(objects):
     assert name == metrics.QUEUE_DEPTH._name == "shaded_render_queue_depth"
     # The prometheus-adapter rule in the file's comments exports the metric under that name.
     assert f"seriesQuery: '{name}{{" in QUEUE_HPA.read_text() and f"as: {name}" in QUEUE_HPA.read_text()
+
+
+def test_batch_job_validates_strictly_and_runs_like_the_deployment(pod, container):
+    """deploy/batch-job.yaml: valid against the API schemas, an Indexed Job whose --shards is its
+    completions, its pods hardened and writing exactly where the Deployment's do, plus the claim."""
+    path = ROOT / "deploy" / "batch-job.yaml"
+    r = _validate(path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.stdout.count("passed") == 2, r.stdout
+    objects = _by_kind(path)
+    job = objects["Job"]["spec"]
+    assert job["completionMode"] == "Indexed" and job["completions"] == job["parallelism"] >= 2
+    spec = job["template"]["spec"]
+    (c,) = spec["containers"]
+    cmd = c["command"]
+    assert cmd[:5] == ["shaded", "batch", "/data/in", "-o", "/data/out"]
+    assert int(cmd[cmd.index("--shards") + 1]) == job["completions"]
+    assert int(cmd[cmd.index("--processes") + 1]) <= float(c["resources"]["requests"]["cpu"])
+    # The same hardening as the service's pods, and the same writable paths, plus the data volume.
+    assert {k: v for k, v in spec["securityContext"].items() if k != "fsGroupChangePolicy"} == pod["spec"]["securityContext"]
+    assert c["securityContext"] == container["securityContext"]
+    assert spec["automountServiceAccountToken"] is False and spec["restartPolicy"] == "Never"
+    assert c["image"] == container["image"] and c["imagePullPolicy"] == container["imagePullPolicy"]
+    volumes = {v["name"]: v for v in spec["volumes"]}
+    mounts = {m["mountPath"]: m["name"] for m in c["volumeMounts"]}
+    service_mounts = {m["mountPath"]: m["name"] for m in container["volumeMounts"]}
+    service_volumes = {v["name"]: v for v in pod["spec"]["volumes"]}
+    assert set(mounts) == set(service_mounts) | {"/data"}
+    for path_, name in service_mounts.items():
+        assert volumes[mounts[path_]]["emptyDir"] == service_volumes[name]["emptyDir"]
+    claim = objects["PersistentVolumeClaim"]
+    assert volumes[mounts["/data"]]["persistentVolumeClaim"]["claimName"] == claim["metadata"]["name"]
+    assert "ReadWriteMany" in claim["spec"]["accessModes"]     # shards on several nodes share it
+    assert {"cpu", "memory"} <= set(c["resources"]["requests"]) and "memory" in c["resources"]["limits"]
+    # Exit 1 (scenes failed: the same again on a retry) fails the index; exit 2 (usage) the Job.
+    rules = {rule["action"]: rule for rule in job["podFailurePolicy"]["rules"]}
+    assert rules["FailIndex"]["onExitCodes"]["values"] == [1] and rules["FailJob"]["onExitCodes"]["values"] == [2]
+    assert job["backoffLimitPerIndex"] >= 1

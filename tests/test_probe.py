@@ -406,3 +406,27 @@ def test_limit_values_answer_in_finite_numbers(client):
     assert on["terms"]["lights"][0]["distance"] == 0 and on["value"] == [255, 255, 255]   # L = N: saturated
     light = beside["terms"]["lights"][0]          # a sphere's point light on its surface is below the others' horizon
     assert light["n_dot_l"] < 0 and not any(light["diffuse"]) and not any(light["specular"])
+
+
+PRIMITIVES = [{"shape": "sphere", "segments": 8, "rings": 6}, {"shape": "cylinder", "segments": 8},
+              {"shape": "cone", "segments": 8}, {"shape": "torus", "segments": 10, "rings": 6}, {"shape": "box"}]
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud"])
+@pytest.mark.parametrize("shape", PRIMITIVES, ids=lambda s: s["shape"])
+def test_flat_and_gouraud_primitives_are_explained_on_their_polygons(client, shape, mode):
+    """Flat and Gouraud are defined on the polygon mesh (Hill 8.3): a primitive's explanation is its
+    tessellation's, the GPU's pixel within a level, where it was the smooth surface's (107 levels off
+    on the flat/Gouraud/Phong preset's 8×6 sphere)."""
+    raw = {"width": 48, "height": 48, "shading": mode, "camera": {"position": [2, 2.5, 4]},
+           "lights": [{"type": "point", "position": [2, 3, 3]}],
+           "objects": [{**shape, "material": {"specular": 0.5, "shininess": 20}, "transform": {"rotate": [10, 20, 0]}}]}
+    ref = render_reference(Scene.model_validate(raw))
+    inner = (ref.ids >= 0) & ~ref.edges
+    ys, xs = np.nonzero(inner)
+    pick = np.linspace(0, len(xs) - 1, 24).astype(int)
+    j = _probe(client, raw, [[int(xs[k]), int(ys[k])] for k in pick])
+    assert {p["shading"]["mode"] for p in j["pixels"]} == {mode}
+    for p in j["pixels"]:
+        assert p["hit"]["triangle"] is not None
+        assert np.abs(np.subtract(p["gpu"], p["value"])).max() <= 1, p

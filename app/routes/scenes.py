@@ -27,7 +27,13 @@ def _answer(scene, given: set) -> bytes:
 
 
 @router.post("/scenes/import", openapi_extra=SCENE_BODY, summary="Import model files as an editable scene",
-             responses={**BODY_RESPONSES, 200: {
+             responses={**BODY_RESPONSES,
+                        422: {"description": "Invalid scene, or a model file that cannot be read (the message names "
+                                             "what is wrong)."},
+                        503: {"description": "The validation queue or the memory admitted for requests in flight is "
+                                             "full: try again after Retry-After."},
+                        504: {"description": "The validation passed its time limit."},
+                        200: {
                  "description": "`scene`: the scene with every model file written out as mesh objects with inline "
                                 "arrays, materials and images; `notes`: what the import decided (camera, lights, "
                                 "what the file holds that is not drawn).",

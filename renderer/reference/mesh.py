@@ -204,9 +204,11 @@ class TriangleMesh:
             q = np.cross(s, e1)
             v = np.einsum("ijk,ijk->ij", dd, q) * inv
             t = np.einsum("ijk,ijk->ij", e2, q) * inv
-        # Edges are shared half-open by neighbours only approximately; a tiny tolerance closes cracks.
-        eps = 1e-12
-        ok = (det != 0) & (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps) & (t >= t_min[:, None]) & (t <= t_max[:, None])
+            # Edges are shared half-open by neighbours only approximately; a tiny tolerance closes cracks.
+            # (A ray in a triangle's plane has det 0: u, v, t are not numbers there, and are not taken.)
+            eps = 1e-12
+            ok = (det != 0) & (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps) & (t >= t_min[:, None]) \
+                & (t <= t_max[:, None])
         t = np.where(ok, t, np.inf)
         j = np.argmin(t, axis=1)
         return t[np.arange(len(t)), j], tris[j]

@@ -87,6 +87,11 @@ def read_parts(data: str, fmt: Optional[str], files: Optional[dict], entry: Opti
     notes = [f"material {m.name!r}: {what} not drawn" for m in materials.values() for what in m.left_out]
     notes += [f"material {m.name!r}: alpha mode {m.alpha_mode} drawn opaque" for m in materials.values()
               if m.alpha_mode != "OPAQUE"]
+    # Hill's x⁰ = 1: a highlight of exponent 0 lights every lit pixel fully (exporters write Ns 0 for
+    # "unset"; the material is drawn as written, and the note says why it looks washed out).
+    notes += [f"material {m.name!r}: specular {max(m.specular):g} with exponent 0 adds the full highlight to "
+              "every lit pixel (x⁰ = 1); set the object's material to draw it otherwise"
+              for m in materials.values() if m.shininess == 0 and max(m.specular) > 0]
     return FileParts(out, list(model.lights), list(model.cameras), model.format, notes)
 
 
