@@ -356,3 +356,34 @@ def test_containers_stop_cleanly(containers):
         podman("stop", "--time", "20", c.name, timeout=40)
         code = podman("inspect", "--format", "{{.State.ExitCode}}", c.name).stdout.strip()
         assert code == "0", f"{c.name} exited {code}:\n{podman('logs', c.name, check=False).stderr[-3000:]}"
+
+
+@pytest.mark.container
+def test_the_deployment_runs_under_podman_kube_play(built, tmp_path):
+    """deploy/kubernetes.yaml's Deployment as `podman kube play` runs it: its image, environment,
+    security context, emptyDirs and port as written (one replica, bound to loopback, so that two do
+    not take the same host port); ready, rendering, as uid 10001 on a read-only root."""
+    import yaml
+
+    docs = [d for d in yaml.safe_load_all((ROOT / "deploy" / "kubernetes.yaml").read_text()) if d]
+    deployment = next(d for d in docs if d.get("kind") == "Deployment")
+    deployment["spec"]["replicas"] = 1
+    container = deployment["spec"]["template"]["spec"]["containers"][0]
+    for port in container["ports"]:
+        port["hostIP"] = "127.0.0.1"
+    path = tmp_path / "deployment.yaml"
+    path.write_text(yaml.safe_dump(deployment))
+    name = deployment["metadata"]["name"]
+    port = container["ports"][0]["containerPort"]
+    try:
+        podman("kube", "play", "--replace", str(path), timeout=180)
+        c = _wait_ready(Running(f"{name}-pod-0-{container['name']}", f"http://127.0.0.1:{port}", 0), time.monotonic())
+        r = httpx.post(f"{c.url}/render", json=SCENE, timeout=60)
+        assert r.status_code == 200 and r.headers["content-type"] == "image/png"
+        users = {line.split(None, 1)[0] for line in podman("top", c.name, "huser").stdout.splitlines()[1:]}
+        assert users == {str(deployment["spec"]["template"]["spec"]["securityContext"]["runAsUser"])}
+        assert podman("exec", c.name, "touch", "/opt/probe", check=False).returncode != 0
+        for mount in container["volumeMounts"]:
+            assert podman("exec", c.name, "touch", f"{mount['mountPath']}/probe", check=False).returncode == 0, mount
+    finally:
+        podman("kube", "down", str(path), timeout=120, check=False)
