@@ -59,7 +59,9 @@ def list_bounds(limits: Limits) -> dict[str, tuple[int, str]]:
             # is parsed (5 M items of `1,` made ≈ 200 MB of Python objects); shorter ones reach the
             # model, which counts them before validating an item and words the refusal.
             "objects": (16 * max(limits.max_objects, 1), f"items; the limit is {limits.max_objects} objects"),
-            "lights": (16 * max(limits.max_lights, 1), f"items; the limit is {limits.max_lights} lights")}
+            "lights": (16 * max(limits.max_lights, 1), f"items; the limit is {limits.max_lights} lights"),
+            # camera.fit's object indices: one per object at most.
+            "fit": (max(limits.max_objects, 1), f"items; the scene has at most {limits.max_objects} objects")}
 
 
 class ShapeRefused(ValueError):

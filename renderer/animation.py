@@ -101,9 +101,31 @@ def interpolate(keys: Sequence[tuple[float, Value]], t: float) -> Value:
     raise AssertionError("unreachable: t lies between the first and the last key")
 
 
-def set_path(scene: dict, path: str, value: Value) -> None:
+def validated_vector(base: Any, parts: Sequence[Union[str, int]]) -> Optional[list]:
+    """The validated scene's value at `parts` as a list of numbers where it is a vector (a tuple, list or
+    array of numbers: a field's default such as transform.rotate's (0, 0, 0)); None otherwise."""
+    node = base
+    for p in parts:
+        if isinstance(p, int) and isinstance(node, (list, tuple)) and p < len(node):
+            node = node[p]
+        elif isinstance(p, str) and isinstance(node, BaseModel) and p in type(node).model_fields:
+            node = getattr(node, p)
+        else:
+            return None
+    if isinstance(node, np.ndarray) and node.ndim == 1 and node.size <= 16:
+        node = node.tolist()
+    if isinstance(node, (list, tuple)) and node and all(_is_number(x) for x in node):
+        return [float(x) if isinstance(x, float) else x for x in node]
+    return None
+
+
+def set_path(scene: dict, path: str, value: Value, base: Any = None) -> None:
     """Set `value` at `path` in the scene dict, making missing objects on the way (as static/paths.js does);
     TrackError("path") where the path runs through a value that is not an object or past a list's end.
+
+    A number in the path indexes a list, a vector's component among them (`objects.0.transform.rotate.1`):
+    a vector the scene dict leaves out is first written as `base`'s value there (base: the validated scene,
+    whose defaults fill it in), so one component can change while the others keep their values.
 
     Every object and list on the path is copied before it is changed, the rest is shared: the frames of a
     scene with a large inline mesh share its arrays."""
@@ -121,7 +143,8 @@ def set_path(scene: dict, path: str, value: Value) -> None:
         elif isinstance(node, dict):
             p = str(p)
             if not last and p not in node:
-                node[p] = {}
+                vector = validated_vector(base, parts[:i + 1]) if isinstance(parts[i + 1], int) else None
+                node[p] = vector if vector is not None else {}
         else:
             raise TrackError(f"{where} is a value, not an object or a list: the path cannot go into it", "path")
         if last:
@@ -165,15 +188,16 @@ def orbit(camera: dict, degrees: float) -> None:
 
 
 def frame_scene(scene: dict, tracks: Sequence[tuple[str, Sequence[tuple[float, Value]]]], turntable_degrees,
-                t: float) -> dict:
+                t: float, base: Any = None) -> dict:
     """The scene dict at time t: a copy of `scene` with every track's value set, then the turntable's orbit.
 
-    tracks: (path, keys) pairs, their keys checked (`check_keys`); turntable_degrees: None for no orbit.
-    Raises TrackError with `.track` the index of the track that failed."""
+    tracks: (path, keys) pairs, their keys checked (`check_keys`); turntable_degrees: None for no orbit;
+    base: the validated scene, whose vectors fill in those a track into a component finds missing
+    (`set_path`). Raises TrackError with `.track` the index of the track that failed."""
     out = dict(scene)
     for j, (path, keys) in enumerate(tracks):
         try:
-            set_path(out, path, interpolate(keys, t))
+            set_path(out, path, interpolate(keys, t), base)
         except TrackError as exc:
             exc.track = j
             raise

@@ -220,11 +220,13 @@ def test_frames_priced_past_the_validation_limit_are_422_before_their_validation
     from app.main import create_app
     from app.settings import Settings
 
-    # A track on a 14,400-vertex inline mesh's vertices: that list validates again every frame (tens of
-    # milliseconds), and the first frame's time prices the other 239.
+    # A track on a 57,600-vertex inline mesh's vertices: that list validates again every frame (about
+    # 40 ms here; 14,400 vertices took 9 ms, at the 8 ms a frame that 240 frames in 2 s allow, and the
+    # test's premise came and went with the machine's speed), and the first frame's time prices the
+    # other 239.
     track = {"path": "objects.0.vertices.0", "keys": [[0, [0, 0, 0]], [1, [0, 0, 0.1]]]}
     with TestClient(create_app(Settings(validation_timeout_s=2.0))) as c:
-        r = animate(c, {"scene": {"width": 16, "height": 16, "objects": [_grid_mesh(120)]}, "frames": 240,
+        r = animate(c, {"scene": {"width": 16, "height": 16, "objects": [_grid_mesh(240)]}, "frames": 240,
                         "tracks": [track]}, 422)
         (err,) = r.json()["detail"]
         assert err["loc"] == ["body", "frames"] and err["type"] == "validation_cost"
@@ -384,3 +386,18 @@ def test_the_openapi_document_describes_the_endpoint(client):
         "properties"]["scene"]["description"]} or "$ref" in str(schema["properties"]["scene"])
     assert "path" in schema["properties"]["tracks"]["items"]["properties"]
     assert set(op["responses"]["200"]["content"]) == {"image/webp", "image/apng", "image/gif"}
+
+
+def test_a_track_into_a_vector_component():
+    # A number in the path indexes a vector (a tuple in the validated scene): the component changes, the
+    # others keep their values; a vector the scene leaves out starts from its default (rotate (0, 0, 0)).
+    for obj in ({"shape": "box", "transform": {"rotate": [10, 0, 5]}}, {"shape": "box"}):
+        body = {"scene": {**SCENE, "objects": [obj]}, "frames": 3, "turntable": {"degrees": 90},
+                "tracks": [{"path": "objects.0.transform.rotate.1", "keys": [[0, 0], [1, 90]]}]}
+        scenes = plan_frames(AnimationRequest.model_validate(body), 1e9, 1e9)
+        x, z = obj.get("transform", {}).get("rotate", [0, 0, 0])[::2]
+        assert [s.objects[0].transform.rotate for s in scenes] == [(x, 0, z), (x, 45, z), (x, 90, z)]
+    # set_path alone: the missing vector from the validated scene, the scene dict itself untouched.
+    raw = {"objects": [{"shape": "box"}]}
+    frame = frame_scene(raw, [("objects.0.transform.rotate.2", [(0, 30)])], None, 0.0, Scene.model_validate(raw))
+    assert frame["objects"][0]["transform"]["rotate"] == [0.0, 0.0, 30] and raw == {"objects": [{"shape": "box"}]}

@@ -318,7 +318,11 @@ def test_concurrent_60_mb_bodies_are_refused_beyond_the_body_budget(srv):
     # The default budget of 256 MiB holds four 60 MB bodies at once.
     assert 1 <= statuses.count(422) <= n - 4 and statuses.count(503) >= 4, statuses
     refused = [a for a in answers if a.status == 503]
-    assert all(a.headers.get("retry-after") == "1" and "request bodies" in a.json()["detail"] for a in refused)
+    # Refused for the body budget, or because the large bodies admitted before would keep one past the
+    # validation time limit (app/validation.py's estimate of their work).
+    assert all(a.headers.get("retry-after") == "1" and ("request bodies" in a.json()["detail"]
+                                                        or "validation time limit" in a.json()["detail"])
+               for a in refused), [a.json()["detail"] for a in refused]
     assert m.rss_growth_mb < 800 and m.seconds < 30, (m.rss_growth_mb, m.seconds)
     assert m.healthz_within_bound, m.worst_healthz_ms
 

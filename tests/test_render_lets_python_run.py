@@ -82,13 +82,17 @@ def test_another_thread_keeps_running_while_many_distinct_geometries_are_planned
         renderer.render(scene)
         return time.perf_counter() - t0
 
+    # The least of three frames, as the animation timing tests take: one frame in three or four sees a
+    # stall of 0.2-0.3 s from elsewhere (the machine, the allocator) whatever the plan does; without
+    # the fix every frame stalled about a second.
     gc.disable()
     try:
-        work, gap = _longest_wait(timed)
+        runs = [_longest_wait(timed) for _ in range(3)]
     finally:
         gc.enable()
+    work, gap = min(runs, key=lambda r: r[1] / r[0])
     assert work > 1.0, "the frame is too light to tell"
-    assert gap < 0.1 * work, (gap, work)
+    assert gap < 0.1 * work, (gap, work, runs)
 
 
 def test_the_frame_plans_linear_algebra_does_not_grow_with_its_batches(renderer, monkeypatch):

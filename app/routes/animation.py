@@ -195,7 +195,7 @@ def plan_frames(req: AnimationRequest, max_cost_s: float, time_limit_s: float) -
     scenes, total, costliest, priced = [], 0.0, (0.0, 0), []
     for i, t in enumerate(frame_times(req.frames)):
         try:
-            data = frame_scene(req.raw_scene, tracks, degrees, t)
+            data = frame_scene(req.raw_scene, tracks, degrees, t, req.scene)
         except TrackError as exc:
             raise _refuse(f"track_{exc.part}", ("tracks", exc.track, exc.part), f"track {exc.track}: {exc}") from None
         t0 = time.perf_counter()

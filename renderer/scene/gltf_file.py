@@ -236,6 +236,12 @@ class _Reader:
         missing = sorted({str(x) for x in required} - _SUPPORTED) if isinstance(required, list) else ["(not a list)"]
         if missing:
             self.fail(f"extensionsRequired names {', '.join(missing)}, which this reader does not support")
+        # Before the scene graph is walked (a matrix product per node): nodes placing meshes, each at least
+        # one part, past the parts' limit are refused by their count alone.
+        nodes = self.doc.get("nodes", [])
+        placing = sum(1 for node in nodes if isinstance(node, dict) and "mesh" in node) if isinstance(nodes, list) else 0
+        if placing > self.limits.max_mesh_file_parts:
+            self.fail(f"scene has {placing} parts, over the limit of {self.limits.max_mesh_file_parts}")
         instances = self.instances()
         return ModelFile(fmt, self.parts(instances), *self.lights_and_cameras(instances))
 
@@ -270,6 +276,8 @@ class _Reader:
         if a.get("type") not in types:
             self.fail(f"{name} is of type {_show(a.get('type'))} where {' or '.join(types)} is needed")
         count, width, dtype = self.integer(a, "count", name), _WIDTHS[a["type"]], np.dtype(_COMPONENTS[ct][0])
+        if count > self.limits.max_vertices_per_mesh:   # no accessor a mesh can use holds more (indices: 3 a triangle)
+            self.fail(f"{name} declares {count} elements, over the {self.limits.max_vertices_per_mesh} a mesh may use")
         if "bufferView" in a:
             out = self.elements(a["bufferView"], self.integer(a, "byteOffset", name, 0), count, dtype, width, name)
         else:
@@ -464,10 +472,12 @@ class _Reader:
         def attribute(key: str, types: tuple) -> np.ndarray | None:
             if key not in attributes:
                 return None
-            a = self.float_accessor(attributes[key], types, f"{what} {key}")
-            if len(a) != n:
-                self.fail(f"accessor {attributes[key]} ({what} {key}) has {len(a)} elements where POSITION has {n}")
-            return a
+            # The count the JSON declares, checked before the accessor is read: an accessor of zeros (no
+            # bufferView) declaring 5·10⁷ elements is refused, not allocated.
+            declared = self.integer(self.item("accessors", attributes[key], what), "count", f"accessor {attributes[key]}")
+            if declared != n:
+                self.fail(f"accessor {attributes[key]} ({what} {key}) has {declared} elements where POSITION has {n}")
+            return self.float_accessor(attributes[key], types, f"{what} {key}")
 
         if "indices" in prim:
             if self.item("accessors", prim["indices"], what).get("componentType") not in _INDEX_TYPES:

@@ -164,7 +164,7 @@ def export_scene(scene, given: set) -> tuple[dict, list[str]]:
         else:
             cam["height"] = c.height
         notes.append(f"camera: the file's camera {c.name!r}")
-    elif "camera" not in given:
+    elif "camera" not in given and scene.drawables:
         from .camera import Camera
         from .camera_fit import fit_camera
 
