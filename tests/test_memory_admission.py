@@ -4,6 +4,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import time
 
 import pytest
 from fastapi.testclient import TestClient
@@ -14,18 +15,18 @@ from renderer.memory import body_peak, render_peak
 from renderer.scene import Scene
 
 
-def _hold(path: str, n: int, ready, done) -> None:
+def _hold(path: str, n: int, ready) -> None:
     ledger = Ledger(1000, path)
     assert ledger.try_reserve(n)
     ready.set()
-    done.wait(30)
+    time.sleep(60)          # until it is killed: no wait on a shared lock that its death would leave held
 
 
 def test_processes_share_one_budget_and_a_dead_ones_reservations_go_with_it(tmp_path):
     path = create_ledger(str(tmp_path))
     ctx = mp.get_context("spawn")
-    ready, done = ctx.Event(), ctx.Event()
-    other = ctx.Process(target=_hold, args=(path, 600, ready, done))
+    ready = ctx.Event()
+    other = ctx.Process(target=_hold, args=(path, 600, ready))
     other.start()
     try:
         assert ready.wait(30)
@@ -39,7 +40,8 @@ def test_processes_share_one_budget_and_a_dead_ones_reservations_go_with_it(tmp_
         assert mine.held() == 0 and mine.try_reserve(900)
         mine.close()
     finally:
-        done.set()
+        if other.is_alive():
+            other.kill()
         other.join(10)
 
 

@@ -35,6 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "container.sh"
 IMAGE = "localhost/shaded:latest"
 RESULTS = ROOT / "docs" / "results" / "container.json"
+POD_RESULTS = ROOT / "docs" / "results" / "pod-memory.json"
 ENV = dockerfile.image_env()
 CACHE_DIR = ENV["MESA_SHADER_CACHE_DIR"]
 # A scene with a shadow-casting light, a texture and odd sizes, so that a wrong driver, a missing
@@ -333,8 +334,36 @@ def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(built):
                 print(r.status_code, r.text[:200])
             return r.status_code
 
-        with concurrent.futures.ThreadPoolExecutor(len(bodies)) as pool:
-            statuses = list(pool.map(send, bodies))    # a dropped connection raises here
+        # Each process's resident memory over the run, from the host (rootful podman: host pids).
+        procs = {}
+        for line in podman("top", name, "hpid", "args").stdout.splitlines()[1:]:
+            hpid, args_ = line.split(None, 1)
+            kind = ("worker" if "multiprocessing.spawn" in args_ else "supervisor" if "uvicorn" in args_ or
+                    "shaded" in args_ else "pool process")
+            procs[int(hpid)] = kind
+        peaks = {pid: 0 for pid in procs}
+        sampling = [True]
+
+        def sample() -> None:
+            while sampling[0]:
+                for pid in peaks:
+                    try:
+                        for row in Path(f"/proc/{pid}/status").read_text().splitlines():
+                            if row.startswith("VmRSS:"):
+                                peaks[pid] = max(peaks[pid], int(row.split()[1]) * 1024)
+                    except OSError:
+                        pass
+                time.sleep(0.25)
+
+        import threading
+        sampler = threading.Thread(target=sample)
+        sampler.start()
+        try:
+            with concurrent.futures.ThreadPoolExecutor(len(bodies)) as pool:
+                statuses = list(pool.map(send, bodies))    # a dropped connection raises here
+        finally:
+            sampling[0] = False
+            sampler.join()
         assert set(statuses) <= {200, 413, 422, 503}, statuses
         assert statuses.count(200) >= 2, statuses
         state = json.loads(podman("inspect", name).stdout)[0]["State"]
@@ -344,6 +373,13 @@ def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(built):
         assert after == workers, "a worker was replaced (killed) during the run"
         assert httpx.get(f"{c.url}/readyz", timeout=12).status_code == 200
         print(f"\npod as deployed ({limit}): statuses {statuses}")
+        report = {"limit": limit, "requests": ["16 MB inline mesh of 2 M faces"] * 6 +
+                  ["4096² with 4× multisampling, " + f for f in big] * 2, "statuses": statuses,
+                  "peak_rss_mb": sorted(({"process": procs[p], "mb": round(v / 2**20)} for p, v in peaks.items()),
+                                        key=lambda r: -r["mb"]),
+                  "sum_of_peaks_mb": round(sum(peaks.values()) / 2**20)}
+        POD_RESULTS.write_text(json.dumps(report, indent=1) + "\n")
+        print(json.dumps(report["peak_rss_mb"]), report["sum_of_peaks_mb"], "MiB")
     finally:
         podman("rm", "--force", "--time", "5", name, check=False)
 
