@@ -338,8 +338,9 @@ def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(built):
         procs = {}
         for line in podman("top", name, "hpid", "args").stdout.splitlines()[1:]:
             hpid, args_ = line.split(None, 1)
-            kind = ("worker" if "multiprocessing.spawn" in args_ else "supervisor" if "uvicorn" in args_ or
-                    "shaded" in args_ else "pool process")
+            kind = ("worker" if "multiprocessing.spawn" in args_ else
+                    "forkserver or pool process" if "multiprocessing" in args_ else
+                    "supervisor" if "serve" in args_ or "uvicorn" in args_ else "other")
             procs[int(hpid)] = kind
         peaks = {pid: 0 for pid in procs}
         sampling = [True]
