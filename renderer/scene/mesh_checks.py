@@ -185,22 +185,3 @@ def _check_ply_binary(raw: bytes, start: int, data: int, elements: list, endian:
         raise ValueError(f"{_NOT_PLY}: its header declares {pos - start} bytes of "
                          f"elements ({_declared(elements)}) but the data has {data} bytes")
     _check_triangles(triangles, limits, "the PLY file's faces")
-
-
-# ---------------------------------------------------------------- GLB
-
-_COMPONENT_SIZES = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
-_TYPE_COUNTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
-
-
-def _int(v, what: str, minimum: int = 0) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
-        raise ValueError(f"GLB {what} must be an integer of at least {minimum}")
-    return v
-
-
-def _items(doc: dict, key: str) -> list:
-    items = doc.get(key, [])
-    if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
-        raise ValueError(f"GLB `{key}` must be a list of objects")
-    return items
