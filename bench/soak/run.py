@@ -206,6 +206,15 @@ def main() -> int:
         change = (b - a) / a if a else 0.0
         growth_ok &= change <= 0.10
         lines.append(f"| {names.get(pid, '?')} {pid} | {a:.0f} | {b:.0f} | {change:+.1%} |")
+    # Memory over time: every process that lived through the run, sampled about every tenth of it.
+    lasting = [p for p in sorted(set(warm) & set(last)) if names.get(p) in ("supervisor", "worker")]
+    t_start = samples[0][0]
+    lines += ["", "memory over time (RSS, MiB):", "",
+              "| minute | " + " | ".join(f"{names[p]} {p}" for p in lasting) + " |",
+              "| --- |" + " --- |" * len(lasting)]
+    step = max(1, len(samples) // 10)
+    for t, rss in samples[::step] + [samples[-1]]:
+        lines.append(f"| {(t - t_start) / 60:.1f} | " + " | ".join(f"{rss.get(p, 0) / 2**20:.0f}" for p in lasting) + " |")
     by_status = collections.Counter()
     for (_, status), n in statuses.items():
         by_status[status] += n
