@@ -87,6 +87,7 @@ def _render(args) -> int:
 
 def _serve(args) -> int:
     import os
+    import shutil
     import tempfile
 
     import uvicorn
@@ -97,13 +98,16 @@ def _serve(args) -> int:
 
     s = get_settings()
     workers = args.workers or s.workers
+    made: list[str] = []                  # what this process made for its workers: removed at the end
     if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
         # Before the workers start, so that every one of them writes its metrics where /metrics sums them.
         os.environ["PROMETHEUS_MULTIPROC_DIR"] = tempfile.mkdtemp(prefix="shaded-metrics-")
+        made.append(os.environ["PROMETHEUS_MULTIPROC_DIR"])
     from .memory_ledger import ENV, create_ledger
     if not os.environ.get(ENV):
         # One ledger for every worker, so that memory is admitted for the pod, not per worker.
         os.environ[ENV] = create_ledger()
+        made.append(os.environ[ENV])
     # The guarded protocol and loop (app/server.py): a connection cap, a request-head timeout, quiet
     # refusals, connections accepted a batch at a time.
     config = uvicorn.Config("app.main:app", host=args.host or s.host, port=args.port or s.port, workers=workers,
@@ -118,7 +122,14 @@ def _serve(args) -> int:
 
     server.prepare(s)       # after Config, which set up logging; before the workers, which inherit the limit
     supervisor = Multiprocess(config, sockets=[config.bind_socket()])
-    supervisor.run()
+    try:
+        supervisor.run()
+    finally:
+        for path in made:
+            if os.path.isdir(path):
+                shutil.rmtree(path)
+            else:
+                os.unlink(path)
     return STARTUP_FAILURE if any(p.exitcode == STARTUP_FAILURE for p in supervisor.processes) else 0
 
 

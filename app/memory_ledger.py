@@ -110,6 +110,8 @@ class Ledger:
 
     def __init__(self, budget: int, path: Optional[str] = None):
         self.budget = budget
+        # A ledger of its own (no pod's path given): this process made the file, and removes it.
+        self._owned = not (path or os.environ.get(ENV))
         self.path = path or os.environ.get(ENV) or create_ledger()
         self._fd = os.open(self.path, os.O_RDWR)
         self._map = mmap.mmap(self._fd, SLOTS * _SLOT.size)
@@ -195,3 +197,6 @@ class Ledger:
                     _SLOT.pack_into(self._map, self._slot * _SLOT.size, 0, 0)
         self._map.close()
         os.close(self._fd)
+        if self._owned:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self.path)

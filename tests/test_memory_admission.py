@@ -45,6 +45,18 @@ def test_processes_share_one_budget_and_a_dead_ones_reservations_go_with_it(tmp_
         other.join(10)
 
 
+def test_a_ledger_of_its_own_is_removed_on_close_and_a_pods_is_kept(tmp_path, monkeypatch):
+    monkeypatch.delenv("SHADED_MEMORY_LEDGER", raising=False)
+    own = Ledger(1000)
+    assert os.path.exists(own.path)
+    own.close()
+    assert not os.path.exists(own.path)          # no file left in /tmp per server started
+    pod = create_ledger(str(tmp_path))
+    shared = Ledger(1000, pod)
+    shared.close()
+    assert os.path.exists(pod)                   # the pod's file is its creator's (`shaded serve`) to remove
+
+
 def test_the_budget_is_the_limit_less_the_workers_and_their_caches():
     s = Settings(workers=2, memory_limit_bytes=4 << 30)
     budget, terms = in_flight_budget(s)
