@@ -40,6 +40,7 @@ class CachedImage:
     body: bytes
     media_type: str
     features: str
+    warnings: str = ""                 # X-Render-Warnings, when the render had any
 
 
 class ResultCache:

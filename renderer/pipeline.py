@@ -26,6 +26,7 @@ from .gpu.textures import TextureCache
 from .passes import main_pass, shadow_pass
 from .limits import get_limits
 from .scene import Scene
+from .warnings import scene_warnings
 
 LIGHTS_BINDING = 0
 
@@ -36,6 +37,7 @@ class Frame:
     pixels: np.ndarray
     timings: dict[str, float]          # stage → milliseconds, only stages that ran
     features: list[str]                # what ran, for X-Render-Features
+    warnings: list[str]                # what the scene asks for that the image does not show (renderer.warnings)
     compiles: int                      # shader programs compiled for this frame
     uploads: int                       # geometry buffers and texture images uploaded for this frame
 
@@ -164,7 +166,7 @@ class Renderer:
         self.frames += 1
         self.uploads += plan.uploads
         return Frame(pixels=pixels, timings=clock.timings, features=plan.labels(samples),
-                     compiles=self.compiles - compiles0, uploads=plan.uploads)
+                     warnings=scene_warnings(scene), compiles=self.compiles - compiles0, uploads=plan.uploads)
 
     def _main_target(self, plan: FramePlan):
         """(framebuffer, resolve target or None, samples): bound and cleared to the background."""

@@ -38,7 +38,7 @@ from .. import metrics
 from ..animation_models import AnimationRequest
 from ..body import validate_scene
 from ..deps import RenderDep, SettingsDep
-from ..http_errors import server_timing, unavailable
+from ..http_errors import server_timing, unavailable, warnings_header
 from ..openapi_responses import BODY_RESPONSES, CLIENT_GONE_RESPONSE
 from ..recycle import supervised
 from ..render_service import CLIENT_GONE, RenderService
@@ -254,17 +254,19 @@ async def render_frames(request: Request, service: RenderService, scenes: list[S
         return HTTPException(CLIENT_GONE, f"the client disconnected: the animation stopped after {i} of its "
                                           f"{len(scenes)} frames", headers=headers)
 
-    pixels = []
+    pixels, warnings = [], []
     for i, scene in enumerate(scenes):
         if await request.is_disconnected():
             raise stopped(i, len(scenes) - i, None)
         try:
-            pixels.append((await service.render(scene, request=request)).frame.pixels)
+            frame = (await service.render(scene, request=request)).frame
+            pixels.append(frame.pixels)
+            warnings += [w for w in frame.warnings if w not in warnings]
         except HTTPException as exc:
             if exc.status_code != CLIENT_GONE:
                 raise
             raise stopped(i, len(scenes) - i - 1, exc.headers) from None     # frame i: dropped and counted
-    return pixels
+    return pixels, warnings
 
 
 @router.post("/render/animation", openapi_extra=_BODY, responses=_RESPONSES, response_class=Response,
@@ -291,7 +293,7 @@ async def render_animation(request: Request, service: RenderDep, settings: Setti
                                  f"{settings.validation_timeout_s:g} s") from None
     frames_ms = (time.perf_counter() - t0) * 1e3
     t0 = time.perf_counter()
-    pixels = await render_frames(request, service, scenes)
+    pixels, warnings = await render_frames(request, service, scenes)
     render_ms = (time.perf_counter() - t0) * 1e3
     t0 = time.perf_counter()
     stacked = await asyncio.to_thread(np.stack, pixels)
@@ -307,4 +309,5 @@ async def render_animation(request: Request, service: RenderDep, settings: Setti
         raise unavailable(exc, settings.retry_after_s) from None
     encode_ms = (time.perf_counter() - t0) * 1e3
     stages = {"validate": v.ms, "frames": frames_ms, "render": render_ms, "encode": encode_ms}
-    return Response(content=body, media_type=MIME[req.format], headers={"Server-Timing": server_timing(stages)})
+    return Response(content=body, media_type=MIME[req.format],
+                    headers={"Server-Timing": server_timing(stages), **warnings_header(warnings)})

@@ -12,7 +12,7 @@ from renderer.scene import Scene
 from .. import metrics
 from ..deps import RenderDep, SettingsDep
 from ..encoder import EncodeFailed, EncoderBusy, EncodeTimeout, EncodeTooSlow
-from ..http_errors import server_timing, unavailable
+from ..http_errors import server_timing, unavailable, warnings_header
 from ..openapi_responses import CLIENT_GONE_RESPONSE, SCENE_BODY
 from ..result_cache import CachedImage, etag_matches
 from ..scene_request import validated_request
@@ -23,7 +23,8 @@ _RETRY_AFTER = {"Retry-After": {"description": "Seconds to wait before trying ag
                                  "schema": {"type": "integer", "minimum": 1}}}
 _IMAGE = {"schema": {"type": "string", "format": "binary"}}  # the encoded bytes, for client generators
 _IMAGE_RESPONSES = {
-    200: {"description": "The rendered image, with `Server-Timing`, `X-Render-Features` and `ETag` headers.",
+    200: {"description": "The rendered image, with `Server-Timing`, `X-Render-Features` and `ETag` headers "
+                         "(and `X-Render-Warnings` when the scene asks for something the image does not show).",
           "content": {"image/png": _IMAGE, "image/jpeg": _IMAGE, "image/webp": _IMAGE}},
     304: {"description": "`If-None-Match` names this scene's ETag: the image the client has is current."},
     408: {"description": "The client did not send the whole body within the read timeout."},
@@ -63,7 +64,9 @@ async def render(request: Request, service: RenderDep, settings: SettingsDep) ->
     `Server-Timing` lists the stages that ran (validate, queue, geometry, draw,
     readback, encode, and shadow when a light casts shadows) in milliseconds;
     `X-Render-Features` lists the feature set used to specialise the shaders; with `camera.fit`,
-    `X-Camera` gives the camera used (JSON: position, target, and height when orthographic).
+    `X-Camera` gives the camera used (JSON: position, target, and height when orthographic);
+    `X-Render-Warnings`, when present, is a JSON list of what the scene asks for that the image
+    does not show (a planar shadow with no receiver in its plane, casting lights under technique none).
     """
     v = await validated_request(request, settings, f"{request.app.version} | {service.queue.device_tag}")
     scene, validate_ms, etag = v.scene, v.ms, v.etag
@@ -84,6 +87,8 @@ async def render(request: Request, service: RenderDep, settings: SettingsDep) ->
         metrics.RESULT_CACHE.labels("hit").inc()
         headers = {"Server-Timing": server_timing({"validate": validate_ms}), "X-Render-Features": hit.features,
                    "ETag": etag, "X-Cache": "hit", **camera_header(scene)}
+        if hit.warnings:
+            headers["X-Render-Warnings"] = hit.warnings
         return Response(content=hit.body, media_type=hit.media_type, headers=headers)
     async with service.memory(request, scene):       # the render's peak, held through its encode
         if encodes_inline(scene):
@@ -110,10 +115,11 @@ async def render(request: Request, service: RenderDep, settings: SettingsDep) ->
     metrics.STAGE_SECONDS.labels("encode").observe(encode_ms / 1e3)
     stages = {"validate": validate_ms, "queue": done.queue_ms, **done.frame.timings, "encode": encode_ms}
     headers = {"Server-Timing": server_timing(stages), "X-Render-Features": ", ".join(done.frame.features),
-               "ETag": etag, **camera_header(scene)}
+               "ETag": etag, **camera_header(scene), **warnings_header(done.frame.warnings)}
     if cache.max_bytes:
         metrics.RESULT_CACHE.labels("miss").inc()
-        cache.put(etag, CachedImage(body, MIME[scene.output.format], headers["X-Render-Features"]))
+        cache.put(etag, CachedImage(body, MIME[scene.output.format], headers["X-Render-Features"],
+                                    headers.get("X-Render-Warnings", "")))
     return Response(content=body, media_type=MIME[scene.output.format], headers=headers)
 
 

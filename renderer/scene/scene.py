@@ -14,7 +14,7 @@ from .camera import Camera
 from .lights import Light, default_lights
 from .objects import SceneObject
 from .output import Output
-from .shadows import Shadows, auto_map_size
+from .shadows import Shadows, auto_map_size, ground_plane
 from .types import Color
 
 # The validation context's key for the admission check (renderer.admission.price): the scene's price
@@ -81,6 +81,16 @@ class Scene(StrictModel):
             raise ValueError(f"the scene's objects and the parts of their model files are {len(drawn)} objects "
                              f"to draw, over the limit of {limit}")
         self._drawables, self._sources = drawn, sources
+        return self
+
+    @model_validator(mode="after")
+    def _ground(self) -> "Scene":
+        # `planar` without a plane: the receiver is the ground the scene has (shadows.ground_plane).
+        sh = self.shadows
+        if sh.technique == "planar" and "plane" not in sh.model_fields_set:
+            ground = ground_plane(self._drawables)
+            if ground is not None:
+                self.shadows = sh.model_copy(update={"plane": ground})
         return self
 
     @model_validator(mode="after")

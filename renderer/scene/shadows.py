@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from typing import Literal, Optional
 
+import numpy as np
 from pydantic import Field
 
 from .base import StrictModel
@@ -28,7 +29,32 @@ class Shadows(StrictModel):
     bias: Optional[NonNegative] = Field(
         None, description="Depth bias in scene units: the shadow test is made at the point moved this far "
                           "towards the light. Automatic (slope-scaled plus normal offset) when absent.")
-    plane: ShadowPlane = Field(default_factory=ShadowPlane, description="Receiver plane of `planar`.")
+    plane: ShadowPlane = Field(
+        default_factory=ShadowPlane,
+        description="Receiver plane of `planar`. Absent (an extension of the spec, whose default is y = 0): the "
+                    "scene's ground, the lowest `plane` object that faces up (its normal within 60° of +y), "
+                    "else y = 0.")
+
+
+def ground_plane(objects) -> Optional[ShadowPlane]:
+    """The lowest `plane` object among `objects` whose normal (local +y, transformed) lies within 60° of
+    +y, as a receiver plane; None when there is none. A plane shape is the local y = 0 square, so its
+    world plane passes through the transform's translation."""
+    best = None
+    for obj in objects:
+        if obj.shape != "plane":
+            continue
+        m = obj.transform.to_matrix()
+        normal = np.cross(m[:3, 2], m[:3, 0])       # local +y after the linear part, as inverse-transpose
+        length = float(np.linalg.norm(normal))
+        if not (length > 0 and np.all(np.isfinite(normal))) or normal[1] / length < 0.5:
+            continue
+        point = m[:3, 3]
+        if best is None or point[1] < best[0][1]:
+            best = (point, normal / length)
+    if best is None:
+        return None
+    return ShadowPlane(point=tuple(float(x) for x in best[0]), normal=tuple(float(x) for x in best[1]))
 
 
 AUTO_MAP_MIN, AUTO_MAP_MAX = 512, 4096
