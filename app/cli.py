@@ -98,6 +98,9 @@ def _serve(args) -> int:
 
     s = get_settings()
     workers = args.workers or s.workers
+    # Two malloc arenas per process, not eight per core: the render thread, the encoders and the
+    # pools' threads each took an arena of their own, and each kept its freed pages (bench/soak).
+    os.environ.setdefault("MALLOC_ARENA_MAX", "2")
     made: list[str] = []                  # what this process made for its workers: removed at the end
     if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
         # Before the workers start, so that every one of them writes its metrics where /metrics sums them.

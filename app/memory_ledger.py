@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import ctypes
+import ctypes.util
 import fcntl
 import mmap
 import os
@@ -99,6 +101,11 @@ def _alive(pid: int) -> bool:
     except PermissionError:
         return True
     return True
+
+
+# A reservation at least this large hands the freed heap back to the system when it ends.
+TRIM_AFTER_BYTES = 64 << 20
+_libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
 
 
 class MemoryRefused(RuntimeError):
@@ -189,6 +196,11 @@ class Ledger:
             yield
         finally:
             await asyncio.to_thread(self.release, n)
+            if n >= TRIM_AFTER_BYTES:
+                # A large request's buffers, freed, stay in the allocator's arenas (glibc keeps free
+                # pages of a thread's arena and raises its mmap threshold after a large free): hand
+                # them back, so that the worker's memory is what it holds (bench/soak measures it).
+                await asyncio.to_thread(_libc.malloc_trim, 0)
 
     def close(self) -> None:
         with contextlib.suppress(Exception):

@@ -110,6 +110,18 @@ def _name(pid: int) -> str:
     return "pool process"
 
 
+def _cache_bytes(port: int) -> int:
+    """The bytes every worker's renderer caches hold (`shaded_cache_bytes` on /metrics, summed)."""
+    try:
+        c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+        c.request("GET", "/metrics")
+        text = c.getresponse().read().decode()
+    except OSError:
+        return 0
+    return int(sum(float(line.rsplit(" ", 1)[1]) for line in text.splitlines()
+                   if line.startswith("shaded_cache_bytes{")))
+
+
 def _tree(root: int) -> list[int]:
     out, todo = [], [root]
     while todo:
@@ -176,6 +188,7 @@ def main() -> int:
         for t in threads:
             t.start()
         samples = []
+        cache_at, cache_bytes = [0.0], 0
         names: dict[int, str] = {}
         slowest = 0.0
         while any(t.is_alive() for t in threads):
@@ -188,7 +201,9 @@ def main() -> int:
             except OSError:
                 slowest = max(slowest, 30.0)
             pids = _tree(proc.pid)
-            samples.append((time.monotonic(), {p: _rss(p) for p in pids}))
+            if not samples or time.monotonic() - cache_at[0] >= 30:
+                cache_at[0], cache_bytes = time.monotonic(), _cache_bytes(port)
+            samples.append((time.monotonic(), {p: _rss(p) for p in pids}, cache_bytes))
             names.update({p: _name(p) for p in pids if p not in names})
             time.sleep(2.0)
         for t in threads:
@@ -198,6 +213,7 @@ def main() -> int:
         proc.wait(30)
     warm = samples[len(samples) // 5][1]
     last = samples[-1][1]
+    cache_warm, cache_last = samples[len(samples) // 5][2], samples[-1][2]
     lines = [f"# bench/soak — {machine()}, commit {git_revision()}, {args.minutes:g} min, {args.clients} clients",
              "", "| process | RSS after warm-up (MiB) | RSS at the end (MiB) | change |", "| --- | --- | --- | --- |"]
     growth_ok = True
@@ -210,15 +226,18 @@ def main() -> int:
     lasting = [p for p in sorted(set(warm) & set(last)) if names.get(p) in ("supervisor", "worker")]
     t_start = samples[0][0]
     lines += ["", "memory over time (RSS, MiB):", "",
-              "| minute | " + " | ".join(f"{names[p]} {p}" for p in lasting) + " |",
-              "| --- |" + " --- |" * len(lasting)]
+              "| minute | " + " | ".join(f"{names[p]} {p}" for p in lasting) + " | the workers' caches |",
+              "| --- |" + " --- |" * (len(lasting) + 1)]
     step = max(1, len(samples) // 10)
-    for t, rss in samples[::step] + [samples[-1]]:
-        lines.append(f"| {(t - t_start) / 60:.1f} | " + " | ".join(f"{rss.get(p, 0) / 2**20:.0f}" for p in lasting) + " |")
+    for t, rss, cached in samples[::step] + [samples[-1]]:
+        lines.append(f"| {(t - t_start) / 60:.1f} | " + " | ".join(f"{rss.get(p, 0) / 2**20:.0f}" for p in lasting)
+                     + f" | {cached / 2**20:.0f} |")
     by_status = collections.Counter()
     for (_, status), n in statuses.items():
         by_status[status] += n
-    lines += ["", f"answers by status: {dict(sorted(by_status.items()))}",
+    lines += ["", f"the workers' caches (shaded_cache_bytes, summed): {cache_warm / 2**20:.0f} MiB after warm-up, "
+                  f"{cache_last / 2**20:.0f} MiB at the end",
+              f"answers by status: {dict(sorted(by_status.items()))}",
               f"slowest /healthz: {slowest * 1e3:.0f} ms", f"unexpected answers: {len(unexpected)} {unexpected[:10]}",
               f"memory within 10 % after warm-up: {growth_ok}"]
     with results_to(args.out):
