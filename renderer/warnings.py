@@ -27,6 +27,9 @@ def scene_warnings(scene: Scene) -> list[str]:
     sh = scene.shadows
     casting = [i for i, light in enumerate(scene.lights) if light.cast_shadows]
     if not casting:
+        # Only where the request asks for a technique: every scene without shadows would warn else.
+        if "technique" in sh.model_fields_set and sh.technique != "none":
+            out.append(f"shadows.technique: no light has cast_shadows, so \"{sh.technique}\" draws no shadow")
         return out
     if sh.technique == "none":
         out.append(f"lights.{casting[0]}.cast_shadows: shadows.technique is \"none\", so no light casts a shadow")

@@ -4,7 +4,7 @@
 // with those numbers, per light with its shadow state, then the sum, the clamped and encoded value
 // and the GPU's value. A second pixel (shift+click, or the "compare" switch) gets a second column.
 import { el } from "./dom.js";
-import { OUTPUT, SCENE } from "./fields.js";
+import { MATERIAL, OUTPUT, SCENE } from "./fields.js";
 import {
   attenuationText, fieldDefault, trivialAttenuation, globalAmbient, lightValues, lineOf, num, q, rgb, specDot, sym,
 } from "./equation.js";
@@ -185,6 +185,8 @@ export function pixelColumn(p, n, answer, scene) {
   if (tex) col.append(lineOf(sym("T"), " = ", q("T", rgb(tex.color)), ` at (s, t) = ${rgb(tex.st)}: `,
     tex.mode === "modulate" ? "modulate, it multiplies the emission, ambient and diffuse terms" : "replace, the colour is T alone"));
   if (answer.layer !== "combined") col.append(lineOf(`output.layer = ${answer.layer}: only its own terms are kept, the others are 0.`));
+  const step = coefficientLine(scene, h, m);
+  if (step) col.append(step);
   col.append(
     lineOf(sym("I", "e"), ...mulT(tex), " = ", q("emission", rgb(t.emission))),
     lineOf(sym("k", "a"), " ⊙ ", sym("I", "a"), ...mulT(tex), " = ", rgb(m.ambient), " ⊙ ", rgb(globalAmbient(scene)),
@@ -193,6 +195,20 @@ export function pixelColumn(p, n, answer, scene) {
   t.lights.forEach((l, j) => col.append(lightBlock(l, j + 1, own[j], p, answer.lighting, m, tex)));
   col.append(lineOf(sym("I"), " = ", el("strong", {}, q("color", rgb(p.color))), " (the sum, linear, unclamped)"), ...valueLines(p, answer));
   return col;
+}
+
+// k_a = ambient ⊙ C and k_d = diffuse ⊙ C, from the controls' numbers to the equation's (a scalar
+// coefficient times the colour C is the triple the terms use); for the scene's own primitives, whose
+// material is what the sidebar shows (a model file's part, or vertex colours, bring their own).
+function coefficientLine(scene, h, m) {
+  const obj = Array.isArray(scene.objects) ? scene.objects[h.object] : null;
+  if (!obj || obj.shape === "mesh" || h.part != null) return null;
+  const mat = obj.material && typeof obj.material === "object" ? obj.material : {};
+  const C = mat.color ?? fieldDefault(MATERIAL, "color");
+  const a = mat.ambient ?? fieldDefault(MATERIAL, "ambient");
+  const d = mat.diffuse ?? fieldDefault(MATERIAL, "diffuse");
+  return lineOf(sym("k", "a"), " = ambient ⊙ C = ", rgb(a), " ⊙ ", rgb(C), " = ", q("k_a", rgb(m.ambient)), ";   ",
+    sym("k", "d"), " = diffuse ⊙ C = ", rgb(d), " ⊙ ", rgb(C), " = ", q("k_d", rgb(m.diffuse)));
 }
 
 function shadingLine(s) {
@@ -242,7 +258,7 @@ function lightBlock(l, n, own, p, lighting, m, tex) {
       ...(tex && tex.mode === "modulate" ? [" ⊙ ", rgb(tex.color)] : []), " = ", q("diffuse", rgb(l.diffuse))),
     lineOf("specular = ", sym("vis", null, n), ...sSym, " · max(", ...specDot(lighting, n), ", 0)", el("sup", {}, sym("k")), " = ",
       num(l.visibility), " · ", num(l.attenuation), " · ", num(l.spot), " · ", rgb(m.specular), " ⊙ ", rgb(l.intensity.specular), " · ",
-      ...(nl <= 0 ? ["0"] : [num(Math.max(sd, 0)), el("sup", {}, num(m.shininess))]), " = ", q("specular", rgb(l.specular))));
+      ...(nl <= 0 ? ["0"] : powerFactor(Math.max(sd, 0), m.shininess)), " = ", q("specular", rgb(l.specular))));
   return block;
 }
 
@@ -257,4 +273,12 @@ function valueLines(p, answer) {
     lineOf("GPU image: ", q("gpu", p.gpu.join(", ")), diff === 0 ? " (equal)"
       : ` (differs by ${diff}; within ${answer.tolerance} on interior pixels, more on silhouettes and shadow edges)`),
   ];
+}
+
+// x^k printed with the digits x needs for its power to be right to three places (0.999³² reads 0.968
+// where 0.99937³² is 0.980), and the power's value beside it.
+export function powerFactor(x, k) {
+  const digits = Math.min(12, 4 + Math.ceil(Math.log10(Math.max(Math.abs(Number(k)) || 1, 1))));
+  const base = x === 0 || x === 1 ? String(x) : String(Number(x.toPrecision(digits)));
+  return [base, el("sup", {}, num(k)), ` (= ${num(x ** k)})`];
 }

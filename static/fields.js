@@ -97,13 +97,21 @@ export const MATERIAL = [
   f("emission", "color", "Emission", { def: [0, 0, 0] }),
 ];
 
-export const PROCEDURAL = [
+// Which of a procedural source's fields its kind reads (renderer/scene/texture.py): `base` is the
+// source's path, e.g. objects.0.texture.procedural.
+const kindOf = (get, base) => get(`${base}.kind`) ?? "checker";
+const notFakeSphere = (get, base) => (kindOf(get, base) === "fake_sphere" ? "fake_sphere is the lecture's fixed grey disc" : null);
+const noiseOnly = (get, base) => (kindOf(get, base) === "noise" ? null : "used by kind noise only");
+const procedural = (c0, c1) => [
   f("kind", "select", "Procedural kind", { def: "checker", options: ["checker", "stripes", "fake_sphere", "noise"] }),
-  f("scale", "num", "Scale", { def: 8, min: 0.5, max: 64, step: 0.5 }),
-  f("colors.0", "color", "Colour 0", { def: [1, 1, 1] }),
-  f("colors.1", "color", "Colour 1", { def: [0.1, 0.1, 0.1] }),
-  f("seed", "int", "Noise seed", { def: 0, min: 0, max: 100, step: 1 }),
+  f("scale", "num", "Scale", { def: 8, min: 0.5, max: 64, step: 0.5, when: notFakeSphere }),
+  f("colors.0", "color", c0, { def: [1, 1, 1], when: notFakeSphere }),
+  f("colors.1", "color", c1, { def: [0.1, 0.1, 0.1], when: notFakeSphere }),
+  f("seed", "int", "Noise seed", { def: 0, min: 0, max: 100, step: 1, when: noiseOnly }),
 ];
+export const PROCEDURAL = procedural("Colour 0", "Colour 1");
+// A bump map's height is the source's luminance: its two colours are two heights.
+export const PROCEDURAL_HEIGHT = procedural("Height 0 (a luminance)", "Height 1 (a luminance)");
 
 export const ADDRESSING = [
   f("repeat", "vec2", "Repeat s, t", { def: [1, 1] }),
@@ -156,4 +164,5 @@ export const SWEEPS = [
   { path: "objects.0.material.specular", label: "k_s of object 1", values: [0, 0.25, 0.5, 0.75, 1] },
   { path: "output.layer", label: "Layer", values: ["ambient", "diffuse", "specular", "combined", "normal"] },
   { path: "shadows.technique", label: "Shadow technique", values: ["none", "planar", "map"] },
+  { path: "objects.0.texture.mode", label: "Texture mode of object 1 (it needs a texture)", values: ["modulate", "replace"] },
 ];

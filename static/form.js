@@ -155,7 +155,7 @@ export class Form {
     // The ↺ shows where the value differs from the preset's.
     const show = (force = false) => { update(force); if (resetBtn) resetBtn.hidden = same(current(), homeValue()); };
     this.updaters.push(show);
-    this.fields.set(path, { d, row, update, reset });
+    this.fields.set(path, { d, row, update, reset, base });
     show();
     return row;
   }
@@ -163,9 +163,9 @@ export class Form {
   // Disable the controls that mean nothing for the scene as it stands, saying why; refresh the notes.
   refresh() {
     const get = (p) => getPath(this.getScene(), p);
-    for (const { d, row, update } of this.fields.values()) {
+    for (const { d, row, update, base } of this.fields.values()) {
       if (!d.when) continue;
-      const why = d.when(get);
+      const why = d.when(get, base);
       row.classList.toggle("na", !!why);
       const note = row.querySelector(".why");
       note.hidden = !why; note.textContent = why ? `Off: ${why}.` : "";
@@ -340,7 +340,7 @@ export class Form {
         } else { this.pendingImage.add(path); this.build(); }
       });
       rows.push(el("div", { class: "row" }, el("label", { for: kindSel.id }, "Source"), kindSel));
-      if (kind === "procedural") rows.push(...F.PROCEDURAL.map((d) => this.field(`${path}.procedural`, d)));
+      if (kind === "procedural") rows.push(...(isBump ? F.PROCEDURAL_HEIGHT : F.PROCEDURAL).map((d) => this.field(`${path}.procedural`, d)));
       else {
         const up = el("input", { type: "file", id: id + "-image", accept: "image/png,image/jpeg,image/webp", "data-path": `${path}.image` });
         up.addEventListener("change", () => readDataUri(up.files[0], (uri) => {

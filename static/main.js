@@ -8,18 +8,19 @@ import { Overlay } from "./overlay.js";
 import { add, cross, mul, norm, sub } from "./geometry.js";
 import { placeLabels, sweepCaption } from "./labels.js";
 import { describe, detailLine, didYouMean, groupErrors } from "./errors.js";
-import { AnimationPlayer } from "./animation.js";
+import { AnimationPlayer, readWarnings } from "./animation.js";
 import { CLICK_SLOP_PX, Explainer } from "./explain.js";
 import { EquationPanel } from "./equation.js";
 import { ModelOpener } from "./opener.js";
 import { withGeometry } from "./models.js";
 import { megabytes } from "./upload.js";
+import { ViewResizer } from "./resize.js";
 
 const $ = (id) => document.getElementById(id);
 // The scene a first visit shows: the camera above the floor so that the floor, a shadow on it and a
 // spotlight's cone (a light turned into a spot aims at the floor) are in view.
 const DEFAULT_SCENE = {
-  width: 384, height: 384, background: [0.06, 0.06, 0.09], ambient: 0.2,
+  width: 640, height: 640, background: [0.06, 0.06, 0.09], ambient: 0.2,
   camera: { position: [0, 2.4, 6.4], target: [0, -0.4, 0] },
   lights: [{ type: "point", position: [3, 4, 3] }],
   objects: [
@@ -28,8 +29,11 @@ const DEFAULT_SCENE = {
   ],
 };
 const INTRO = $("preset-description").textContent;
+// A shared link: #scene=… (the scene as JSON), after #preset=…& when it came from a preset.
+const HASH = /^#(?:preset=([^&]*)&)?scene=(.*)$/s;
 
 let scene = readHash() || structuredClone(DEFAULT_SCENE);
+const sharedPreset = readHash() ? hashPreset() : null;   // a shared link's lesson, shown once the list is in
 let homeCamera = structuredClone(scene.camera ?? null);  // what "Reset the camera" restores
 let labelSpec = null;                                    // the chosen preset's value labels
 // Undo and redo over the scene; its `home` is what a control's reset returns to.
@@ -61,7 +65,7 @@ function changed(key = null) {
 
 // ---------- the main view: previews while dragging, the full frame on release ----------
 const view = $("view");
-let frames = 0, renders = 0, shownSeq = 0, shownUrl = null, downloadUrl = null, shownSize = [384, 384];
+let frames = 0, renders = 0, shownSeq = 0, shownUrl = null, downloadUrl = null, shownSize = [640, 640];
 // The camera the server framed (its X-Camera header) while `camera.fit` is on: the lights' marks use
 // it, and dragging the image starts from it.
 let fitted = null;
@@ -84,6 +88,12 @@ document.addEventListener("pointerdown", (e) => { edits.begin(); if (e.target.ma
 window.addEventListener("pointerup", () => { renderer.release(); edits.end(); });
 window.addEventListener("pointercancel", () => { renderer.release(); edits.end(); });
 const overlay = new Overlay($("stage"), $("show-lights"));
+// The corner grip: the scene at the size the image is dragged to.
+const sceneSize = () => [Number(scene.width) || 512, Number(scene.height) || 512];
+const resizer = new ViewResizer({ stage: $("stage"), view, getSize: sceneSize, onResize: (w, h) => {
+  scene.width = w; scene.height = h;
+  form.build(); changed("size"); renderer.edit(0);
+} });
 
 async function showFrame(res) {
   if (res.seq < shownSeq) return;  // an older answer than the one on screen
@@ -120,6 +130,7 @@ async function showFrame(res) {
     $("download").href = url;
     $("download").download = `shaded.${fmt === "jpeg" ? "jpg" : fmt}`;
     $("status").textContent = `Rendered ${w}×${h} in ${res.ms.toFixed(0)} ms (round trip).`;
+    showWarnings($("render-warnings"), readWarnings(res.response.headers.get("X-Render-Warnings")));
     showTiming(res.response.headers.get("Server-Timing"), res.response.headers.get("X-Render-Features"));
   } else {
     view.dataset.state = "preview";
@@ -127,7 +138,14 @@ async function showFrame(res) {
   }
   fitView();
   drawLabels();
+  resizer.label();
   if (res.kind === "full") { equation.update(); explainer.refresh(); }
+}
+
+// The service's warnings (X-Render-Warnings): what the scene asks for that the image does not show.
+function showWarnings(box, lines) {
+  box.replaceChildren(...lines.map((l) => el("p", { class: "note-warn" }, l)));
+  box.hidden = lines.length === 0;
 }
 
 function showFailure(res) {
@@ -157,18 +175,28 @@ function httpProblem(status, text) {
 // The image's size on the page: its own pixels, smaller where the column (or, on a phone, the part
 // of the screen it is pinned to) has less room. Previews are drawn at the full frame's size.
 const phone = matchMedia("(max-width: 860px)");
+const wide = matchMedia("(min-width: 1280px)");     // the image in a column of its own (playground.css)
 function fitView() {
   const [w, h] = shownSize;
   const beside = $("labels-beside");
   const besideW = beside.hidden ? 0 : beside.offsetWidth + 8;
-  const room = (phone.matches ? $("viewer").clientWidth : $("top").clientWidth) - besideW - 2;
-  const tall = phone.matches ? 0.4 * innerHeight : Math.max(240, innerHeight - 160);
+  const room = (phone.matches ? $("viewer").clientWidth : wide.matches ? wideRoom() : $("top").clientWidth) - besideW - 2;
+  const tall = phone.matches ? 0.4 * innerHeight : Math.max(240, innerHeight - (wide.matches ? 110 : 160));
   const k = Math.min(1, Math.max(16, room) / w, tall / h);
   const [cssW, cssH] = [`${Math.round(w * k)}px`, `${Math.round(h * k)}px`];
   if (view.style.width !== cssW) view.style.width = cssW;
   if (view.style.height !== cssH) view.style.height = cssH;
   $("labels-below").style.width = cssW;
   $("labels-beside").style.height = cssH;
+  drawOverlay();          // its glyphs are sized in the page's pixels
+}
+// The image's column on a wide screen: what the controls and the side column's least width leave.
+function wideRoom() {
+  const main = document.querySelector("main");
+  const cs = getComputedStyle(main);
+  const rem = parseFloat(getComputedStyle(document.documentElement).fontSize);
+  return main.clientWidth - parseFloat(cs.paddingLeft) - parseFloat(cs.paddingRight) - $("controls").offsetWidth
+    - 19 * rem - 2 * parseFloat(cs.columnGap);
 }
 window.addEventListener("resize", () => { fitView(); fitLabels(); });
 
@@ -248,10 +276,10 @@ function readJson() {
   jsonTimer = null;
   let parsed;
   try { parsed = JSON.parse(jsonBox.value); } catch (e) {
-    $("json-error").hidden = false; $("json-error").textContent = `Not valid JSON: ${e.message}`; return;
+    $("json-error").hidden = false; $("json-error").textContent = `Not valid JSON: ${e.message}. The image shows the last valid scene; your text stays here to fix.`; return false;
   }
   if (!parsed || typeof parsed !== "object" || Array.isArray(parsed)) {
-    $("json-error").hidden = false; $("json-error").textContent = "The scene must be a JSON object."; return;
+    $("json-error").hidden = false; $("json-error").textContent = "The scene must be a JSON object."; return false;
   }
   $("json-error").hidden = true;
   scene = parsed;
@@ -262,10 +290,16 @@ function readJson() {
   markStale();
   forgetSharedScene();
   renderer.edit(0);
+  return true;
 }
 jsonBox.addEventListener("input", () => { clearTimeout(jsonTimer); jsonTimer = setTimeout(readJson, 250); });
-// Leaving the box takes the edit at once, so a click right after typing does not lose it.
-jsonBox.addEventListener("blur", () => { if (jsonTimer) { clearTimeout(jsonTimer); readJson(); } showJson(); });
+// Leaving the box takes the edit at once, so a click right after typing does not lose it; text that is
+// not a valid scene stays as typed, with its message, until it is fixed (or a control changes the scene).
+jsonBox.addEventListener("blur", () => {
+  let ok = $("json-error").hidden;
+  if (jsonTimer) { clearTimeout(jsonTimer); jsonTimer = null; ok = readJson(); }
+  if (ok) showJson();
+});
 
 function curlCommand() {
   const body = JSON.stringify(scene).replace(/'/g, "'\\''");
@@ -278,20 +312,26 @@ async function copyText(text, what) {
 }
 $("copy-curl").addEventListener("click", () => copyText(curlCommand(), "The curl command"));
 $("share").addEventListener("click", () => {
-  const hash = "#scene=" + encodeURIComponent(JSON.stringify(scene));
+  // The preset's name goes with its scene, so that the link opens with its lesson and labels.
+  const hash = (lessonPreset ? `#preset=${encodeURIComponent(lessonPreset)}&` : "#") + "scene=" + encodeURIComponent(JSON.stringify(scene));
   history.replaceState(null, "", hash);
   copyText(location.href, hash.length > 64000 ? "The link (long: it holds uploaded images)" : "The link");
 });
 function readHash() {
-  const m = location.hash.match(/^#scene=(.*)$/s);
+  const m = location.hash.match(HASH);
   if (!m) return null;
-  try { const s = JSON.parse(decodeURIComponent(m[1])); return s && typeof s === "object" ? s : null; }
+  try { const s = JSON.parse(decodeURIComponent(m[2])); return s && typeof s === "object" ? s : null; }
   catch { return null; }
+}
+// The preset a shared link's scene came from (its lesson), or null.
+function hashPreset() {
+  const m = location.hash.match(HASH);
+  return m && m[1] ? decodeURIComponent(m[1]) : null;
 }
 // A shared link's scene stays in the address only until the scene changes: a reload then shows
 // what the user chose, not the old link.
 function forgetSharedScene() {
-  if (location.hash.startsWith("#scene=")) history.replaceState(null, "", location.pathname + location.search);
+  if (HASH.test(location.hash)) history.replaceState(null, "", location.pathname + location.search);
 }
 window.addEventListener("hashchange", () => {
   const s = readHash();
@@ -352,13 +392,32 @@ const stage = $("stage");
 const equation = new EquationPanel($("equation"), getScene);
 const explainer = new Explainer({ stage, view, root: $("explain"), getScene, problem: httpProblem, onObject: (i) => equation.showObject(i) });
 let drag = null;
+// Touches on the image: one finger orbits (as a mouse drag), two pan by their midpoint and zoom by
+// their spread (a pinch).
+const touches = new Map();
+let pinch = null;
+const spread = () => { const [a, b] = [...touches.values()]; return { d: Math.hypot(a.x - b.x, a.y - b.y), x: (a.x + b.x) / 2, y: (a.y + b.y) / 2 }; };
 stage.addEventListener("pointerdown", (e) => {
+  if (e.pointerType === "touch") {
+    touches.set(e.pointerId, { x: e.clientX, y: e.clientY });
+    if (touches.size === 2) { pinch = spread(); drag = null; stage.setPointerCapture(e.pointerId); e.preventDefault(); return; }
+  }
   drag = { x: e.clientX, y: e.clientY, x0: e.clientX, y0: e.clientY, moved: false, button: e.button, pan: e.shiftKey || e.button === 2 };
   stage.setPointerCapture(e.pointerId);
   renderer.hold();
   e.preventDefault();
 });
+const untouch = (e) => { touches.delete(e.pointerId); if (touches.size < 2) pinch = null; };
+stage.addEventListener("pointercancel", (e) => { untouch(e); drag = null; });
 stage.addEventListener("pointermove", (e) => {
+  if (touches.has(e.pointerId)) touches.set(e.pointerId, { x: e.clientX, y: e.clientY });
+  if (pinch && touches.size === 2) {
+    const now = spread();
+    if (now.d > 0 && pinch.d > 0) zoom(pinch.d / now.d);
+    pan((now.x - pinch.x) / stage.clientWidth, (now.y - pinch.y) / stage.clientHeight);
+    pinch = now;
+    return;
+  }
   if (!drag) return;
   if (!drag.moved && Math.hypot(e.clientX - drag.x0, e.clientY - drag.y0) < CLICK_SLOP_PX) return;
   drag.moved = true;
@@ -366,7 +425,12 @@ stage.addEventListener("pointermove", (e) => {
   drag.x = e.clientX; drag.y = e.clientY;
   if (drag.pan) pan(dx, dy); else orbit(dx * Math.PI, dy * Math.PI);
 });
-stage.addEventListener("pointerup", (e) => { if (drag && !drag.moved && drag.button === 0) explainer.click(e); drag = null; });
+stage.addEventListener("pointerup", (e) => {
+  const wasPinch = !!pinch;
+  untouch(e);
+  if (!wasPinch && drag && !drag.moved && drag.button === 0) explainer.click(e);
+  drag = null;
+});
 stage.addEventListener("contextmenu", (e) => e.preventDefault());
 stage.addEventListener("wheel", (e) => { e.preventDefault(); zoom(Math.exp(e.deltaY * 0.001)); }, { passive: false });
 stage.addEventListener("keydown", (e) => {
@@ -401,14 +465,26 @@ document.addEventListener("keydown", (e) => {
 
 // ---------- presets ----------
 let presets = [];
+let lessonPreset = null;     // the preset whose lesson the page shows (a shared link carries it)
 async function loadPresetList() {
   const r = await fetch("/presets");
   presets = await r.json();
   $("preset").append(...presets.map((p) => el("option", { value: p.name }, p.title)));
+  showLesson(presets.find((p) => p.name === sharedPreset) || null);
+}
+// A preset's title, text and labels beside the scene (the scene itself stays as it is).
+function showLesson(info) {
+  lessonPreset = info ? info.name : null;
+  $("lesson-title").textContent = info ? info.title : "Your scene";
+  $("preset-description").textContent = info ? info.description : INTRO;
+  labelSpec = info && info.labels ? info.labels : null;
+  if (info) $("preset").value = info.name;
+  drawLabels();
 }
 $("preset").addEventListener("change", async () => {
   const name = $("preset").value;
   const info = presets.find((p) => p.name === name);
+  lessonPreset = info ? info.name : null;
   $("lesson-title").textContent = info ? info.title : "Your scene";
   $("preset-description").textContent = info ? info.description : INTRO;
   if (!name) return;
@@ -491,7 +567,7 @@ function unknownFieldMessage(path, groups) {
 }
 
 let stripCtl = null;
-$("strip-run").addEventListener("click", () => runStrip());
+$("strip-run").addEventListener("click", () => { runStrip(); $("strip-status").scrollIntoView({ block: "nearest", inline: "nearest" }); });
 new AnimationPlayer({ getScene, describe: httpProblem });   // "Play": the sweep as an animation
 async function runStrip() {
   if (stripCtl) stripCtl.abort();
@@ -534,8 +610,10 @@ async function runStrip() {
         continue;
       }
       if (!r.ok) { fig.append(el("p", { class: "err" }, httpProblem(r.status, await r.text()))); continue; }
+      const warnings = readWarnings(r.headers.get("X-Render-Warnings"));
       const url = URL.createObjectURL(await r.blob());
       fig.prepend(el("img", { src: url, alt: `The scene with ${caption}` }));
+      for (const line of warnings) fig.append(el("p", { class: "note-warn strip-warning" }, line));
       shown += 1;
     } catch (e) { if (e.name === "AbortError") return; fig.append(el("p", { class: "err" }, `Request failed: ${e.message}`)); }
   }
@@ -568,7 +646,9 @@ function shrinkToFit(width, height) {
 }
 
 let compareCtl = null;
-$("compare-run").addEventListener("click", () => runCompare(scene));
+// The button is beside the image, the result further down its column: the result is brought into view
+// (the image, pinned, stays in view too).
+$("compare-run").addEventListener("click", () => { runCompare(scene); $("compare-panel").scrollIntoView({ block: "start", inline: "nearest" }); });
 async function runCompare(sc) {
   if (compareCtl) compareCtl.abort();
   const ctl = (compareCtl = new AbortController());
@@ -655,6 +735,7 @@ function placeModel(mesh, index) {
     homeCamera = structuredClone(scene.camera);
     scene.objects = [withGeometry({}, mesh)];
     labelSpec = null;
+    lessonPreset = null;
     index = 0;
   } else {
     if (!Array.isArray(scene.objects)) scene.objects = [];

@@ -65,16 +65,33 @@ function coneRim(scene, pos, d, cutoff) {
     const t = (2 * Math.PI * k) / RIM_POINTS;
     rays.push(add(mul(d, c), add(mul(a, s * Math.cos(t)), mul(b, s * Math.sin(t)))));
   }
-  const hit = floorHit(scene, pos, d);
-  if (hit) {
-    const { point, normal } = hit.plane;
-    const ts = rays.map((r) => { const dn = dot(r, normal); return dn ? dot(sub(point, pos), normal) / dn : -1; });
-    // Every edge ray reaches the floor (a cone narrower than the floor's tilt): its ellipse.
-    if (ts.every((t) => t > 1e-6 && t < 1e3 * hit.t)) return { rim: rays.map((r, k) => add(pos, mul(r, ts[k]))), centre: add(pos, mul(d, hit.t)) };
-  }
   const c0 = scene.camera || {};
   const len = Math.max(1, Math.hypot(...sub(num3(c0.target) || [0, 0, 0], pos)));
-  return { rim: rays.map((r) => add(pos, mul(r, len / c))), centre: add(pos, mul(d, len)) };
+  const hit = floorHit(scene, pos, d);
+  // Each edge ray to the floor its axis meets (the lit ellipse's edge) where it reaches it; a ray that
+  // passes the floor's horizon (a wide cone) stops at the camera target's distance, so that the
+  // outline stays drawn at every cutoff.
+  const ts = rays.map((r) => {
+    if (!hit) return len / c;
+    const dn = dot(r, hit.plane.normal);
+    const t = dn ? dot(sub(hit.plane.point, pos), hit.plane.normal) / dn : -1;
+    return t > 1e-6 && t < 4 * len ? t : len;
+  });
+  return { rim: rays.map((r, k) => add(pos, mul(r, ts[k]))), rays, ts, centre: add(pos, mul(d, hit ? hit.t : len)) };
+}
+
+// The rim's points on the image: a point behind the eye is walked back along its ray towards the
+// light until it projects (or dropped when even the light is behind the eye).
+function projectRim(world, pos, project) {
+  return world.rim.map((p, k) => {
+    let t = world.ts[k];
+    for (let n = 0; n < 24; n++) {
+      const at = project(n === 0 ? p : add(pos, mul(world.rays[k], t)));
+      if (at) return at;
+      t /= 2;
+    }
+    return null;
+  }).filter(Boolean);
 }
 
 // One mark per light the scene has (the default key light where `lights` is absent), in image
@@ -99,10 +116,8 @@ export function lightMarks(scene) {
           const d = norm(dir);
           const cutoff = Math.min(MAX_DRAWN_CUTOFF, Math.max(0.1, Number.isFinite(Number(l.cutoff)) ? Number(l.cutoff) : 30));
           const world = coneRim(scene, pos, d, cutoff);
-          const rim = world.rim.map(project);
-          const centre = world.centre;
-          // A rim crossing the eye's plane has no outline on the image.
-          if (rim.every(Boolean)) mark.cone = { rim, outline: at ? hull([at, ...rim]) : null, axisEnd: project(centre) };
+          const rim = projectRim(world, pos, project);
+          if (rim.length >= 3) mark.cone = { rim, outline: at ? hull([at, ...rim]) : null, axisEnd: project(world.centre) };
         }
       }
       out.push(mark);
@@ -138,6 +153,7 @@ export class Overlay {
   constructor(stage, toggle) {
     this.svg = node("svg", { class: "overlay", "aria-hidden": "true", preserveAspectRatio: "none", id: "overlay" });
     stage.append(this.svg);
+    this.stage = stage;
     this.toggle = toggle;
     this.scene = null;
     toggle.addEventListener("change", () => this.draw(this.scene));
@@ -152,7 +168,10 @@ export class Overlay {
     if (!scene || !on) return;
     const w = size(scene.width), h = size(scene.height);
     svg.setAttribute("viewBox", `0 0 ${w} ${h}`);
-    const u = Math.max(w, h) / 384;   // glyph sizes relative to the default image
+    // Glyph sizes in the page's pixels, whatever size the image is shown at: image pixels per CSS pixel.
+    // (Marks that grew with the image covered the objects they point at.)
+    const shown = this.stage.clientWidth;
+    const u = shown > 0 ? w / shown : 1;
     for (const m of lightMarks(scene)) {
       const g = node("g", { class: `light ${m.type}`, "data-light": m.i });
       if (m.cone) {

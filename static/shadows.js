@@ -43,9 +43,24 @@ export function planeWords({ point, normal }) {
 
 const num3 = (v, def) => (Array.isArray(v) && v.length === 3 && v.every((x) => Number.isFinite(Number(x))) ? v.map(Number) : def);
 
-// The receiver plane of technique planar, normal unit length.
+// The receiver plane of technique planar, normal unit length: the scene's own when it names one, else
+// the ground the service chooses (renderer/scene/shadows.py, ground_plane): the lowest plane object
+// whose normal lies within 60° of +y, else y = 0.
 export function receiverPlane(scene) {
-  return { point: num3(getPath(scene, "shadows.plane.point"), [0, 0, 0]), normal: norm(num3(getPath(scene, "shadows.plane.normal"), [0, 1, 0])) };
+  const own = getPath(scene, "shadows.plane");
+  if (own && typeof own === "object") {
+    return { point: num3(own.point, [0, 0, 0]), normal: norm(num3(own.normal, [0, 1, 0])) };
+  }
+  return groundPlane(scene) || { point: [0, 0, 0], normal: [0, 1, 0] };
+}
+export function groundPlane(scene) {
+  let best = null;
+  for (const o of Array.isArray(scene.objects) ? scene.objects : []) {
+    if (!o || o.shape !== "plane") continue;
+    const p = planeOf(o);
+    if (p.normal[1] >= 0.5 && (!best || p.point[1] < best.point[1])) best = p;
+  }
+  return best;
 }
 
 // The plane objects that receive shadows, with their world planes.
@@ -70,6 +85,11 @@ export function shadowNotes(scene) {
   if (st.technique !== "planar") return out;
   const plane = receiverPlane(scene);
   const fl = floors(scene);
+  const own = getPath(scene, "shadows.plane");
+  const ground = fl.find((f) => onPlane(f.plane, plane));
+  if (!(own && typeof own === "object") && ground) {
+    out.push({ level: "info", text: `Planar shadows fall on the scene's ground, Object ${ground.i + 1} (plane) at ${planeWords(plane)}: the receiver plane when shadows.plane is not given.` });
+  }
   if (!fl.some((f) => onPlane(f.plane, plane))) {
     if (fl.length) {
       const f = fl[0];

@@ -23,7 +23,7 @@ def test_playground_in_chromium(server, browser):
 
     # The first image; the server's timings and features folded away under Diagnostics.
     first = image_pixels(page)
-    assert len(first) == 384 * 384 * 4 and max(first) > 0
+    assert len(first) == 640 * 640 * 4 and max(first) > 0
     page.click("#diagnostics > summary")
     assert "draw" in page.inner_text("#timing")
     assert "use_specular" in page.inner_text("#features")

@@ -16,6 +16,9 @@ pytestmark = [pytest.mark.gl, pytest.mark.browser]
 
 DESKTOP = {"width": 1440, "height": 900}
 PHONE = {"width": 390, "height": 844}
+# The first scene's size (static/main.js), and its previews' while dragging: a quarter of the pixels.
+FULL = 640
+PREVIEW = FULL // 2
 
 
 def shot(page, name: str, **kw) -> None:
@@ -78,9 +81,9 @@ def test_a_slider_drag_streams_frames(server, browser):
     # A stream of frames while the pointer is down, not one at the end.
     # A stream of frames while the pointer is down, not one at the end: previews with a quarter of
     # the pixels (a full frame may come between them where the drag paused); the last is full size.
-    previews = [s for s in during if s["w"] == 192]
+    previews = [s for s in during if s["w"] == PREVIEW]
     assert len({s["h"] for s in previews}) >= 5, during
-    assert shown[-1]["w"] == 384 and page.get_attribute("#view", "data-state") == "ok"
+    assert shown[-1]["w"] == FULL and page.get_attribute("#view", "data-state") == "ok"
     assert json.loads(page.input_value("#json"))["objects"][0]["material"]["diffuse"] == 1
     # Never more than one render request open at once.
     counts = page.evaluate("window.__renderRequests")
@@ -108,8 +111,8 @@ def test_an_orbit_drag_streams_frames_then_the_full_image(server, browser):
     wait_next_render(page, n)
     shown = page.evaluate("window.__shown")
     during = [s for s in shown if t_down <= s["t"] <= t_up]
-    assert len({s["h"] for s in during if s["w"] == 192}) >= 4, during
-    assert shown[-1]["w"] == 384
+    assert len({s["h"] for s in during if s["w"] == PREVIEW}) >= 4, during
+    assert shown[-1]["w"] == FULL
     assert problems == [], problems
     page.close()
 
@@ -141,19 +144,29 @@ def test_shadows_can_be_found(server, browser):
     expect(notes).to_be_empty()
     assert darker(plain, image_pixels(page)) > 3000
 
-    # planar: the default receiver plane y = 0 meets no surface; the page says so and offers the floor.
+    # planar: with no plane given, the receiver is the scene's ground (the floor at y = −1), as the
+    # service chooses it: a shadow shows at once, and the group says where it falls.
     n = renders(page)
     page.select_option("#c-shadows-technique", "planar")
     wait_next_render(page, n)
-    warn = notes.locator(".note-warn")
-    expect(warn).to_contain_text("receiver plane y = 0")
-    expect(warn).to_contain_text("Object 2 (plane) is at y = −1")
-    assert darker(plain, image_pixels(page)) < 50  # indeed no shadow
+    assert "plane" not in sent(page).get("shadows", {})
+    expect(notes.locator(".note-info")).to_contain_text("Object 2 (plane) at y = −1")
+    expect(notes.locator(".note-warn")).to_have_count(0)
+    assert darker(plain, image_pixels(page)) > 3000
     # Under planar the shadow buffer's controls are off, the plane's on.
     for box in ("#c-shadows-map_size", "#c-shadows-filter", "#c-shadows-pcf_radius", "#c-shadows-bias"):
         assert page.is_disabled(box), box
     expect(page.locator('[data-path="shadows.map_size"] .why')).to_have_text("Off: used by technique map (the shadow buffer) only.")
     assert page.is_enabled("#c-shadows-plane-point-1")
+    # A plane the request names where no surface lies: the page says so and offers the floor.
+    n = renders(page)
+    page.fill("#c-shadows-plane-point-1", "0.5")
+    page.press("#c-shadows-plane-point-1", "Tab")
+    wait_next_render(page, n)
+    warn = notes.locator(".note-warn")
+    expect(warn).to_contain_text("receiver plane y = 0.5")
+    expect(warn).to_contain_text("Object 2 (plane) is at y = −1")
+    assert darker(plain, image_pixels(page)) < 50  # indeed no shadow
     shot(page, "shadows-planar-warning")
     n = renders(page)
     warn.get_by_role("button", name="Put the receiver plane on Object 2 (y = −1)").click()
@@ -327,8 +340,11 @@ def test_presets_show_what_they_describe(server, browser):
     choose_preset(page, "planar-vs-shadow-map")
     expect(page.locator("#strip img")).to_have_count(2, timeout=60000)
     expect(page.locator("#strip figcaption")).to_have_text(["shadows = planar", "shadows = map"])
+    # Beside the image, both in view with it: one above the other in the column next to it.
+    view = box_of(page, "#view")
     boxes = [page.locator("#strip img").nth(i).bounding_box() for i in range(2)]
-    assert abs(boxes[0]["y"] - boxes[1]["y"]) < 1 and boxes[1]["x"] > boxes[0]["x"] + boxes[0]["width"]
+    assert all(b["x"] >= view["x"] + view["width"] and b["x"] + b["width"] <= DESKTOP["width"] for b in boxes), boxes
+    assert boxes[1]["y"] >= boxes[0]["y"] + boxes[0]["height"], boxes
     assert page.input_value("#sweep-path") == "shadows.technique" and page.input_value("#sweep-values") == "planar, map"
     page.locator("#strip-panel").screenshot(path=str(ARTIFACTS / "preset-planar-vs-shadow-map-strip.png"))
     # A preset without a sweep puts the sweep fields back and clears the strip.
@@ -378,8 +394,9 @@ def test_a_phone_keeps_the_image_in_view_while_editing(server, browser):
 def test_a_desktop_gives_the_image_the_space_and_keeps_the_controls(server, browser):
     page, problems = open_playground(browser, server, **DESKTOP)
     view = box_of(page, "#view")
-    # The image at its own size at the top of its column, the lesson beside it; diagnostics folded.
-    assert view["width"] == 384 and view["y"] < 80
+    # The image at its own size (at least 640 px) at the top of its column, the lesson beside it;
+    # diagnostics folded.
+    assert view["width"] == FULL and view["height"] == FULL and view["y"] < 80, view
     assert box_of(page, "#lesson")["x"] > view["x"] + view["width"]
     expect(page.locator("#diagnostics")).not_to_have_attribute("open", "")
     shot(page, "desktop-start")
@@ -392,6 +409,7 @@ def test_a_desktop_gives_the_image_the_space_and_keeps_the_controls(server, brow
     assert page.evaluate("scrollY") > 300
     controls = box_of(page, "#controls")
     assert controls["y"] <= 1 and controls["y"] + controls["height"] >= DESKTOP["height"] - 2, controls
+    assert in_viewport(page, "#view"), box_of(page, "#view")      # the image too, pinned beside them
     # ... and usable there: a change marks the strip and compare as out of date.
     n = renders(page)
     page.fill("#c-objects-0-material-shininess", "8")

@@ -64,11 +64,14 @@ def cached():
     ({"technique": "planar", "plane": {"point": [0, 9, 0]}},
      [{"shape": "sphere"}, {"shape": "plane", "transform": {"translate": [0, 9, 0]}}], "at or below the receiver"),
     ({"technique": "none"}, None, 'lights.0.cast_shadows: shadows.technique is "none"'),
+    ({"technique": "planar"}, None, 'shadows.technique: no light has cast_shadows, so "planar" draws no shadow'),
     ({"technique": "map"}, [{"shape": "sphere", "cast_shadows": False}, {**FLOOR, "cast_shadows": False}],
      "no object has cast_shadows"),
 ])
 def test_a_shadow_the_image_cannot_show_is_a_warning(cached, shadows, objects, fragment):
     scene = {**SCENE, "shadows": shadows, "objects": objects or SCENE["objects"]}
+    if "no light has cast_shadows" in fragment:
+        scene["lights"] = [{**LIGHT, "cast_shadows": False}]
     (line,) = scene_warnings(Scene.model_validate(scene))
     assert fragment in line
     r = cached.post("/render", json=scene)

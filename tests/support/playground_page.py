@@ -66,7 +66,7 @@ class Problems(list):
         page.on("pageerror", lambda e: self.append(str(e)))
 
 
-def open_playground(browser, server: str, *, width=1440, height=900, expected=frozenset()):
+def open_playground(browser, server: str, *, width=1440, height=900, expected=frozenset(), url=None):
     """A page at `/` with its first image shown; returns (page, problems). The page runs under the
     content policy the service sends with it (app/routes/playground.py: no inline script, handler
     or style attribute); a violation is a problem."""
@@ -74,7 +74,7 @@ def open_playground(browser, server: str, *, width=1440, height=900, expected=fr
     problems = Problems(page, server, expected)
     page.add_init_script("""document.addEventListener('securitypolicyviolation', (e) =>
         console.error('content policy violation: ' + e.violatedDirective + ' ' + e.blockedURI));""")
-    page.goto(server + "/")
+    page.goto(url or server + "/")
     page.wait_for_selector('#view[data-state="ok"]', timeout=60000)
     return page, problems
 
