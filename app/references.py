@@ -16,7 +16,7 @@ from typing import Optional
 
 from fastapi import HTTPException
 
-from renderer.reference import ReferenceTimeout, ReferenceTooCostly
+from renderer.reference import CURVED, ReferenceTimeout, ReferenceTooCostly, tessellation_matters
 from renderer.scene import Scene
 
 from .settings import Settings
@@ -82,17 +82,27 @@ class References:
                        f"{fits}"}])
 
     def check_triangles(self, scene: Scene, loc: tuple = ("body",)) -> None:
-        """422 when the scene's meshes pass reference_max_triangles; loc: where the scene is in the body."""
+        """422 when the triangles the reference traces pass reference_max_triangles: the meshes', and a
+        flat or Gouraud primitive's polygons (objects.prepare's "lecture" surface); loc: where the scene is
+        in the body."""
         limit = self.settings.reference_max_triangles
         tris = 0
         for i, obj in enumerate(scene.objects):
-            if obj.shape == "mesh":
+            if obj.shape == "mesh" or (obj.shape in CURVED and scene.shading_of(obj) in ("flat", "gouraud")):
                 tris += obj.triangle_count()
                 if tris > limit:
                     raise HTTPException(422, [{
                         "type": "reference_too_large", "loc": [*loc, "objects", i],
                         "msg": f"the reference renderer traces at most {limit} mesh triangles; this scene has "
                                f"{tris} by this object"}])
+
+    def traces_polygons(self, scene: Scene) -> bool:
+        """Whether /render/compare adds the reference on the curved primitives' own polygons: where the
+        scene has them and the meshes' and the polygons' triangles together are within the limit."""
+        if not tessellation_matters(scene):
+            return False
+        tris = sum(o.triangle_count() for o in scene.objects if o.shape == "mesh" or o.shape in CURVED)
+        return tris <= self.settings.reference_max_triangles
 
     async def run(self, hint: str, loc: tuple, fn, *args):
         """fn(*args) in the pool, its refusals as HTTP errors: 422 when the meshes are priced past the time

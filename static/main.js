@@ -710,12 +710,25 @@ async function runCompare(sc) {
   const rowOf = (name, m) => el("tr", {}, el("th", { scope: "row" }, name), el("td", {}, num(m.rmse)),
     el("td", {}, m.psnr >= 100 ? "100 (equal)" : num(m.psnr, 1)), el("td", {}, `${num(m.max, 3)} (${(m.max * 255).toFixed(0)}/255)`),
     el("td", {}, pct(m.over_1)), el("td", {}, pct(m.over_8)));
-  out.append(el("table", { class: "metrics" },
-    el("caption", {}, "Error of the GPU render against the reference (0–1 scale). Interior leaves out the ",
-      `${pct(c.metrics.masked_share)} of pixels on silhouettes and part boundaries`,
-      c.metrics.shadow_state_wrong == null ? "." : `; the shadow state differs on ${pct(c.metrics.shadow_state_wrong)} of pixels.`),
+  const table = (id, m, what) => el("table", { class: "metrics", id },
+    el("caption", {}, `${what} (0–1 scale). Interior leaves out the `,
+      `${pct(m.masked_share)} of pixels on silhouettes and part boundaries`,
+      m.shadow_state_wrong == null ? "." : `; the shadow state differs on ${pct(m.shadow_state_wrong)} of pixels.`),
     el("thead", {}, el("tr", {}, ...["pixels", "RMSE", "PSNR (dB)", "max", "> 1/255", "> 8/255"].map((h) => el("th", { scope: "col" }, h)))),
-    el("tbody", {}, rowOf("all", c.metrics.all), rowOf("interior", c.metrics.interior))));
+    el("tbody", {}, rowOf("all", m.all), rowOf("interior", m.interior)));
+  const same = c.same_tessellation;
+  out.append(table("compare-exact", c.metrics, same
+    ? "Against the exact surface, the limit of infinite tessellation: what the tessellation (segments, rings) costs"
+    : "Error of the GPU render against the reference"));
+  if (same) {
+    // Flat and Gouraud are defined on the polygons: the reference on the object's own polygons is
+    // what the GPU should match; the table above is what more segments would win.
+    out.append(el("div", { class: "strip compare-strip", id: "compare-same" },
+      fig("reference-polygons", same.reference.image, "Reference on the same polygons", `${ms(same.reference.ms)} ms`),
+      fig("difference-polygons", same.difference.image, "Difference", `max ${(same.difference.max_error * 255).toFixed(1)}/255`, [heatLegend()])));
+    out.append(table("compare-polygons", same.metrics,
+      "Against the same tessellation (the polygons the GPU draws): what the GPU's rasterisation costs"));
+  }
   done("ok", `Compared at ${sc.width} × ${sc.height}. Features: ${c.features.join(", ")}`);
 }
 

@@ -23,23 +23,51 @@ def _image(uri: str) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(base64.b64decode(uri.split(",", 1)[1]))))
 
 
-def _check_shape(j: dict) -> None:
-    assert set(j) == {"render", "reference", "difference", "metrics", "features"}
-    for part in ("render", "reference"):
-        assert isinstance(j[part]["ms"], float) and j[part]["ms"] >= 0
-    assert isinstance(j["difference"]["max_error"], float)
-    m = j["metrics"]
+def _check_metrics(m: dict) -> None:
     assert set(m) == {"all", "interior", "masked_share", "shadow_state_wrong"}
     for k in ("all", "interior"):
         assert set(m[k]) == {"rmse", "psnr", "max", "over_1", "over_8"}
+
+
+def _check_shape(j: dict, tessellated: bool = False) -> None:
+    """The answer's fields; `same_tessellation` exactly where a primitive is shaded flat or Gouraud."""
+    assert set(j) == {"render", "reference", "difference", "metrics", "features"} | ({"same_tessellation"} if tessellated else set())
+    for part in ("render", "reference"):
+        assert isinstance(j[part]["ms"], float) and j[part]["ms"] >= 0
+    assert isinstance(j["difference"]["max_error"], float)
+    _check_metrics(j["metrics"])
+    if tessellated:
+        same = j["same_tessellation"]
+        assert set(same) == {"reference", "difference", "metrics"} and same["reference"]["ms"] >= 0
+        _check_metrics(same["metrics"])
     assert all(isinstance(f, str) for f in j["features"])
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud"])
+def test_flat_and_gouraud_are_measured_against_the_exact_surface_and_their_own_polygons(client, mode):
+    """An 8 × 6 sphere: far from the exact sphere (what its tessellation costs), and within the suite's
+    bound of the reference on its own polygons (what the GPU's rasterisation costs); Phong too."""
+    scene = {"width": 96, "height": 96, "shading": mode, "lights": [{"type": "point", "position": [2, 3, 4]}],
+             "objects": [{"shape": "sphere", "segments": 8, "rings": 6, "material": {"specular": 0.6, "shininess": 32}}]}
+    r = client.post("/render/compare", json=scene)
+    assert r.status_code == 200, r.text
+    j = r.json()
+    _check_shape(j, tessellated=True)
+    exact, same = j["metrics"]["interior"], j["same_tessellation"]["metrics"]["interior"]
+    assert exact["rmse"] > 5 / 255, exact
+    assert same["rmse"] <= 2 / 255 and same["rmse"] < exact["rmse"] / 10, (same, exact)
+    ref, poly = _image(j["reference"]["image"]), _image(j["same_tessellation"]["reference"]["image"])
+    assert np.abs(ref.astype(int) - poly.astype(int)).max() > 40     # two different references
+    phong = client.post("/render/compare", json={**scene, "shading": "phong"}).json()
+    assert phong["same_tessellation"]["metrics"]["interior"]["rmse"] <= 2 / 255
+    assert phong["same_tessellation"]["metrics"]["interior"]["rmse"] < phong["metrics"]["interior"]["rmse"]
 
 
 def test_flat_box_head_on_is_exact(client):
     r = client.post("/render/compare", json=BOX)
     assert r.status_code == 200, r.text
     j = r.json()
-    _check_shape(j)
+    _check_shape(j)                 # a box's polygons are its exact surface: one reference
     m = j["metrics"]
     for k in ("all", "interior"):
         assert m[k]["max"] <= 1 / 255 + 1e-9 and m[k]["over_1"] == 0.0
@@ -108,7 +136,7 @@ SHADOWED = {"width": 80, "height": 80, "camera": {"position": [0, 4, 4]},
 
 def test_shadowed_scene_agrees_and_reports_its_lit_shadowed_state(client):
     j = client.post("/render/compare", json=SHADOWED).json()
-    _check_shape(j)
+    _check_shape(j, tessellated=True)
     m = j["metrics"]
     assert m["interior"]["rmse"] <= 2 / 255 and m["interior"]["max"] <= 8 / 255 + 1e-9, m
     assert 0.0 < m["masked_share"] < 0.3

@@ -124,3 +124,22 @@ def test_procedural_fields_a_kind_does_not_read_are_off(server, browser):
     expect(page.locator('label[for="c-objects-0-bump-height-procedural-colors-0"]')).to_contain_text("Height 0")
     assert problems == [], problems
     page.close()
+
+
+def test_the_flat_gouraud_phong_preset_is_compared_with_both_references(server, browser):
+    """The exact surface (what the tessellation costs) and the same polygons (what rasterising costs),
+    each labelled; against its own polygons the GPU is within the suite's bound."""
+    page, problems = open_playground(browser, server, **DESKTOP)
+    n = renders(page)
+    page.select_option("#preset", "flat-gouraud-phong")
+    wait_next_render(page, n)
+    page.click("#compare-run")
+    expect(page.locator("#compare")).to_have_attribute("data-state", "ok", timeout=120000)
+    expect(page.locator("#compare-exact caption")).to_contain_text("the limit of infinite tessellation")
+    expect(page.locator("#compare-polygons caption")).to_contain_text("Against the same tessellation")
+    interior = lambda t: float(page.locator(f"#{t} tbody tr").nth(1).locator("td").nth(0).inner_text())  # noqa: E731
+    assert interior("compare-polygons") <= 2 / 255, interior("compare-polygons")
+    assert interior("compare-exact") > 5 * interior("compare-polygons")
+    page.locator("#compare-panel").screenshot(path=str(ARTIFACTS / "compare-two-references.png"))
+    assert problems == [], problems
+    page.close()

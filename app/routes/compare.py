@@ -17,7 +17,7 @@ import time
 from fastapi import APIRouter, Request
 
 from renderer.encode import encode_image
-from renderer.reference import render_reference
+from renderer.reference import reference_pair
 from renderer.reference.heatmap import difference_image
 from renderer.reference.metrics import compare
 from renderer.reference.shadows import casting_lights
@@ -53,7 +53,9 @@ async def render_compare(request: Request, service: RenderDep, settings: Setting
     """Render the scene on the GPU path and with the float64 reference; return both, the difference and metrics.
 
     Metrics are on the 0–1 scale (PSNR in dB): on all pixels and on the
-    interior (silhouette, boundary and shadow-edge pixels masked).
+    interior (silhouette, boundary and shadow-edge pixels masked). The reference is the exact surface
+    (the limit of infinite tessellation); where a primitive is curved (sphere, cylinder, cone, torus),
+    `same_tessellation` adds the reference, difference and metrics on the primitives' own polygons.
     """
     scene = (await validated_request(request, settings)).scene
     k = SUPERSAMPLE[scene.output.samples]
@@ -63,7 +65,8 @@ async def render_compare(request: Request, service: RenderDep, settings: Setting
     deadline = time.monotonic() + settings.reference_timeout_s
 
     async def reference():
-        return await refs.run("compare a smaller scene", ("body",), render_reference, scene, k, deadline)
+        return await refs.run("compare a smaller scene", ("body",), reference_pair, scene, k, deadline,
+                              refs.traces_polygons(scene))
 
     async def gpu():
         frame = (await service.render(scene, request=request)).frame
@@ -72,13 +75,22 @@ async def render_compare(request: Request, service: RenderDep, settings: Setting
             shadow = (await service.render(_shadow_layer_scene(scene), request=request)).frame.pixels
         return frame, shadow
 
-    (frame, shadow), ref = await asyncio.gather(gpu(), reference())
+    (frame, shadow), (ref, same) = await asyncio.gather(gpu(), reference())
     result = compare(frame.pixels, ref, shadow)
     diff = difference_image(frame.pixels, ref.pixels)
-    return {
+    out = {
         "render": {"ms": float(sum(frame.timings.values())), "image": _data_uri(frame.pixels)},
         "reference": {"ms": float(ref.ms), "image": _data_uri(ref.pixels)},
         "difference": {"image": _data_uri(diff), "max_error": result.max_error},
         "metrics": result.as_dict(),
         "features": frame.features,
     }
+    if same is not None:
+        # Curved primitives: the reference above is their exact surface (what the tessellation costs);
+        # this one their own polygons, in every shading mode (what rasterising them costs).
+        tess = compare(frame.pixels, same, shadow)
+        out["same_tessellation"] = {
+            "reference": {"ms": float(same.ms), "image": _data_uri(same.pixels)},
+            "difference": {"image": _data_uri(difference_image(frame.pixels, same.pixels)), "max_error": tess.max_error},
+            "metrics": tess.as_dict()}
+    return out

@@ -7,6 +7,7 @@ It shares only the scene model with the GL path; see docs/accuracy.md
 for what it computes and the decisions it makes.
 """
 from .deadline import ReferenceTooCostly
-from .render import ReferenceImage, ReferenceTimeout, render_reference
+from .objects import CURVED, tessellation_matters
+from .render import ReferenceImage, ReferenceTimeout, reference_pair, render_reference
 
-__all__ = ["ReferenceImage", "ReferenceTimeout", "ReferenceTooCostly", "render_reference"]
+__all__ = ["CURVED", "tessellation_matters", "ReferenceImage", "ReferenceTimeout", "ReferenceTooCostly", "reference_pair", "render_reference"]

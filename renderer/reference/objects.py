@@ -83,14 +83,31 @@ class PreparedObject:
         return n @ self.normal_matrix.T
 
 
-def prepare(scene: Scene) -> list[PreparedObject]:
+# The primitives whose polygons are not their exact surface (a box's and a plane's are).
+CURVED = ("sphere", "cylinder", "cone", "torus")
+
+
+def tessellation_matters(scene: Scene) -> bool:
+    """Whether some primitive's polygons differ from its exact surface (a sphere, cylinder, cone or torus)."""
+    return any(o.shape in CURVED for o in scene.drawables)
+
+
+def prepare(scene: Scene, surface: str = "lecture") -> list[PreparedObject]:
+    """The scene's objects, ready to trace. surface: "lecture" shades a flat or Gouraud primitive on
+    its polygon mesh (`polygon_mesh`, as the lecture defines those modes) and a Phong one on its exact
+    surface; "exact" every primitive on its exact surface, per pixel: the limit of infinite
+    tessellation, against which the tessellation's error is measured; "polygons" every curved
+    primitive on its polygons, in every mode: what the GPU rasterises, so that the difference is the
+    rasterisation's alone."""
     srgb = scene.output.encoding == "srgb"
     out = []
     for i, obj in enumerate(scene.drawables):
         M = obj.transform.to_matrix()
         Minv = np.linalg.inv(M)
         mode = scene.shading_of(obj)
-        shape = polygon_mesh(obj) if obj.shape != "mesh" and mode in ("flat", "gouraud") else make_shape(obj)
+        polygons = obj.shape != "mesh" and (
+            (surface == "lecture" and mode in ("flat", "gouraud")) or (surface == "polygons" and obj.shape in CURVED))
+        shape = polygon_mesh(obj) if polygons else make_shape(obj)
         mode = mode if isinstance(shape, TriangleMesh) else "exact"
         tex = TextureSampler(obj.texture, decode_srgb=srgb) if obj.texture is not None else None
         bump = TextureSampler(obj.bump.height) if obj.bump is not None else None

@@ -20,7 +20,7 @@ from . import deadline as clock
 from .camera import RayCamera
 from ..vectors import unit
 from .deadline import ReferenceTimeout, ReferenceTooCostly
-from .objects import PreparedObject, prepare, scene_scale
+from .objects import PreparedObject, prepare, scene_scale, tessellation_matters
 from .shadows import casting_lights
 from .stages import fragment_stage
 
@@ -171,18 +171,34 @@ def _admit(scene: Scene, objs: list[PreparedObject], k: int) -> None:
             index, total, left)
 
 
-def render_reference(scene: Scene, supersample: int = 1, deadline: float | None = None) -> ReferenceImage:
+def render_reference(scene: Scene, supersample: int = 1, deadline: float | None = None,
+                     surface: str = "lecture") -> ReferenceImage:
     """Render `scene` exactly. deadline: a time.monotonic() value past which it raises ReferenceTimeout
-    (checked inside the inner loops, `reference.deadline`)."""
+    (checked inside the inner loops, `reference.deadline`). surface: "lecture" (flat and Gouraud
+    primitives on their polygon mesh, as the lecture defines those modes), "exact" (every primitive on
+    its exact surface: the limit of infinite tessellation) or "polygons" (every curved primitive on its
+    polygons), `objects.prepare`."""
     with clock.scope(deadline):
-        return _render(scene, supersample)
+        return _render(scene, supersample, surface)
 
 
-def _render(scene: Scene, supersample: int) -> ReferenceImage:
+def reference_pair(scene: Scene, supersample: int = 1, deadline: float | None = None,
+                   polygons: bool = True) -> tuple[ReferenceImage, ReferenceImage | None]:
+    """(the reference on the exact surface, the reference on the same tessellation), both within one
+    deadline; the second is None where no primitive is curved (the two are one image) or `polygons`
+    is off. The first measures what the tessellation costs, the second what the GPU's rasterisation
+    costs."""
+    with clock.scope(deadline):
+        exact = _render(scene, supersample, "exact")
+        same = _render(scene, supersample, "polygons") if polygons and tessellation_matters(scene) else None
+        return exact, same
+
+
+def _render(scene: Scene, supersample: int, surface: str = "lecture") -> ReferenceImage:
     t_start = time.perf_counter()
     check = clock.check
     cam = RayCamera.from_scene(scene)
-    objs = prepare(scene)
+    objs = prepare(scene, surface)
     _admit(scene, objs, max(int(supersample), 1))
     caster = _Caster(objs)
     casters = [o for o in objs if o.obj.cast_shadows]
