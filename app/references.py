@@ -81,14 +81,14 @@ class References:
                        f"{per_pixel} ray{'s' * (per_pixel > 1)} per pixel = {rays}, {rays - limit} over the limit; "
                        f"{fits}"}])
 
-    def check_triangles(self, scene: Scene, loc: tuple = ("body",)) -> None:
-        """422 when the triangles the reference traces pass reference_max_triangles: the meshes', and a
-        flat or Gouraud primitive's polygons (objects.prepare's "lecture" surface); loc: where the scene is
-        in the body."""
+    def check_triangles(self, scene: Scene, loc: tuple = ("body",), polygons: bool = False) -> None:
+        """422 when the triangles the reference traces pass reference_max_triangles: the meshes', and with
+        `polygons` (the probe's surface, objects.prepare's "lecture") a flat or Gouraud primitive's
+        polygons too; loc: where the scene is in the body."""
         limit = self.settings.reference_max_triangles
         tris = 0
         for i, obj in enumerate(scene.objects):
-            if obj.shape == "mesh" or (obj.shape in CURVED and scene.shading_of(obj) in ("flat", "gouraud")):
+            if obj.shape == "mesh" or (polygons and scene.shading_of(obj) in ("flat", "gouraud")):
                 tris += obj.triangle_count()
                 if tris > limit:
                     raise HTTPException(422, [{

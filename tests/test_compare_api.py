@@ -174,3 +174,16 @@ def test_textured_scene_agrees(client):
     scene["objects"][0]["texture"] = {"image": uri, "filter": "linear", "wrap": "mirror"}
     m2 = client.post("/render/compare", json=scene).json()["metrics"]
     assert m2["interior"]["rmse"] <= 2 / 255 and m2["interior"]["max"] <= 8 / 255 + 1e-9, m2
+
+
+def test_the_polygons_the_reference_traces_are_bounded_before_it_traces():
+    """The probe traces a flat or Gouraud primitive's polygons: they count against
+    reference_max_triangles (a 422); /render/compare leaves its second reference out instead."""
+    sphere = {"width": 16, "height": 16, "objects": [{"shape": "sphere", "segments": 64, "rings": 32}]}
+    with TestClient(create_app(Settings(reference_max_triangles=1000))) as c:
+        r = c.post("/render/probe", json={"scene": {**sphere, "shading": "flat"}, "pixels": [[8, 8]]})
+        assert r.status_code == 422 and r.json()["detail"][0]["type"] == "reference_too_large", r.text
+        ok = c.post("/render/probe", json={"scene": sphere, "pixels": [[8, 8]]})     # phong: the exact sphere
+        assert ok.status_code == 200, ok.text
+        j = c.post("/render/compare", json={**sphere, "shading": "flat"}).json()
+        assert "same_tessellation" not in j and j["metrics"]["interior"]["rmse"] < 0.2

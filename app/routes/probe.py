@@ -49,7 +49,7 @@ async def render_probe(request: Request, service: RenderDep, settings: SettingsD
     8-bit value and the GPU image's value there."""
     req = (await validated_request(request, settings, model=ProbeRequest)).request
     scene = req.scene
-    service.references.check_triangles(scene, ("body", "scene"))
+    service.references.check_triangles(scene, ("body", "scene"), polygons=True)
     deadline = time.monotonic() + settings.reference_timeout_s
 
     async def gpu():
