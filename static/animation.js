@@ -1,7 +1,7 @@
 // "Play" in the side-by-side section: POST /render/animation with everything it takes — the sweep as
 // one track (its values spread evenly over the animation's time, first to last; a path may name a
 // vector's component, objects.0.transform.rotate.1), a turntable, the frame count, frames a second,
-// the longest side and the format — shown as an animated image with a line that names the frame on
+// the longest side, the format and WebP's quality — shown as an animated image with a line that names the frame on
 // screen and its value, and a link to download it.
 import { el } from "./dom.js";
 
@@ -51,12 +51,16 @@ export class AnimationPlayer {
       title: "The animation's frames are the scene scaled to this longest side" });
     const format = el("select", { id: "animation-format" },
       el("option", { value: "webp" }, "WebP"), el("option", { value: "apng" }, "APNG (lossless)"), el("option", { value: "gif" }, "GIF"));
+    const quality = el("input", { type: "number", id: "animation-quality", min: 1, max: 100, step: 1, placeholder: "lossless",
+      title: "WebP only: lossy at this quality (1-100); empty, lossless" });
+    format.addEventListener("change", () => { quality.disabled = format.value !== "webp"; });
     const turn = el("input", { type: "checkbox", id: "animation-turntable" });
     const [degrees, degreesLabel] = numberBox("animation-degrees", "degrees", 360, { min: -3600, max: 3600, step: "any" });
-    Object.assign(this, { frames, fps, side, format, turn, degrees });
+    Object.assign(this, { frames, fps, side, format, quality, turn, degrees });
     const options = el("fieldset", { id: "animation-options", class: "animation-options" },
       el("legend", {}, "Animation (Play)"), framesLabel, fpsLabel, sideLabel,
       el("label", { for: format.id, class: "check" }, "Format", format),
+      el("label", { for: quality.id, class: "check" }, "Quality", quality),
       el("span", { class: "check" }, turn, el("label", { for: turn.id }, "Turntable"), degreesLabel),
       el("p", { class: "hint" }, "Play animates the sweep's numbers (a vector's component too: objects.0.transform.rotate.1) "
         + "from the first value to the last, and with Turntable the camera orbits its target."));
@@ -130,7 +134,9 @@ export class AnimationPlayer {
     const frames = Math.round(Number(this.frames.value));
     const fps = Number(this.fps.value);
     const side = Math.round(Number(this.side.value));
+    const q = this.quality.value.trim() === "" ? null : Number(this.quality.value);
     const bad = !Number.isInteger(frames) || frames < 1 ? "Frames must be a whole number of at least 1."
+      : q !== null && this.format.value === "webp" && !(Number.isInteger(q) && q >= 1 && q <= 100) ? "Quality must be a whole number from 1 to 100, or empty for lossless."
       : !(fps >= 0.1 && fps <= 100) ? "Frames a second must be from 0.1 to 100."
         : !(side >= 16 && side <= 1024) ? "The longest side must be from 16 to 1024 pixels."
           : turntable && !Number.isFinite(degrees) ? "The turntable's degrees must be a number."
@@ -147,6 +153,7 @@ export class AnimationPlayer {
     scene.output = { ...(scene.output || {}), compression: "fast" };
     delete scene.output.format;
     const body = { scene, frames, fps, format: fmt, tracks: keys ? [{ path, keys }] : [] };
+    if (fmt === "webp" && q !== null) body.quality = q;
     if (turntable) body.turntable = { degrees };
     const what = [keys ? `${path} from ${values[0]} to ${values[values.length - 1]}` : null,
       turntable ? `a ${short(degrees)}° turntable` : null].filter(Boolean).join(" and ");

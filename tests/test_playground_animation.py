@@ -83,7 +83,8 @@ def test_play_takes_every_option_of_the_animation_and_a_failure_takes_the_old_on
     expect(page.locator("#animation-view")).to_have_attribute("data-state", "ok", timeout=120000)
     (body,) = bodies
     assert body["frames"] == 6 and body["fps"] == 6 and body["format"] == "gif"
-    assert body["turntable"] == {"degrees": 90}
+    assert body["turntable"] == {"degrees": 90} and "quality" not in body
+    assert page.is_disabled("#animation-quality")                  # WebP's alone
     assert body["tracks"] == [{"path": "objects.0.transform.rotate.1", "keys": [[0, 0], [1, 90]]}]
     assert max(body["scene"]["width"], body["scene"]["height"]) == 128
     assert page.evaluate("document.getElementById('animation-view').naturalWidth") == 128
@@ -104,6 +105,16 @@ def test_play_takes_every_option_of_the_animation_and_a_failure_takes_the_old_on
     last = np.asarray(img.convert("RGB"), dtype=np.int16)
     assert np.abs(first - last).max() > 16            # the sphere turned and the camera went round
     page.locator("#animation").screenshot(path=str(ARTIFACTS / "playground-animation-turntable.png"))
+
+    # WebP at a quality: lossy.
+    bodies.clear()
+    answers.clear()
+    page.select_option("#animation-format", "webp")
+    page.fill("#animation-quality", "60")
+    page.click("#sweep-play")
+    expect(page.locator("#animation-download")).to_have_attribute("download", "shaded-animation.webp", timeout=120000)
+    expect(page.locator("#animation-view")).to_have_attribute("data-state", "ok", timeout=120000)
+    assert bodies[-1]["quality"] == 60 and bodies[-1]["format"] == "webp"
 
     page.fill("#animation-frames", "0")
     page.click("#sweep-play")
