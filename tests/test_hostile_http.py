@@ -32,6 +32,7 @@ from app.middleware import METHODS
 from app.routes.playground import ASSET_POLICY, PAGE_POLICY
 from app.validation import INLINE_BYTES
 from fastapi.exceptions import RequestValidationError
+from support.hostile_inputs import mesh_body
 from support.hostile_server import ROOT, Server, hostile_server, measure, post, request
 from renderer.limits import Limits
 from renderer.scene import Scene
@@ -98,20 +99,6 @@ def tight():
 
 
 # --- bodies ------------------------------------------------------------------------------
-
-def _rows(n: int, vertices: int) -> bytes:
-    return b",".join(b"[%d,%d,%d]" % (i % vertices, (i + 1) % vertices, (i + 2) % vertices) for i in range(n))
-
-
-def mesh_body(faces: int, vertices: int = 997, width: int = 16) -> bytes:
-    """An inline mesh of `faces` triangles over `vertices` vertices (rows built by repeating one period)."""
-    reps, rest = divmod(faces, vertices)
-    rows = b",".join([_rows(vertices, vertices)] * reps + ([_rows(rest, vertices)] if rest else []))
-    verts = b",".join(b"[%.2f,%.2f,%.2f]" % ((i % 37) * 0.05 - 1, (i % 41) * 0.05 - 1, (i % 7) * 0.1 - 0.3)
-                      for i in range(vertices))
-    return (b'{"width":%d,"height":%d,"objects":[{"shape":"mesh","vertices":[' % (width, width) + verts
-            + b'],"faces":[' + rows + b"]}]}")
-
 
 def padded_scene(scene: bytes = b'{"width": 8, "height": 8, "objects": [{"shape": "box"}]}') -> bytes:
     """A small scene padded with whitespace past INLINE_BYTES: a large body that validates at once."""

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import pytest
 
+from support.hostile_inputs import enormous, huge_sphere, identical
 from support.hostile_server import _children, hostile_server, measure, post, request
 from support.metrics_text import metric
 from support.serving import wait_for
@@ -70,12 +71,6 @@ def _metrics(srv) -> str:
 
 
 # ---------------------------------------------------------------------------- caches
-def huge_sphere(rings: int) -> str:
-    """A 120-byte request for a flat sphere of 2 × 4096 × rings triangles."""
-    return json.dumps({"width": 64, "height": 64, "shading": "flat",
-                       "objects": [{"shape": "sphere", "segments": 4096, "rings": rings}]})
-
-
 def test_six_distinct_huge_tessellations_stay_within_the_geometry_budget():
     with hostile_server() as srv:
         budget = metric(_metrics(srv), "shaded_cache_budget_bytes", cache="geometry")
@@ -106,15 +101,6 @@ def test_six_distinct_huge_tessellations_stay_within_the_geometry_budget():
 
 
 # ---------------------------------------------------------------------------- cost admission
-def enormous() -> str:
-    objs = [{"shape": "sphere", "segments": 128, "rings": 61, "radius": 0.3,
-             "transform": {"translate": [(i % 16) * 0.5 - 4, ((i // 16) % 16) * 0.5 - 4, -(i % 5) * 0.3]}}
-            for i in range(255)]
-    return json.dumps({"lights": [{"type": "point", "position": [(k % 4) * 3 - 4.5, 6, (k // 4) * 3 - 4.5],
-                                   "cast_shadows": True} for k in range(16)],
-                       "objects": objs, "shadows": {"filter": "pcf", "pcf_radius": 16}, "output": {"samples": 8}})
-
-
 def test_the_enormous_scene_is_refused_fast_naming_its_largest_term():
     with hostile_server() as srv:
         body = enormous()
@@ -208,11 +194,6 @@ def _ok(url: str) -> bool:
 
 
 # ---------------------------------------------------------------------------- the reference's deadline
-def identical(n: int) -> str:
-    return json.dumps({"width": 64, "height": 64, "objects": [
-        {"shape": "mesh", "vertices": [[-1, -1, 0], [1, -1, 0], [0, 1, 0]], "faces": [[0, 1, 2]] * n}]})
-
-
 def test_compare_refuses_overlapping_triangles_in_seconds():
     with hostile_server() as srv:
         body = identical(300_000)

@@ -18,6 +18,7 @@ import subprocess
 import sys
 import time
 from dataclasses import dataclass
+from typing import Callable
 from pathlib import Path
 
 import httpx
@@ -26,6 +27,7 @@ import pytest
 from PIL import Image
 
 from support import dockerfile
+from support.hostile_inputs import pod_attacks
 from conftest import render_array
 from support.serving import free_port
 
@@ -36,6 +38,7 @@ SCRIPT = ROOT / "scripts" / "container.sh"
 IMAGE = "localhost/shaded:latest"
 RESULTS = ROOT / "docs" / "results" / "container.json"
 POD_RESULTS = ROOT / "docs" / "results" / "pod-memory.json"
+POD_HOSTILE = ROOT / "docs" / "results" / "pod-hostile.json"
 ENV = dockerfile.image_env()
 CACHE_DIR = ENV["MESA_SHADER_CACHE_DIR"]
 # A scene with a shadow-casting light, a texture and odd sizes, so that a wrong driver, a missing
@@ -301,12 +304,74 @@ def _heavy_mesh(faces: int = 2_000_000) -> bytes:
             + ',"faces":[' + rows + ']}]}').encode()
 
 
-@pytest.mark.container
-def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(built):
-    """The image run with the manifest's memory limit and settings, sent heavy legal requests six at a
-    time: no OOM kill, no dropped connection, every answer 200, 413, 422 or 503, ready afterwards."""
-    import concurrent.futures
+@dataclass
+class Pod:
+    """The image run as deploy/kubernetes.yaml runs it: its memory limit, environment and hardening."""
+    running: Running
+    limit: str
+    procs: dict[int, str]      # host pid -> what the process is
+    workers: list[str]         # the render workers' `podman top` lines: a replaced worker changes them
 
+    def peaks_while(self, work: Callable[[], list[int]]) -> tuple[list[int], dict[int, int], int]:
+        """Run `work` (its statuses), sampling each process's and the container's resident memory
+        every 0.25 s: (statuses, peak RSS by host pid, peak of the cgroup's memory.current)."""
+        import threading
+
+        peaks = {pid: 0 for pid in self.procs}
+        group = [0]
+        cgroup = _cgroup_memory(self.running.name)
+        sampling = [True]
+
+        def sample() -> None:
+            while sampling[0]:
+                for pid in peaks:
+                    try:
+                        for row in Path(f"/proc/{pid}/status").read_text().splitlines():
+                            if row.startswith("VmRSS:"):
+                                peaks[pid] = max(peaks[pid], int(row.split()[1]) * 1024)
+                    except OSError:      # a process that ended: its peak so far stands
+                        pass
+                if cgroup is not None:
+                    group[0] = max(group[0], int(cgroup.read_text()))
+                time.sleep(0.25)
+
+        sampler = threading.Thread(target=sample)
+        sampler.start()
+        try:
+            statuses = work()
+        finally:
+            sampling[0] = False
+            sampler.join()
+        return statuses, peaks, group[0]
+
+    def assert_whole(self) -> None:
+        """No OOM kill, no worker replaced, ready."""
+        state = json.loads(podman("inspect", self.running.name).stdout)[0]["State"]
+        assert state["Running"] and not state["OOMKilled"], state
+        after = sorted(line for line in podman("top", self.running.name, "pid", "args").stdout.splitlines()
+                       if "multiprocessing.spawn" in line)
+        assert after == self.workers, "a worker was replaced (killed) during the run"
+        assert httpx.get(f"{self.running.url}/readyz", timeout=12).status_code == 200
+
+
+def _gib(limit: str) -> int:
+    """Bytes of a manifest's `NGi`."""
+    return int(limit[:-2]) << 30
+
+
+def _cgroup_memory(name: str) -> Path | None:
+    """The file that holds the container's memory in use, from the host (rootful podman): cgroup v2's
+    memory.current, or v1's memory.usage_in_bytes; None when neither is there."""
+    path = podman("inspect", "--format", "{{.State.CgroupPath}}", name).stdout.strip().lstrip("/")
+    for f in (Path("/sys/fs/cgroup") / path / "memory.current",
+              Path("/sys/fs/cgroup/memory") / path / "memory.usage_in_bytes"):
+        if path and f.is_file():
+            return f
+    return None
+
+
+@pytest.fixture(scope="module")
+def pod(built):
     limit, env = _manifest_limits()
     assert limit.endswith("Gi")
     name = f"shaded-pod-{os.getpid()}"
@@ -322,19 +387,6 @@ def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(built):
         c = _wait_ready(Running(name, f"http://127.0.0.1:{port}", 0), time.monotonic())
         workers = sorted(line for line in podman("top", name, "pid", "args").stdout.splitlines()
                          if "multiprocessing.spawn" in line)
-        mesh = _heavy_mesh()
-        big = {fmt: json.dumps({"width": 4096, "height": 4096, "output": {"format": fmt, "samples": 4},
-                                "objects": [{"shape": "sphere"}]}).encode() for fmt in ("png", "jpeg", "webp")}
-        bodies = [mesh] * 6 + list(big.values()) * 2
-
-        def send(body: bytes) -> int:
-            r = httpx.post(f"{c.url}/render", content=body, headers={"content-type": "application/json"},
-                           timeout=180)
-            if r.status_code != 200:
-                print(r.status_code, r.text[:200])
-            return r.status_code
-
-        # Each process's resident memory over the run, from the host (rootful podman: host pids).
         procs = {}
         for line in podman("top", name, "hpid", "args").stdout.splitlines()[1:]:
             hpid, args_ = line.split(None, 1)
@@ -342,47 +394,77 @@ def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(built):
                     "forkserver or pool process" if "multiprocessing" in args_ else
                     "supervisor" if "serve" in args_ or "uvicorn" in args_ else "other")
             procs[int(hpid)] = kind
-        peaks = {pid: 0 for pid in procs}
-        sampling = [True]
-
-        def sample() -> None:
-            while sampling[0]:
-                for pid in peaks:
-                    try:
-                        for row in Path(f"/proc/{pid}/status").read_text().splitlines():
-                            if row.startswith("VmRSS:"):
-                                peaks[pid] = max(peaks[pid], int(row.split()[1]) * 1024)
-                    except OSError:
-                        pass
-                time.sleep(0.25)
-
-        import threading
-        sampler = threading.Thread(target=sample)
-        sampler.start()
-        try:
-            with concurrent.futures.ThreadPoolExecutor(len(bodies)) as pool:
-                statuses = list(pool.map(send, bodies))    # a dropped connection raises here
-        finally:
-            sampling[0] = False
-            sampler.join()
-        assert set(statuses) <= {200, 413, 422, 503}, statuses
-        assert statuses.count(200) >= 2, statuses
-        state = json.loads(podman("inspect", name).stdout)[0]["State"]
-        assert state["Running"] and not state["OOMKilled"], state
-        after = sorted(line for line in podman("top", name, "pid", "args").stdout.splitlines()
-                       if "multiprocessing.spawn" in line)
-        assert after == workers, "a worker was replaced (killed) during the run"
-        assert httpx.get(f"{c.url}/readyz", timeout=12).status_code == 200
-        print(f"\npod as deployed ({limit}): statuses {statuses}")
-        report = {"limit": limit, "requests": ["16 MB inline mesh of 2 M faces"] * 6 +
-                  ["4096² with 4× multisampling, " + f for f in big] * 2, "statuses": statuses,
-                  "peak_rss_mb": sorted(({"process": procs[p], "mb": round(v / 2**20)} for p, v in peaks.items()),
-                                        key=lambda r: -r["mb"]),
-                  "sum_of_peaks_mb": round(sum(peaks.values()) / 2**20)}
-        POD_RESULTS.write_text(json.dumps(report, indent=1) + "\n")
-        print(json.dumps(report["peak_rss_mb"]), report["sum_of_peaks_mb"], "MiB")
+        yield Pod(c, limit, procs, workers)
     finally:
         podman("rm", "--force", "--time", "5", name, check=False)
+
+
+def _send_at_once(url: str, bodies: list[bytes]) -> list[int]:
+    """POST every body at once, each on its own connection: their statuses (a dropped connection raises)."""
+    import concurrent.futures
+
+    def send(body: bytes) -> int:
+        r = httpx.post(url, content=body, headers={"content-type": "application/json"}, timeout=180)
+        if r.status_code not in (200, 304):
+            print(r.status_code, r.text[:200])
+        return r.status_code
+
+    with concurrent.futures.ThreadPoolExecutor(len(bodies)) as pool:
+        return list(pool.map(send, bodies))
+
+
+@pytest.mark.container
+def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(pod):
+    """The image run with the manifest's memory limit and settings, sent heavy legal requests six at a
+    time: no OOM kill, no dropped connection, every answer 200, 413, 422 or 503, ready afterwards."""
+    mesh = _heavy_mesh()
+    big = {fmt: json.dumps({"width": 4096, "height": 4096, "output": {"format": fmt, "samples": 4},
+                            "objects": [{"shape": "sphere"}]}).encode() for fmt in ("png", "jpeg", "webp")}
+    bodies = [mesh] * 6 + list(big.values()) * 2
+    statuses, peaks, group = pod.peaks_while(lambda: _send_at_once(f"{pod.running.url}/render", bodies))
+    assert set(statuses) <= {200, 413, 422, 503}, statuses
+    assert statuses.count(200) >= 2, statuses
+    assert 0 < group < _gib(pod.limit), group      # the cgroup's own count, under its limit
+    pod.assert_whole()
+    print(f"\npod as deployed ({pod.limit}): statuses {statuses}")
+    report = {"limit": pod.limit, "requests": ["16 MB inline mesh of 2 M faces"] * 6 +
+              ["4096² with 4× multisampling, " + f for f in big] * 2, "statuses": statuses,
+              "peak_rss_mb": sorted(({"process": pod.procs[p], "mb": round(v / 2**20)} for p, v in peaks.items()),
+                                    key=lambda r: -r["mb"]),
+              "sum_of_peaks_mb": round(sum(peaks.values()) / 2**20),
+              "cgroup_peak_mb": round(group / 2**20)}
+    POD_RESULTS.write_text(json.dumps(report, indent=1) + "\n")
+    print(json.dumps(report["peak_rss_mb"]), report["sum_of_peaks_mb"], "MiB")
+
+
+def _summary(statuses: list[int]) -> str:
+    """`422 ×6` or `200 ×2, 503 ×4`, as the hostile tables write a group of answers."""
+    return ", ".join(f"{s} ×{statuses.count(s)}" for s in sorted(set(statuses)))
+
+
+@pytest.mark.container
+def test_the_hostile_bodies_six_at_once_in_the_pod(pod):
+    """Each request-body attack of the hostile tables, six copies at once against the pod as deployed:
+    each answer is what one copy alone gets or a 503 with Retry-After, at least one copy gets it,
+    nothing is killed, and the pod is ready after each. The table (docs/results/pod-hostile.json)
+    is the hostile tables' "six at once in the pod" column."""
+    rows, failures = [], []
+    for attack in pod_attacks():
+        body = attack.body()
+        t0 = time.monotonic()
+        statuses, _, group = pod.peaks_while(lambda: _send_at_once(pod.running.url + attack.path, [body] * 6))
+        seconds = time.monotonic() - t0
+        del body
+        rows.append({"attack": attack.name, "six_at_once": _summary(statuses), "seconds": round(seconds, 2),
+                     "pod_peak_mb": round(group / 2**20)})
+        print(rows[-1])
+        if not set(statuses) <= {attack.status, 503} or attack.status not in statuses:
+            failures.append(rows[-1])
+        pod.assert_whole()
+    POD_HOSTILE.write_text(json.dumps({"pod": f"deploy/kubernetes.yaml's limit ({pod.limit}), environment and "
+                                              "hardening; six copies of each body sent at once", "results": rows},
+                                      indent=1) + "\n")
+    assert not failures, failures
 
 
 @pytest.mark.container

@@ -481,9 +481,21 @@ def hostile(family: str | None = None) -> str:
     if not isinstance(data, list) or not all(isinstance(r, dict) for r in data):
         raise PluginError(f"hostile: {path.name} holds no list of result rows")
     keys = list(dict.fromkeys(k for r in data for k in r))
-    body = _table(keys, [[_num(r[k]) if isinstance(r.get(k), (int, float)) else str(r.get(k, ""))
-                          for k in keys] for r in data])
-    return "\n\n".join(intro + [body])
+    rows = [[_num(r[k]) if isinstance(r.get(k), (int, float)) else str(r.get(k, "")) for k in keys] for r in data]
+    pod = DOCS / "results" / "pod-hostile.json"
+    if pod.is_file() and "attack" in keys:
+        # The container test's column (tests/test_ops_container.py): six copies of the row's body at
+        # once against the pod as deployed. A connection attack, or a row measured under other
+        # settings, is no body to send six of: "—".
+        six = {r["attack"]: r["six_at_once"] for r in json.loads(pod.read_text(encoding="utf-8"))["results"]}
+        keys.append("six at once in the pod")
+        for r, cells in zip(data, rows):
+            cells.append(six.get(str(r.get("attack")), "—"))
+        intro.append("*six at once in the pod: six copies of the row's body sent at once to the image run as "
+                     "deploy/kubernetes.yaml runs it (its memory limit, environment and hardening), from "
+                     "`docs/results/pod-hostile.json`; — where the row is no single body under the default "
+                     "settings*")
+    return "\n\n".join(intro + [_table(keys, rows)])
 
 
 def modules(_arg: str | None = None) -> str:

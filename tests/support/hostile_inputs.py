@@ -367,3 +367,70 @@ def scene_attacks() -> list[Attack]:
                max_seconds=20.0, max_growth_mb=400.0),
     ]
     return refused + legal
+
+
+# --- the heavy bodies of the HTTP and run-time families (tests/test_hostile_http.py, test_hostile_runtime.py)
+
+def _rows(n: int, vertices: int) -> bytes:
+    return b",".join(b"[%d,%d,%d]" % (i % vertices, (i + 1) % vertices, (i + 2) % vertices) for i in range(n))
+
+
+def mesh_body(faces: int, vertices: int = 997, width: int = 16) -> bytes:
+    """An inline mesh of `faces` triangles over `vertices` vertices (rows built by repeating one period)."""
+    reps, rest = divmod(faces, vertices)
+    rows = b",".join([_rows(vertices, vertices)] * reps + ([_rows(rest, vertices)] if rest else []))
+    verts = b",".join(b"[%.2f,%.2f,%.2f]" % ((i % 37) * 0.05 - 1, (i % 41) * 0.05 - 1, (i % 7) * 0.1 - 0.3)
+                      for i in range(vertices))
+    return (b'{"width":%d,"height":%d,"objects":[{"shape":"mesh","vertices":[' % (width, width) + verts
+            + b'],"faces":[' + rows + b"]}]}")
+
+
+def huge_sphere(rings: int) -> str:
+    """A 120-byte request for a flat sphere of 2 × 4096 × rings triangles."""
+    return json.dumps({"width": 64, "height": 64, "shading": "flat",
+                       "objects": [{"shape": "sphere", "segments": 4096, "rings": rings}]})
+
+
+def enormous() -> str:
+    objs = [{"shape": "sphere", "segments": 128, "rings": 61, "radius": 0.3,
+             "transform": {"translate": [(i % 16) * 0.5 - 4, ((i // 16) % 16) * 0.5 - 4, -(i % 5) * 0.3]}}
+            for i in range(255)]
+    return json.dumps({"lights": [{"type": "point", "position": [(k % 4) * 3 - 4.5, 6, (k // 4) * 3 - 4.5],
+                                   "cast_shadows": True} for k in range(16)],
+                       "objects": objs, "shadows": {"filter": "pcf", "pcf_radius": 16}, "output": {"samples": 8}})
+
+
+def identical(n: int) -> str:
+    return json.dumps({"width": 64, "height": 64, "objects": [
+        {"shape": "mesh", "vertices": [[-1, -1, 0], [1, -1, 0], [0, 1, 0]], "faces": [[0, 1, 2]] * n}]})
+
+
+@dataclasses.dataclass(frozen=True)
+class PodAttack:
+    """A request-body attack of the hostile tables, as the pod test sends it six at once."""
+
+    name: str                     # the row's name in its family's table
+    path: str
+    body: Callable[[], bytes]
+    status: int                   # what one copy alone is answered
+
+
+def pod_attacks() -> list[PodAttack]:
+    """Every attack of the three hostile tables that is one request body under the default settings
+    (the connection attacks, and rows measured under other settings, are not)."""
+    http = [
+        PodAttack("2 M-face inline mesh (27 MB), validated and rendered", "/render", lambda: mesh_body(2_000_000), 200),
+        PodAttack("inline mesh just under 1 MiB (validated in a thread)", "/render", lambda: mesh_body(60_000), 200),
+        PodAttack("63 MB mesh over the face limit (4.6 M faces)", "/render", lambda: mesh_body(4_600_000), 422),
+        PodAttack("63 MB list of 31 M numbers", "/render", lambda: b'{"objects": [' + b"1," * 31_000_000 + b"1]}", 422),
+        PodAttack("20 MB unknown shape tag", "/render", lambda: _json({"objects": [{"shape": "x" * 20_000_000}]}), 422),
+    ]
+    scene = [PodAttack(a.name, "/render", a.body, a.status) for a in scene_attacks() if a.env is None]
+    runtime = [
+        PodAttack("flat sphere 4096 × 300 (2.46 M triangles), distinct #1", "/render",
+                  lambda: huge_sphere(300).encode(), 200),
+        PodAttack("16 PCF point lights × 255 fine spheres × 8 samples", "/render", lambda: enormous().encode(), 422),
+        PodAttack("/render/compare 64×64 of 300 k identical triangles", "/render/compare",
+                  lambda: identical(300_000).encode(), 422),
+    ]
+    return http + scene + runtime
