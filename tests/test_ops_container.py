@@ -450,11 +450,12 @@ def test_the_hostile_bodies_six_at_once_in_the_pod(pod):
     is the hostile tables' "six at once in the pod" column."""
     rows, failures = [], []
     for attack in pod_attacks():
-        body = attack.body()
+        bodies = [attack.body()] * 6
         t0 = time.monotonic()
-        statuses, _, group = pod.peaks_while(lambda: _send_at_once(pod.running.url + attack.path, [body] * 6))
+        statuses, _, group = pod.peaks_while(
+            lambda sent=bodies, url=pod.running.url + attack.path: _send_at_once(url, sent))
         seconds = time.monotonic() - t0
-        del body
+        del bodies
         rows.append({"attack": attack.name, "six_at_once": _summary(statuses), "seconds": round(seconds, 2),
                      "pod_peak_mb": round(group / 2**20)})
         print(rows[-1])
