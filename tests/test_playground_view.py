@@ -143,3 +143,29 @@ def test_the_flat_gouraud_phong_preset_is_compared_with_both_references(server, 
     page.locator("#compare-panel").screenshot(path=str(ARTIFACTS / "compare-two-references.png"))
     assert problems == [], problems
     page.close()
+
+
+@pytest.mark.parametrize("viewport", [DESKTOP, {"width": 390, "height": 844}], ids=["desktop", "phone"])
+def test_the_flat_gouraud_phong_preset_explains_what_the_image_shows(server, browser, viewport):
+    """A click on each sphere of the lecture's preset: flat and Gouraud are explained on the polygons,
+    within one level of the GPU's pixel; Phong, on the exact sphere, within the tolerance the probe
+    states."""
+    page, problems = open_playground(browser, server, **viewport)
+    n = renders(page)
+    page.select_option("#preset", "flat-gouraud-phong")
+    wait_next_render(page, n)
+    scene = sent(page)
+    for k, fx in enumerate((0.5 - 2.3 / 7.1, 0.5, 0.5 + 2.3 / 7.1)):     # the spheres at x = -2.3, 0, 2.3
+        box = page.locator("#view").bounding_box()
+        page.mouse.click(box["x"] + fx * box["width"], box["y"] + 0.4 * box["height"])
+        page.wait_for_function("() => document.getElementById('explain-out').dataset.state === 'ok'"
+                               f" && document.querySelector('#explain-out .explain-col h3') !== null", timeout=60000)
+        col = page.locator("#explain-out .explain-col").first
+        expect(col).to_contain_text(f"Object {k + 1} (sphere")
+        value = [int(v) for v in col.locator('[data-q="value"]').first.inner_text().split(",")]
+        gpu = [int(v) for v in col.locator('[data-q="gpu"]').first.inner_text().split(",")]
+        mode = scene["objects"][k].get("shading")
+        bound = 1 if mode in ("flat", "gouraud") else 8
+        assert max(abs(a - b) for a, b in zip(value, gpu)) <= bound, (mode, value, gpu)
+    assert problems == [], problems
+    page.close()
