@@ -416,7 +416,9 @@ def _send_at_once(url: str, bodies: list[bytes]) -> list[int]:
 @pytest.mark.container
 def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(pod):
     """The image run with the manifest's memory limit and settings, sent heavy legal requests six at a
-    time: no OOM kill, no dropped connection, every answer 200, 413, 422 or 503, ready afterwards."""
+    time (2 M-face meshes, 4096² frames with 4× multisampling in every format, then animations at the
+    pixel limit in every format): no OOM kill, no dropped connection, every answer 200, 413, 422 or
+    503, ready afterwards."""
     mesh = _heavy_mesh()
     big = {fmt: json.dumps({"width": 4096, "height": 4096, "output": {"format": fmt, "samples": 4},
                             "objects": [{"shape": "sphere"}]}).encode() for fmt in ("png", "jpeg", "webp")}
@@ -426,13 +428,24 @@ def test_the_pod_as_deployed_admits_memory_instead_of_losing_requests(pod):
     assert statuses.count(200) >= 2, statuses
     assert 0 < group < _gib(pod.limit), group      # the cgroup's own count, under its limit
     pod.assert_whole()
+    # Animations at the pixel limit (64 frames of 512², 16 M pixels), each format twice, at once.
+    movies = [json.dumps({"scene": {"width": 512, "height": 512, "objects": [{"shape": "torus"}],
+                                    "lights": [{"type": "point", "position": [2, 3, 4]}]},
+                          "frames": 64, "format": fmt, "turntable": {"degrees": 180}}).encode()
+              for fmt in ("webp", "apng", "gif")] * 2
+    played, _, played_peak = pod.peaks_while(lambda: _send_at_once(f"{pod.running.url}/render/animation", movies))
+    assert set(played) <= {200, 413, 422, 503} and 200 in played, played
+    assert 0 < played_peak < _gib(pod.limit), played_peak
+    pod.assert_whole()
     print(f"\npod as deployed ({pod.limit}): statuses {statuses}")
     report = {"limit": pod.limit, "requests": ["16 MB inline mesh of 2 M faces"] * 6 +
               ["4096² with 4× multisampling, " + f for f in big] * 2, "statuses": statuses,
               "peak_rss_mb": sorted(({"process": pod.procs[p], "mb": round(v / 2**20)} for p, v in peaks.items()),
                                     key=lambda r: -r["mb"]),
               "sum_of_peaks_mb": round(sum(peaks.values()) / 2**20),
-              "cgroup_peak_mb": round(group / 2**20)}
+              "cgroup_peak_mb": round(group / 2**20),
+              "animations": ["64 frames of 512², " + f for f in ("webp", "apng", "gif")] * 2,
+              "animation_statuses": played, "animations_cgroup_peak_mb": round(played_peak / 2**20)}
     POD_RESULTS.write_text(json.dumps(report, indent=1) + "\n")
     print(json.dumps(report["peak_rss_mb"]), report["sum_of_peaks_mb"], "MiB")
 

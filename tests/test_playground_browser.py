@@ -102,16 +102,20 @@ def test_playground_in_chromium(server, browser):
     expect(page.locator("#compare")).to_have_attribute("data-state", "ok", timeout=120000)
     for role in ("render", "reference", "difference"):
         page.wait_for_function(f"() => document.querySelector('#compare figure[data-role={role}] img')?.naturalWidth > 0")
-    sizes = page.evaluate("[...document.querySelectorAll('#compare img')].map((i) => [i.naturalWidth, i.naturalHeight])")
+    sizes = page.evaluate("[...document.querySelectorAll('#compare .compare-strip:not(#compare-same) img')]"
+                          ".map((i) => [i.naturalWidth, i.naturalHeight])")
     assert sizes[0] == sizes[1] == [600, 220] and sizes[2][0] >= 600 and sizes[2][1] > 220  # the heatmap's own key
+    # The scene has curved primitives: the reference on their own polygons too, with its difference.
+    expect(page.locator("#compare-same img")).to_have_count(2)
+    expect(page.locator("#compare-polygons tbody tr")).to_have_count(2)
     times = re.findall(r"([\d.]+) ms", page.inner_text("#compare .compare-times"))
     assert len(times) == 2 and all(float(t) > 0 for t in times)
-    rows = page.locator("#compare table.metrics tbody tr")
+    rows = page.locator("#compare-exact tbody tr")
     expect(rows).to_have_count(2)
     for i, name in enumerate(("all", "interior")):
         cells = rows.nth(i).locator("th, td").all_inner_texts()
         assert cells[0] == name and float(cells[1]) >= 0 and cells[4].endswith("%"), cells
-    expect(page.locator("#compare .heat-legend .heat-ticks span")).to_have_count(6)
+    expect(page.locator("#compare .compare-strip:not(#compare-same) .heat-legend .heat-ticks span")).to_have_count(6)
     assert "use_specular" in page.inner_text("#compare-status")
 
     ARTIFACTS.mkdir(exist_ok=True)

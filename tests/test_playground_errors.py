@@ -97,7 +97,7 @@ def test_compare_past_the_reference_limit_says_so_in_its_panel_and_shrinks_to_fi
     assert int(page.input_value("#c-width")) == fit_w and int(page.input_value("#c-height")) == fit_h
     wait_next_render(page, n)
     assert fit_w * fit_h * 4 <= MAX_RAYS and abs(fit_w / fit_h - w / h) < 0.03     # still life: 4 samples, 4 rays
-    expect(page.locator("#compare img")).to_have_count(3)
+    expect(page.locator("#compare .compare-strip:not(#compare-same) img")).to_have_count(3)
     page.screenshot(path=str(ARTIFACTS / "compare-shrunk.png"))
     assert problems == [], problems
     page.close()

@@ -203,6 +203,10 @@ def test_a_wide_spot_cutoff_changes_the_default_view(server, browser):
         page.fill("#c-lights-0-cutoff", str(cutoff))
         wait_next_render(page, n)
         images[cutoff] = image_pixels(page)
+        # The cone's outline is drawn at every cutoff (it once vanished from 60° on), and never filled.
+        cone = page.locator('#overlay g[data-light="0"] polygon.cone')
+        expect(cone).to_have_count(1)
+        assert cone.evaluate("(p) => getComputedStyle(p).fill") == "none"
     # Each wider cone lights more of the floor in view.
     assert darker(images[45], images[30]) > 3000 and darker(images[60], images[45]) > 800, \
         (darker(images[45], images[30]), darker(images[60], images[45]))
@@ -405,7 +409,7 @@ def test_a_desktop_gives_the_image_the_space_and_keeps_the_controls(server, brow
     expect(page.locator("#strip img")).to_have_count(3, timeout=60000)
     page.click("#compare-run")
     expect(page.locator("#compare")).to_have_attribute("data-state", "ok", timeout=120000)
-    page.locator("#compare table.metrics").scroll_into_view_if_needed()
+    page.locator("#compare-exact").scroll_into_view_if_needed()
     assert page.evaluate("scrollY") > 300
     controls = box_of(page, "#controls")
     assert controls["y"] <= 1 and controls["y"] + controls["height"] >= DESKTOP["height"] - 2, controls

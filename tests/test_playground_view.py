@@ -164,6 +164,7 @@ def test_the_flat_gouraud_phong_preset_explains_what_the_image_shows(server, bro
         expect(col).to_contain_text(f"Object {k + 1} (sphere")
         value = [int(v) for v in col.locator('[data-q="value"]').first.inner_text().split(",")]
         gpu = [int(v) for v in col.locator('[data-q="gpu"]').first.inner_text().split(",")]
+        expect(col).to_contain_text("= ambient ⊙ C =")         # the sidebar's scalar k_a to the equation's triple
         mode = scene["objects"][k].get("shading")
         bound = 1 if mode in ("flat", "gouraud") else 8
         assert max(abs(a - b) for a, b in zip(value, gpu)) <= bound, (mode, value, gpu)

@@ -161,8 +161,16 @@ class TriangleMesh:
         w1 = np.einsum("ij,ij->i", w, e1)
         w2 = np.einsum("ij,ij->i", w, e2)
         den = d11 * d22 - d12 * d12
-        b1 = (d22 * w1 - d12 * w2) / den
-        b2 = (d11 * w2 - d12 * w1) / den
+        # A sliver the ray still meets (a torus of radius 1e15 and tube 0.25, tessellated: its edges'
+        # squared lengths cancel in `den`) has no usable weights: its centroid's, finite, stand in.
+        ok = np.isfinite(den) & (np.abs(den) > 0)
+        safe = np.where(ok, den, 1.0)
+        with np.errstate(over="ignore", invalid="ignore"):
+            b1 = (d22 * w1 - d12 * w2) / safe
+            b2 = (d11 * w2 - d12 * w1) / safe
+        ok &= np.isfinite(b1) & np.isfinite(b2)
+        b1 = np.where(ok, b1, 1.0 / 3.0)
+        b2 = np.where(ok, b2, 1.0 / 3.0)
         return np.stack([1.0 - b1 - b2, b1, b2], -1)
 
     def intersect(self, o, d, t_min, t_max):
