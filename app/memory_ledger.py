@@ -27,8 +27,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import ctypes
-import ctypes.util
 import fcntl
 import mmap
 import os
@@ -43,6 +41,7 @@ from fastapi import HTTPException
 from fastapi.exceptions import RequestValidationError
 
 from . import metrics
+from .workers import trim_heap
 
 ENV = "SHADED_MEMORY_LEDGER"
 SLOTS = 256
@@ -105,7 +104,6 @@ def _alive(pid: int) -> bool:
 
 # A reservation at least this large hands the freed heap back to the system when it ends.
 TRIM_AFTER_BYTES = 64 << 20
-_libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
 
 
 class MemoryRefused(RuntimeError):
@@ -200,7 +198,7 @@ class Ledger:
                 # A large request's buffers, freed, stay in the allocator's arenas (glibc keeps free
                 # pages of a thread's arena and raises its mmap threshold after a large free): hand
                 # them back, so that the worker's memory is what it holds (bench/soak measures it).
-                await asyncio.to_thread(_libc.malloc_trim, 0)
+                await asyncio.to_thread(trim_heap)
 
     def close(self) -> None:
         with contextlib.suppress(Exception):

@@ -46,6 +46,11 @@ MAX_JOBS_PER_WORKER = 1000
 _context = multiprocessing.get_context("forkserver")
 _context.set_forkserver_preload(["app.validation", "app.encoder", "trimesh"])
 _libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+
+
+def trim_heap() -> None:
+    """Hand the allocator's freed heap back to the system (glibc's malloc_trim)."""
+    _libc.malloc_trim(0)
 _OK, _FAILED = b"+", b"!"
 _STAY, _RETIRE = b"-", b"R"
 
@@ -87,7 +92,7 @@ def _worker_main(conn, job_path: str, limits: Limits) -> None:
             reply, status = traceback.format_exc().encode(), _FAILED
         del payload
         gc.collect()
-        _libc.malloc_trim(0)          # hand freed heap back to the system before measuring
+        trim_heap()                   # hand freed heap back to the system before measuring
         retire = done == MAX_JOBS_PER_WORKER or _rss_bytes() - start > RECYCLE_GROWTH
         conn.send_bytes(reply + status + (_RETIRE if retire else _STAY))
         if retire:

@@ -9,16 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .scene import DirectionalLight, Scene
+from .scene import Scene
+from .shadows.participants import light_side
 from .shadows.planar import planar_receiver
 from .vectors import unit
-
-
-def _above(light, point: np.ndarray, normal: np.ndarray) -> bool:
-    """Whether `light` is strictly on the lit side of the plane (point, unit normal)."""
-    if isinstance(light, DirectionalLight):
-        return float(-unit(light.direction) @ normal) > 0
-    return float((np.asarray(light.position, dtype=np.float64) - point) @ normal) > 0
 
 
 def scene_warnings(scene: Scene) -> list[str]:
@@ -44,7 +38,7 @@ def scene_warnings(scene: Scene) -> list[str]:
         if not any(o.receive_shadows and planar_receiver(o, sh.plane) for o in scene.drawables):
             out.append(f"shadows.plane: no object that receives shadows lies in the receiver plane ({where}), "
                        "so no planar shadow is drawn")
-        elif not any(_above(scene.lights[i], point, normal) for i in casting):
+        elif not any(light_side(scene.lights[i], point, normal) > 0 for i in casting):
             out.append(f"shadows.plane: every casting light is at or below the receiver plane ({where}), "
                        "so none casts a planar shadow")
     return out

@@ -15,6 +15,20 @@ from support.playground_page import ARTIFACTS, browser, open_playground, server 
 pytestmark = [pytest.mark.gl, pytest.mark.browser]
 
 
+def keep_animation_answers(page) -> tuple[list, list]:
+    """(request bodies, (status, bytes) answers) of /render/animation, filled as they pass: each answer
+    goes on to the page as it came."""
+    bodies, answers = [], []
+
+    def keep(route):
+        bodies.append(json.loads(route.request.post_data))
+        response = route.fetch(timeout=120000)
+        answers.append((response.status, response.body()))
+        route.fulfill(response=response)
+    page.route("**/render/animation", keep)
+    return bodies, answers
+
+
 def test_play_shows_the_sweep_animated_and_offers_it_for_download(server, browser):
     page, problems = open_playground(browser, server)
     page.fill("#sweep-path", "objects.0.material.color")
@@ -24,13 +38,7 @@ def test_play_shows_the_sweep_animated_and_offers_it_for_download(server, browse
 
     page.fill("#sweep-path", "objects.0.material.shininess")
     page.fill("#sweep-values", "2, 32, 512")
-    answers = []
-
-    def keep(route):                      # the answer passes through as it came; its bytes are kept
-        response = route.fetch(timeout=120000)
-        answers.append((response.status, response.body()))
-        route.fulfill(response=response)
-    page.route("**/render/animation", keep)
+    _, answers = keep_animation_answers(page)
     page.click("#sweep-play")
     expect(page.locator("#animation-view")).to_have_attribute("data-state", "ok", timeout=120000)
     assert page.evaluate("document.getElementById('animation-view').naturalWidth") == 256
@@ -71,14 +79,7 @@ def test_play_takes_every_option_of_the_animation_and_a_failure_takes_the_old_on
     page.select_option("#animation-format", "gif")
     page.check("#animation-turntable")
     page.fill("#animation-degrees", "90")
-    bodies, answers = [], []
-
-    def keep(route):
-        bodies.append(json.loads(route.request.post_data))
-        response = route.fetch(timeout=120000)
-        answers.append((response.status, response.body()))
-        route.fulfill(response=response)
-    page.route("**/render/animation", keep)
+    bodies, answers = keep_animation_answers(page)
     page.click("#sweep-play")
     expect(page.locator("#animation-view")).to_have_attribute("data-state", "ok", timeout=120000)
     (body,) = bodies

@@ -36,22 +36,28 @@ class Shadows(StrictModel):
                     "else y = 0.")
 
 
+def world_plane(obj) -> Optional[tuple[np.ndarray, np.ndarray]]:
+    """(point (3,), unit normal (3,)) of a `plane` object's world plane, None where its transform
+    collapses it. A plane shape is the local y = 0 square: its plane passes through the transform's
+    translation, its normal is local +y under the inverse transpose (∝ the cross of the z and x columns)."""
+    m = obj.transform.to_matrix()
+    normal = np.cross(m[:3, 2], m[:3, 0])
+    length = float(np.linalg.norm(normal))
+    if not (length > 0 and np.all(np.isfinite(normal))):
+        return None
+    return m[:3, 3], normal / length
+
+
 def ground_plane(objects) -> Optional[ShadowPlane]:
-    """The lowest `plane` object among `objects` whose normal (local +y, transformed) lies within 60° of
-    +y, as a receiver plane; None when there is none. A plane shape is the local y = 0 square, so its
-    world plane passes through the transform's translation."""
+    """The lowest `plane` object among `objects` whose normal lies within 60° of +y, as a receiver
+    plane; None when there is none."""
     best = None
     for obj in objects:
-        if obj.shape != "plane":
+        plane = world_plane(obj) if obj.shape == "plane" else None
+        if plane is None or plane[1][1] < 0.5:
             continue
-        m = obj.transform.to_matrix()
-        normal = np.cross(m[:3, 2], m[:3, 0])       # local +y after the linear part, as inverse-transpose
-        length = float(np.linalg.norm(normal))
-        if not (length > 0 and np.all(np.isfinite(normal))) or normal[1] / length < 0.5:
-            continue
-        point = m[:3, 3]
-        if best is None or point[1] < best[0][1]:
-            best = (point, normal / length)
+        if best is None or plane[0][1] < best[0][1]:
+            best = plane
     if best is None:
         return None
     return ShadowPlane(point=tuple(float(x) for x in best[0]), normal=tuple(float(x) for x in best[1]))

@@ -17,7 +17,8 @@ import numpy as np
 
 from ..lights_block import grouped_lights
 from ..scene import DirectionalLight, Scene
-from ..vectors import cross3, unit
+from ..scene.shadows import world_plane
+from ..vectors import unit
 from .planar import planar_receiver
 
 
@@ -75,7 +76,7 @@ def _offset_kind(scene: Scene, technique: str, in_buffer: bool) -> Optional[str]
     return "normal" if in_buffer else None
 
 
-def _light_side(light, point: np.ndarray, normal: np.ndarray) -> float:
+def light_side(light, point: np.ndarray, normal: np.ndarray) -> float:
     """Signed measure of which side of the plane (point, normal) the light is on (0: in the plane)."""
     if isinstance(light, DirectionalLight):
         return float(-unit(light.direction) @ normal)
@@ -93,14 +94,11 @@ def plane_can_occlude(plane_obj, light, others: np.ndarray) -> bool:
     out of the buffer changes no pixel, since it would only ever write
     depths nothing behind it reads.
     """
-    m = plane_obj.transform.to_matrix()
-    normal = cross3(m[:3, 2], m[:3, 0])         # local +y after the linear part (local y = 0 plane)
-    length = float(np.linalg.norm(normal))
-    if not length > 0 or not np.all(np.isfinite(normal)):
+    plane = world_plane(plane_obj)
+    if plane is None:
         return True
-    normal /= length
-    point = m[:3, 3]
-    side = _light_side(light, point, normal)
+    point, normal = plane
+    side = light_side(light, point, normal)
     if side == 0.0:
         return False                               # edge-on: every ray meets the plane only at the light
     if not len(others):
