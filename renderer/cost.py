@@ -59,7 +59,7 @@ from .camera_setup import setup_camera
 from .features import derive_features
 from .geometry import box_corners, geometry_key, shape_bounds
 from .scene import DirectionalLight, PointLight, Scene
-from .scene.texture import binding_state
+from .scene.texture import texture_state
 from .scene.transform import world_matrices
 
 # Seconds per unit (see the module docstring for the machine and bench/cost_rates.py for how).
@@ -233,8 +233,7 @@ def estimate(scene: Scene) -> Cost:
                       f"{_n(sum(tris[v[0]] for v in variants.values()))} triangles in {len(variants)} distinct "
                       f"tessellations (objects[{i}]: {_n(tris[i])})", "fewer segments, rings or faces"))
     geometry_s = sum(GEOMETRY_S[objs[v[0]].shape] for v in variants.values())
-    states = len({(binding_state(o.texture), binding_state(o.bump)) for o in objs
-                  if o.texture is not None or o.bump is not None})
+    states = len({texture_state(o) for o in objs if o.texture_sources()})
     terms.append(Term("objects", len(objs) * OBJECT_S + geometry_s + states * TEXTURE_STATE_S, ("objects",),
                       f"{len(objs):,} object{'s' * (len(objs) > 1)} in {len(variants):,} distinct "
                       f"geometr{'ies' if len(variants) > 1 else 'y'}"
@@ -263,12 +262,14 @@ def estimate(scene: Scene) -> Cost:
     if samples > 1:
         terms.append(Term("samples", fragments * (samples - 1) * SAMPLE_S, ("output", "samples"),
                           f"{_n(fragments)} fragments × {samples - 1} extra samples", "fewer samples"))
-    reads = np.array([(o.texture is not None) + 4 * (o.bump is not None) for o in objs]) * shaded
+    # A height field reads four taps (its central differences), a colour texture, normal map or emission map one.
+    taps = [[4 if path == ("bump", "height") else 1 for path, _ in o.texture_sources()] for o in objs]
+    reads = np.array([sum(t) for t in taps]) * shaded
     if reads.sum():
         j = int(np.argmax(reads))
         terms.append(Term("texture reads", float(reads.sum()) * MAP_TAP_S,
-                          ("objects", j, objs[j].shape, "texture" if objs[j].texture is not None else "bump"),
-                          f"{_n(reads.sum())} texel reads (a bump map reads four)", "fewer textured pixels"))
+                          ("objects", j, objs[j].shape, objs[j].texture_sources()[0][0][0]),
+                          f"{_n(reads.sum())} texel reads (a bump height field reads four)", "fewer textured pixels"))
     terms += _shadow_terms(scene, boxes, tris, covered, shaded, eye)
     return Cost(tuple(terms))
 

@@ -35,7 +35,8 @@ class Features:
     texture: Optional[str] = None          # image | checker | stripes | fake_sphere | noise
     texture_mode: Optional[str] = None     # modulate | replace
     uv: bool = False                       # texture coordinates are read (texture, bump or uv layer)
-    bump: Optional[str] = None             # height source: image | checker | stripes | fake_sphere | noise
+    bump: Optional[str] = None             # normal (a normal map) or the height source: image | checker | …
+    emission_map: Optional[str] = None     # image | checker | stripes | fake_sphere | noise
     vertex_color: bool = False             # a mesh's per-vertex colour C is read (lit layers it colours)
     # Shadows (see renderer.shadows.participants): shadowed lights per type that this object receives
     # (0 when it does not receive), the technique and the map filter.
@@ -118,8 +119,15 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
         specular = direct and layer in ("combined", "specular") and obj.material.has_specular()
         bump = None
         if obj.bump is not None and (diffuse or specular or layer == "normal"):
-            src = obj.bump.height
-            bump = "image" if src.image is not None else src.procedural.kind
+            src = obj.bump.source
+            bump = "normal" if obj.bump.normal is not None else "image" if src.image is not None \
+                else src.procedural.kind
+        # The emission map shows where the emission does: the ambient term, of an object that is lit (a replaced
+        # one shows T alone) and that emits at all.
+        emission_map = None
+        src = obj.emission_map
+        if src is not None and layer in ("combined", "ambient") and not replace and max(obj.material.emission) > 0:
+            emission_map = "image" if src.image is not None else src.procedural.kind
         out.append(Features(
             shading=scene.shading_of(obj),
             lighting=scene.lighting,
@@ -133,7 +141,8 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
             encoding=scene.output.encoding,
             texture=texture,
             texture_mode=tex.mode if texture is not None else None,
-            uv=texture is not None or bump is not None or layer == "uv",
+            uv=texture is not None or bump is not None or emission_map is not None or layer == "uv",
+            emission_map=emission_map,
             bump=bump,
             vertex_color=(obj.shape == "mesh" and obj.arrays[4] is not None and not replace
                           and layer in ("combined", "ambient", "diffuse")),

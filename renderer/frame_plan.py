@@ -27,7 +27,7 @@ from .gpu.resources import PIECE_VERTICES, GpuGeometry, VertexArrays
 from .gpu.textures import ObjectTextures, TextureCache, object_textures
 from .lights_block import ambient_sum, pack_lights
 from .scene import Scene
-from .scene.texture import binding_state
+from .scene.texture import texture_state
 from .scene.transform import world_matrices
 from .shadows.participants import buffered_objects, shadowed_lights
 
@@ -46,8 +46,9 @@ def normal_matrices(models: np.ndarray) -> np.ndarray:
 def instanceable(features: Features) -> bool:
     """Whether objects of `features` can draw instanced: the per-instance attributes (10 locations:
     model, normal matrix, ambient, k_d, k_s with shininess) and the vertex attributes fit in the
-    16 vertex inputs GL guarantees. A flat bump-mapped program reads 7 locations of its own."""
-    return not (features.shading == "flat" and features.bump is not None)
+    16 vertex inputs GL guarantees. A flat bump-mapped program reads 7 locations of its own. An
+    emission-mapped program reads its emission as a uniform (the instanced ambient term holds it)."""
+    return not (features.shading == "flat" and features.bump is not None) and features.emission_map is None
 
 
 @dataclasses.dataclass
@@ -56,7 +57,7 @@ class Batch:
 
     index (n,): scene indices; models (n, 4, 4): camera-relative, float64; normals (n, 3, 3);
     corners (n, 8, 3): world bounds; ambient, kd, ks (n, 3) and shininess (n,): the material
-    terms, float64; cull_back (n,): closed and wholly beyond the near plane; mirrored (n,):
+    terms, float64 (ambient less the emission where an emission map scales it: emission (n, 3)); cull_back (n,): closed and wholly beyond the near plane; mirrored (n,):
     the transform reverses the winding of the outward faces.
     """
     features: Features
@@ -76,6 +77,7 @@ class Batch:
     ks: np.ndarray
     shininess: np.ndarray
     mirrored: np.ndarray
+    emission: Optional[np.ndarray] = None
     cull_back: Optional[np.ndarray] = None
 
     @property
@@ -168,8 +170,9 @@ def _group(scene: Scene, features: list[Features]) -> list[list[int]]:
     """
     groups: dict[tuple, list[int]] = {}
     for i, (obj, feat) in enumerate(zip(scene.drawables, features)):
-        textured = feat.texture is not None or feat.bump is not None or feat.layer == "uv"
-        state = (binding_state(obj.texture), binding_state(obj.bump)) if textured else None
+        textured = feat.texture is not None or feat.bump is not None or feat.emission_map is not None \
+            or feat.layer == "uv"
+        state = texture_state(obj) if textured else None
         groups.setdefault((geometry_key(obj), feat, state), []).append(i)
     return list(groups.values())
 
@@ -220,11 +223,11 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
         batches.append(Batch(
             feat, key, program, vao, geo, bound, geo.surface.closed, objs, index, models,
             normals_all[index], box_corners(geo.local_bounds, world),
-            ambient=np.minimum(emission + k_a * amb_sum, AMBIENT_MAX),
+            ambient=np.minimum((0.0 if feat.emission_map else emission) + k_a * amb_sum, AMBIENT_MAX),
             kd=np.minimum(np.array([m.k_d() for m in mats], dtype=np.float64).reshape(-1, 3), COEFFICIENT_MAX),
             ks=np.minimum(np.array([m.k_s() for m in mats], dtype=np.float64).reshape(-1, 3), COEFFICIENT_MAX),
             shininess=np.array([m.shininess for m in mats], dtype=np.float64),
-            mirrored=mirrored_all[index]))
+            mirrored=mirrored_all[index], emission=np.minimum(emission, AMBIENT_MAX)))
     drawn = np.concatenate([b.index for b in batches]) if batches else np.zeros(0, dtype=int)
     corners = np.concatenate([b.corners for b in batches]) if batches else np.zeros((0, 8, 3))
     camera = setup_camera(scene.camera, scene.width, scene.height, corners[np.argsort(drawn, kind="stable")])

@@ -46,7 +46,7 @@ def render_peak(scene) -> int:
     texels = 0
     seen = set()
     for obj in scene.drawables:
-        for src in (obj.texture, obj.bump.height if obj.bump is not None else None):
+        for _, src in obj.texture_sources():
             pixels = getattr(src, "pixels", None)
             if pixels is not None and id(pixels) not in seen:
                 seen.add(id(pixels))

@@ -16,6 +16,7 @@
 #include <image_pars>
 #include <procedural_pars>
 #include <texture_pars_fragment>
+#include <emission_map_pars_fragment>
 #include <bump_pars>
 #include <bump_pars_fragment>
 #include <gouraud_pars_fragment>

@@ -127,6 +127,10 @@ export const TEXTURE_MODE = [
 export const BUMP = [
   f("strength", "num", "Strength", { def: 1, min: -0.1, max: 0.1, step: 0.001 }),
 ];
+// A normal map's strength scales its s and t components (glTF's normalTexture.scale).
+export const NORMAL_MAP = [
+  f("strength", "num", "Strength (s, t scale)", { def: 1, min: 0, max: 4, step: 0.05 }),
+];
 
 // The technique decides which of the other shadow fields mean anything.
 const technique = (get) => get("shadows.technique") ?? "map";

@@ -296,7 +296,7 @@ export class Form {
         fileNote,
         this.group(fromFile ? "Material (the file's unless set)" : "Material", `${base}.material`, F.MATERIAL),
         this.texture(`${base}.texture`, o, "texture", "Texture", F.TEXTURE_MODE),
-        this.texture(`${base}.bump.height`, o, "bump", "Bump map", []),
+        this.texture(`${base}.bump.${o.bump && o.bump.normal ? "normal" : "height"}`, o, "bump", "Bump map", []),
         remove]);
     });
     const addShape = el("select", { id: "add-object-shape", "aria-label": "Shape of the new object" },
@@ -310,12 +310,14 @@ export class Form {
       el("p", { class: "err", "data-err-for": "objects", hidden: true })]);
   }
 
-  // A texture source (object texture, or a bump map's height) with its on/off switch.
+  // A texture source (object texture, or a bump map's height field or normal map) with its on/off switch.
   texture(path, obj, which, title, extra) {
     const s = this.getScene();
     const isBump = which === "bump";
     const holder = isBump ? obj.bump : obj.texture;
-    const src = isBump ? holder && holder.height : holder;
+    const normalMap = isBump && !!(holder && holder.normal);
+    const src = isBump ? holder && (holder.normal || holder.height) : holder;
+    const bumpPath = path.replace(/\.(height|normal)$/, "");
     const id = idOf(path);
     const on = el("input", { type: "checkbox", id: id + "-on", checked: !!holder });
     on.addEventListener("change", () => {
@@ -324,14 +326,39 @@ export class Form {
       else if (on.checked) obj.texture = fresh; else delete obj.texture;
       this.onStructure();
     });
-    const rows = [el("div", { class: "row", "data-path": isBump ? path.replace(/\.height$/, "") : path },
+    const rows = [el("div", { class: "row", "data-path": isBump ? bumpPath : path },
       el("span", { class: "check" }, on, el("label", { for: on.id }, `Use a ${title.toLowerCase()}`)),
-      el("p", { class: "err", "data-err-for": isBump ? path.replace(/\.height$/, "") : path, hidden: true }))];
+      el("p", { class: "err", "data-err-for": isBump ? bumpPath : path, hidden: true }))];
+    if (isBump && holder) {
+      // Blinn's height field or a tangent-space normal map. A normal map is an image: the height
+      // field stays until one is read, so no invalid scene is sent.
+      const pendingNormal = `${bumpPath}.normal`;
+      const kindSel = el("select", { id: idOf(bumpPath) + "-kind" },
+        el("option", { value: "height", selected: !normalMap && !this.pendingImage.has(pendingNormal) }, "height field (Blinn)"),
+        el("option", { value: "normal", selected: normalMap || this.pendingImage.has(pendingNormal) }, "normal map (tangent space)"));
+      kindSel.addEventListener("change", () => {
+        if (kindSel.value === "height") {
+          this.pendingImage.delete(pendingNormal);
+          if (normalMap) { obj.bump = { height: { procedural: { kind: "noise", scale: 24 } }, strength: 0.01 }; this.onStructure(); } else this.build();
+        } else { this.pendingImage.add(pendingNormal); this.build(); }
+      });
+      rows.push(el("div", { class: "row" }, el("label", { for: kindSel.id }, "Perturbation"), kindSel));
+      if (!normalMap && this.pendingImage.has(pendingNormal)) {
+        const up = el("input", { type: "file", id: idOf(pendingNormal) + "-image", accept: "image/png,image/jpeg,image/webp", "data-path": `${pendingNormal}.image` });
+        up.addEventListener("change", () => readDataUri(up.files[0], (uri) => {
+          obj.bump = { normal: { image: uri }, strength: 1 }; this.pendingImage.delete(pendingNormal); this.onStructure();
+        }));
+        rows.push(el("div", { class: "row", "data-path": `${pendingNormal}.image` }, el("label", { for: up.id }, "Normal map (PNG, JPEG, WebP)"), up),
+          el("p", { class: "note" }, "Choose a file: the height field stays until one is read."));
+        return section(title, path, rows);
+      }
+    }
     if (holder && src) {
       // Choosing "image" shows the upload first; the scene keeps its procedural texture until a
       // file is read, so no invalid scene (neither image nor procedural) is ever sent.
-      const kind = src.image != null || this.pendingImage.has(path) ? "image" : "procedural";
-      const kindSel = el("select", { id: id + "-source" }, el("option", { value: "procedural", selected: kind === "procedural" }, "procedural"),
+      const kind = normalMap || src.image != null || this.pendingImage.has(path) ? "image" : "procedural";
+      const kindSel = el("select", { id: id + "-source", disabled: normalMap },
+        el("option", { value: "procedural", selected: kind === "procedural" }, "procedural"),
         el("option", { value: "image", selected: kind === "image" }, "image"));
       kindSel.addEventListener("change", () => {
         if (kindSel.value === "procedural") {
@@ -351,7 +378,7 @@ export class Form {
         if (src.image == null) rows.push(el("p", { class: "note" }, "Choose a file: the procedural texture stays until one is read."));
       }
       rows.push(...F.ADDRESSING.map((d) => this.field(path, d)), ...extra.map((d) => this.field(path, d)));
-      if (isBump) rows.push(...F.BUMP.map((d) => this.field(path.replace(/\.height$/, ""), d)));
+      if (isBump) rows.push(...(normalMap ? F.NORMAL_MAP : F.BUMP).map((d) => this.field(bumpPath, d)));
     }
     return section(title, path, rows);
   }

@@ -67,8 +67,8 @@ export function mapFileName(rest) {
 }
 
 // The maps the service draws (its other maps — map_Ks, map_d, disp… — are listed as not drawn, never read).
-const DRAWN_MAPS = { map_kd: "map_Kd", bump: "bump", map_bump: "map_Bump" };
-const OTHER_MAPS = /^(map_\w+|disp|decal|refl|norm)$/;
+const DRAWN_MAPS = { map_kd: "map_Kd", bump: "bump", map_bump: "map_Bump", norm: "norm", map_ke: "map_Ke" };
+const OTHER_MAPS = /^(map_\w+|disp|decal|refl)$/;
 
 // name → {maps: [{key, name}], other: [{key, name}]} of each material of an MTL file.
 function parseMtl(text) {
@@ -82,7 +82,7 @@ function parseMtl(text) {
     if (!spec) continue;
     const name = key in DRAWN_MAPS || OTHER_MAPS.test(key) ? mapFileName(m[2]) : null;
     if (!name) continue;
-    if (key in DRAWN_MAPS) spec.maps.set(key === "map_kd" ? "map_kd" : "bump", { key: m[1], name });
+    if (key in DRAWN_MAPS) spec.maps.set(key === "map_bump" ? "bump" : key, { key: m[1], name });
     else spec.other.push({ key: m[1], name });
   }
   return specs;
@@ -129,8 +129,8 @@ async function objNeeds(main, files) {
 }
 
 // A glTF's companion files (uris that are not data: URIs, percent-decoded): its buffers, and the images
-// that the service draws, the baseColorTexture of the materials of the meshes the scene reaches (on
-// primitives with that texture's TEXCOORD set); its other images are listed as not drawn.
+// that the service draws, the baseColorTexture, normalTexture and emissiveTexture of the materials of the
+// meshes the scene reaches (on primitives with their TEXCOORD sets); its other images are listed as not drawn.
 const fileUri = (item) => (item && typeof item.uri === "string" && !/^data:/i.test(item.uri) ? item.uri : null);
 const decoded = (uri) => { try { return decodeURIComponent(uri); } catch { return uri; } };
 const list = (x) => (Array.isArray(x) ? x : []);
@@ -153,20 +153,42 @@ function sceneMeshes(json) {
   return meshes;
 }
 
+// The texture slots the service draws besides the base colour, each read only where it uses the part's one set
+// of texture coordinates: the base colour's with its transform, or TEXCOORD_0 as it is (renderer/scene/gltf_file.py).
+const OTHER_SLOTS = ["normalTexture", "emissiveTexture"];
+
+function uvSource(info) {
+  const transform = { ...obj(obj(info.extensions).KHR_texture_transform) };
+  const set = transform.texCoord ?? info.texCoord ?? 0;
+  delete transform.texCoord;
+  return { set, transform: JSON.stringify(Object.keys(transform).sort().map((k) => [k, transform[k]])) };
+}
+
 function drawnImages(json) {
   const images = new Set();
+  const addTexture = (index) => {
+    const tex = obj(list(json.textures)[index]);
+    const source = tex.source ?? obj(obj(tex.extensions).EXT_texture_webp).source;
+    if (Number.isInteger(source)) images.add(source);
+  };
   for (const m of sceneMeshes(json)) {
     for (const prim of list(obj(list(json.meshes)[m]).primitives)) {
       const p = obj(prim);
       if (!Number.isInteger(p.material)) continue;
-      const info = obj(obj(obj(list(json.materials)[p.material]).pbrMetallicRoughness).baseColorTexture);
-      if (!Number.isInteger(info.index)) continue;
-      const transform = obj(obj(info.extensions).KHR_texture_transform);
-      const set = transform.texCoord ?? info.texCoord ?? 0;
-      if (!(`TEXCOORD_${set}` in obj(p.attributes))) continue;
-      const tex = obj(list(json.textures)[info.index]);
-      const source = tex.source ?? obj(obj(tex.extensions).EXT_texture_webp).source;
-      if (Number.isInteger(source)) images.add(source);
+      const mat = obj(list(json.materials)[p.material]);
+      const attributes = obj(p.attributes);
+      const info = obj(obj(mat.pbrMetallicRoughness).baseColorTexture);
+      let own = { set: 0, transform: "[]" };
+      if (Number.isInteger(info.index)) {
+        const base = uvSource(info);
+        if (`TEXCOORD_${base.set}` in attributes) { own = base; addTexture(info.index); }
+      }
+      for (const slot of OTHER_SLOTS) {
+        const other = obj(mat[slot]);
+        if (!Number.isInteger(other.index)) continue;
+        const uv = uvSource(other);
+        if (`TEXCOORD_${uv.set}` in attributes && uv.set === own.set && uv.transform === own.transform) addTexture(other.index);
+      }
     }
   }
   return images;

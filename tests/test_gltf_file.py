@@ -284,8 +284,8 @@ def test_texture_sampler_and_the_material_formula():
     assert (mat.alpha_mode, mat.alpha_cutoff, mat.double_sided) == ("MASK", 0.3, True)
     assert mat.texture.wrap == "clamp" and mat.texture.filter == "nearest"
     assert mat.texture.image.name == "image 0" and mat.texture.image.raw == PNG
-    assert mat.left_out == ("normalTexture", "KHR_materials_clearcoat",
-                            "wrapT repeat (texture 0 uses wrapS clamp both ways)")
+    assert mat.normal_map[0] is mat.texture and mat.normal_map[1] == 1.0   # one texture, read once
+    assert mat.left_out == ("KHR_materials_clearcoat", "wrapT repeat (texture 0 uses wrapS clamp both ways)")
 
 
 def test_default_material_is_glTFs_defaults_through_the_formula():

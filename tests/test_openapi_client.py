@@ -3,10 +3,10 @@
 `openapi-python-client` generates a client from a real server's
 /openapi.json with no warning and no endpoint left out; the generated
 models then render a scene through that server: a mesh given inline and
-one given as an OBJ file, an image texture and a procedural one, a bump
-height from each. The schema's `oneOf` alternatives (MeshFile |
-MeshArrays, ImageTexture | ProceduralTexture, ImageSource |
-ProceduralSource) accept and refuse what the scene model accepts and
+one given as an OBJ file, an image texture and a procedural one, a normal
+map and a procedural bump height. The schema's `oneOf` alternatives
+(MeshFile | MeshArrays, ImageTexture | ProceduralTexture, ImageSource |
+ProceduralSource, HeightBump | NormalMapBump) accept and refuse what the scene model accepts and
 refuses.
 """
 from __future__ import annotations
@@ -194,14 +194,14 @@ def test_a_generated_client_renders(tmp_path, monkeypatch):
                 shape="mesh", vertices=vertices, faces=faces, uvs=uvs,
                 texture=m.ImageTexture(image=_png_uri(RED), mode=m.ImageTextureMode.REPLACE,
                                        filter_=m.ImageTextureFilter.NEAREST),
-                bump=m.Bump(height=m.ImageSource(image=_png_uri((128, 128, 128)))))
+                bump=m.NormalMapBump(normal=m.ImageSource(image=_png_uri((128, 128, 255)))))
             from_file = m.MeshFile(
                 shape="mesh", data=_obj_uri(0.25, 1.75), format_=m.MeshFileFormatType0.OBJ,
                 texture=m.ProceduralTexture(
                     procedural=m.Procedural(kind=m.ProceduralKind.CHECKER, scale=2.0,
                                             colors=[[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]]),
                     mode=m.ProceduralTextureMode.REPLACE),
-                bump=m.Bump(height=m.ProceduralSource(procedural=m.Procedural(kind=m.ProceduralKind.NOISE)),
+                bump=m.HeightBump(height=m.ProceduralSource(procedural=m.Procedural(kind=m.ProceduralKind.NOISE)),
                             strength=0.5))
             scene = m.Scene(width=64, height=32, lights=[], objects=[inline, from_file],
                             camera=m.Camera(projection=m.CameraProjection.ORTHOGRAPHIC, height=2.0,

@@ -27,7 +27,8 @@ VALUES = {
     "texture": [None, "image", "checker", "stripes", "fake_sphere", "noise"],
     "texture_mode": [None, "modulate", "replace"],
     "uv": [False, True],
-    "bump": [None, "image", "checker", "stripes", "fake_sphere", "noise"],
+    "bump": [None, "image", "normal", "checker", "stripes", "fake_sphere", "noise"],
+    "emission_map": [None, "image", "checker", "stripes", "fake_sphere", "noise"],
     "num_dir_light_shadows": [0, 1],
     "num_point_light_shadows": [0, 1],
     "num_spot_light_shadows": [0, 2],
@@ -82,6 +83,14 @@ def _texture_combinations():
     for shading, bump, layer in itertools.product(VALUES["shading"], VALUES["bump"][1:], ["normal", "specular"]):
         yield Features(shading=shading, bump=bump, layer=layer, uv=True, diffuse=False,
                        num_point_lights=1 if layer == "specular" else 0, specular=layer == "specular")
+    # Every emission map kind in every shading mode and encoding, with a texture and a bump map, lit and in
+    # the ambient layer.
+    for shading, enc, kind, layer in itertools.product(VALUES["shading"], VALUES["encoding"],
+                                                       VALUES["emission_map"][1:], ["combined", "ambient"]):
+        lit = layer == "combined"
+        yield Features(shading=shading, encoding=enc, emission_map=kind, layer=layer, uv=True,
+                       texture="image", texture_mode="modulate", bump="normal" if lit else None,
+                       num_point_lights=int(lit), diffuse=lit, specular=lit)
 
 
 def _vertex_colour_combinations():

@@ -27,9 +27,11 @@ from .cache import LRU
 
 GL_SRGB8_ALPHA8 = 0x8C43
 
-# Texture image units of the colour texture and the bump height map.
+# Texture image units of the colour texture, the bump's height field or normal map, and the emission map
+# (the shadow buffers follow, passes/shadow_pass.SHADOW_UNIT_BASE).
 COLOR_UNIT = 0
 HEIGHT_UNIT = 1
+EMISSION_UNIT = 2
 
 _FILTERS = {
     "nearest": (moderngl.NEAREST, moderngl.NEAREST),
@@ -136,7 +138,7 @@ def procedural_delta(p: Procedural) -> float:
 @dataclasses.dataclass
 class SourceBinding:
     """One texture source bound for a draw: its uniforms start with `prefix`."""
-    prefix: str                       # "u_texture" or "u_bump"
+    prefix: str                       # "u_texture", "u_bump" or "u_emission"
     unit: int
     source: TextureSource
     texture: Optional[moderngl.Texture]
@@ -165,11 +167,12 @@ class SourceBinding:
 
 @dataclasses.dataclass
 class ObjectTextures:
-    """What one object's program reads of its texture and bump map."""
+    """What one object's program reads of its texture, bump map and emission map."""
     color: Optional[SourceBinding]
     bump: Optional[SourceBinding]
     bump_strength: float
     uv_st: tuple[float, float, float, float]    # the uv layer's lookup transform
+    emission: Optional[SourceBinding] = None
 
     def apply(self, program: moderngl.Program) -> None:
         _set(program, "u_texture_st", self.uv_st)
@@ -178,6 +181,8 @@ class ObjectTextures:
         if self.bump is not None:
             self.bump.apply(program)
             _set(program, "u_bump_strength", self.bump_strength)
+        if self.emission is not None:
+            self.emission.apply(program)
 
 
 def _binding(cache: TextureCache, prefix: str, unit: int, src: TextureSource, srgb: bool) -> SourceBinding:
@@ -189,12 +194,15 @@ def _binding(cache: TextureCache, prefix: str, unit: int, src: TextureSource, sr
 
 def object_textures(cache: TextureCache, obj, features: Features) -> Optional[ObjectTextures]:
     """The texture state `obj`'s program needs (None when it reads none), uploading images on first use."""
-    if features.texture is None and features.bump is None and features.layer != "uv":
+    if features.texture is None and features.bump is None and features.emission_map is None \
+            and features.layer != "uv":
         return None
-    color = bump = None
+    color = bump = emission = None
     if features.texture is not None:
         color = _binding(cache, "u_texture", COLOR_UNIT, obj.texture, srgb=features.encoding == "srgb")
     if features.bump is not None:
-        bump = _binding(cache, "u_bump", HEIGHT_UNIT, obj.bump.height, srgb=False)
+        bump = _binding(cache, "u_bump", HEIGHT_UNIT, obj.bump.source, srgb=False)
+    if features.emission_map is not None:
+        emission = _binding(cache, "u_emission", EMISSION_UNIT, obj.emission_map, srgb=features.encoding == "srgb")
     return ObjectTextures(color, bump, float(obj.bump.strength) if obj.bump is not None else 0.0,
-                          _st(obj.texture))
+                          _st(obj.texture), emission)

@@ -25,6 +25,8 @@ def object_uniforms(batch: Batch, k: int) -> None:
     set_uniform(p, "u_kd", tuple(batch.kd[k]))
     set_uniform(p, "u_ks", tuple(batch.ks[k]))
     set_uniform(p, "u_shininess", float(batch.shininess[k]))
+    if batch.features.emission_map is not None:
+        set_uniform(p, "u_emission_k", tuple(batch.emission[k]))
 
 
 def instance_columns(batch: Batch, members: np.ndarray) -> dict[str, np.ndarray]:

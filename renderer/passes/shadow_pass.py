@@ -24,7 +24,7 @@ from ..scene import DirectionalLight, PointLight
 from . import planar_pass
 
 # Texture units of the shadow buffers (or planar masks): k-th shadowed light at BASE + k.
-SHADOW_UNIT_BASE = 2   # after the colour (0) and height (1) texture units
+SHADOW_UNIT_BASE = 3   # after the colour (0), bump (1) and emission (2) texture units
 
 
 @dataclasses.dataclass

@@ -132,9 +132,10 @@ def direct_terms(scene: Scene, P: np.ndarray, N: np.ndarray, V: np.ndarray, shin
     return LightTerms(diff, spec)
 
 
-def ambient_term(scene: Scene, material) -> np.ndarray:
-    """emission + k_a ⊙ (I_a + Σ A_i), shape (3,)."""
+def ambient_term(scene: Scene, material, emission: bool = True) -> np.ndarray:
+    """emission + k_a ⊙ (I_a + Σ A_i), shape (3,); emission False: k_a ⊙ (I_a + Σ A_i) alone."""
     total = np.asarray(scene.ambient, dtype=np.float64).copy()
     for light in scene.lights:
         total += np.asarray(light.ambient, dtype=np.float64)
-    return np.asarray(material.emission, dtype=np.float64) + np.asarray(material.k_a(), dtype=np.float64) * total
+    k_e = np.asarray(material.emission, dtype=np.float64) if emission else 0.0
+    return k_e + np.asarray(material.k_a(), dtype=np.float64) * total

@@ -56,6 +56,12 @@ class PreparedObject:
     mode: str                 # "exact" for analytic shapes under Phong shading; flat | gouraud | phong for meshes
     texture: TextureSampler | None
     bump: TextureSampler | None
+    emission: TextureSampler | None = None     # the emission map
+
+    @property
+    def samplers(self) -> tuple:
+        """(colour texture, bump source, emission map), each a TextureSampler or None."""
+        return (self.texture, self.bump, self.emission)
 
     @property
     def is_mesh(self) -> bool:
@@ -110,8 +116,9 @@ def prepare(scene: Scene, surface: str = "lecture") -> list[PreparedObject]:
         shape = polygon_mesh(obj) if polygons else make_shape(obj)
         mode = mode if isinstance(shape, TriangleMesh) else "exact"
         tex = TextureSampler(obj.texture, decode_srgb=srgb) if obj.texture is not None else None
-        bump = TextureSampler(obj.bump.height) if obj.bump is not None else None
-        out.append(PreparedObject(i, obj, shape, M, Minv, Minv[:3, :3].T, mode, tex, bump))
+        bump = TextureSampler(obj.bump.source) if obj.bump is not None else None
+        emission = TextureSampler(obj.emission_map, decode_srgb=srgb) if obj.emission_map is not None else None
+        out.append(PreparedObject(i, obj, shape, M, Minv, Minv[:3, :3].T, mode, tex, bump, emission))
     return out
 
 

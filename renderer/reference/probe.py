@@ -55,9 +55,9 @@ def _encode(color: np.ndarray, srgb: bool) -> np.ndarray:
 
 def _footprints(obj: PreparedObject, P, p_obj, part, dx_rays, dy_rays) -> list:
     """The mipmapped samplers' footprints (n,) in their own texels, as the reference image computes
-    them from the neighbouring pixels' rays (None for other samplers): [colour texture, height map]."""
+    them from the neighbouring pixels' rays (None for other samplers): [colour texture, bump, emission map]."""
     out, diff = [], None
-    for sampler in (obj.texture, obj.bump):
+    for sampler in obj.samplers:
         fp = None
         if sampler is not None and sampler.levels is not None and sampler.src.filter == "mipmap":
             if diff is None:

@@ -214,8 +214,7 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
     shows_texture = scene.output.layer in ("combined", "ambient", "diffuse")
     jumps = [shows_texture and o.texture is not None and o.texture.discontinuous
              and not (o.obj.texture.mode == "replace" and scene.output.layer == "diffuse") for o in objs]
-    mip = any(o.texture is not None and o.texture.src.filter == "mipmap" and o.texture.levels is not None for o in objs) \
-        or any(o.bump is not None and o.bump.src.filter == "mipmap" and o.bump.levels is not None for o in objs)
+    mip = any(s is not None and s.src.filter == "mipmap" and s.levels is not None for o in objs for s in o.samplers)
 
     k = max(int(supersample), 1)
     offsets = cam.sample_offsets(k)
@@ -273,9 +272,9 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
                         uv_diff = _uv_differentials(P[sel], Ng, pu, pv, o_dx[g], d_dx[g], o_dy[g], d_dy[g])
                     return uv_diff[0] * sampler.repeat, uv_diff[1] * sampler.repeat
 
-                # Each mipmapped sampler's footprint in its own texels (colour and height maps differ).
+                # Each mipmapped sampler's footprint in its own texels (colour, bump and emission maps differ).
                 fps = []
-                for sampler in (obj.texture, obj.bump):
+                for sampler in obj.samplers:
                     fp = None
                     if mip and sampler is not None and sampler.levels is not None and sampler.src.filter == "mipmap":
                         rows, cols = sampler.levels[0].shape[:2]

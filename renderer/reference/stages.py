@@ -28,7 +28,7 @@ from ..vectors import unit
 from .lighting import LightTerms, ambient_term, direct_terms
 from .objects import PreparedObject
 from .shadows import casting_lights, planar_receiver, visibility
-from .textures import bump_normal
+from .textures import bump_normal, normal_map_normal
 
 
 @dataclasses.dataclass
@@ -83,9 +83,15 @@ def _bumped(prep: PreparedObject, m, uv, ps_obj, pt_obj, footprint=None):
     if b is None:
         return m
     rep = b.repeat
+    bump = prep.obj.bump
+    if bump.normal is not None:
+        # Only the directions of P_s, P_t matter, so no division by a zero repeat (the GL path's sign).
+        ps = prep.vectors_to_world(ps_obj * np.sign(rep[0]))
+        pt = prep.vectors_to_world(pt_obj * np.sign(rep[1]))
+        return normal_map_normal(m, ps, pt, b.value(b.lookup(uv), footprint), bump.strength)
     ps = prep.vectors_to_world(ps_obj / rep[0])
     pt = prep.vectors_to_world(pt_obj / rep[1])
-    hs, ht = b.height_gradient(b.lookup(uv), prep.obj.bump.strength, footprint)
+    hs, ht = b.height_gradient(b.lookup(uv), bump.strength, footprint)
     return bump_normal(m, ps, pt, hs, ht)
 
 
@@ -121,12 +127,13 @@ def vertex_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, tri: np.nda
 
 def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.ndarray, part: np.ndarray,
                    casters, scale: float, depth_range, footprint: np.ndarray | None = None,
-                   bump_footprint: np.ndarray | None = None, explain: bool = False) -> Fragments:
+                   bump_footprint: np.ndarray | None = None, emission_footprint: np.ndarray | None = None,
+                   explain: bool = False) -> Fragments:
     """Shade the hits P (n, 3) on `prep` (parts `part`).
 
-    footprint, bump_footprint: the pixels' footprints (n,) in texels of the colour texture and of
-    the height map, for their mipmap filters (None: level 0). explain: also return the
-    `Breakdown` of the colours.
+    footprint, bump_footprint, emission_footprint: the pixels' footprints (n,) in texels of the colour
+    texture, the bump map and the emission map, for their mipmap filters (None: level 0). explain: also
+    return the `Breakdown` of the colours.
     """
     layer = scene.output.layer
     mat = prep.obj.material
@@ -206,6 +213,13 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         _, corner_n = vertex_stage(scene, cam, prep, part, front, False)
         N = unit(np.einsum("ij,ijk->ik", bary, corner_n))
     ambient = np.broadcast_to(ambient_term(scene, mat), P.shape).copy()
+    # The emission map scales the emission where the ambient term shows (emission_map_pars_fragment.glsl),
+    # sampled per pixel as a colour texture is.
+    if prep.emission is not None and layer in ("combined", "ambient") and not replace:
+        k_e = np.asarray(mat.emission, dtype=np.float64)
+        E = prep.emission.value(prep.emission.lookup(surf.uv), emission_footprint)
+        with np.errstate(over="ignore"):
+            ambient = ambient_term(scene, mat, emission=False) + np.minimum(k_e * E, 1e300)
     # A mesh's vertex colour C scales k_a and k_d as a modulating texture does (color_pars_vertex.glsl):
     # interpolated as the normal is, or the mean of the triangle's corners under flat shading.
     C = None

@@ -258,3 +258,25 @@ def bump_normal(m: np.ndarray, ps: np.ndarray, pt: np.ndarray, hs: np.ndarray, h
     n = np.linalg.norm(out, axis=1, keepdims=True)
     good = ok & (n[:, 0] > 0) & np.isfinite(n[:, 0])
     return np.where(good[:, None], out / np.where(n > 0, n, 1.0), m)
+
+
+def normal_map_normal(m: np.ndarray, ps: np.ndarray, pt: np.ndarray, rgb: np.ndarray, strength: float) -> np.ndarray:
+    """The normal a tangent-space normal map gives: normalize(n_s·T + n_t·B + n_z·m).
+
+    n = (2·rgb − 1) ⊙ (strength, strength, 1); T: P_s made orthogonal to m; B = ±(m × T), its sign
+    that of (P_s × P_t)·m. m: unit normals (n, 3); ps, pt (n, 3): world vectors along ∂P/∂s, ∂P/∂t
+    (their lengths do not matter); rgb (n, 3): the map's stored values in [0, 1]. Where P_s has no
+    component across m (or vanishes) the normal is left unperturbed.
+    """
+    n = (2.0 * rgb - 1.0) * np.array([strength, strength, 1.0])
+    t = ps - m * np.einsum("ij,ij->i", m, ps)[:, None]
+    length = np.linalg.norm(t, axis=1)
+    scale = np.maximum(np.abs(ps).max(axis=1), 1e-300)
+    ok = length > 1e-6 * scale
+    t = t / np.where(ok, length, 1.0)[:, None]
+    hand = np.where(np.einsum("ij,ij->i", np.cross(ps, pt), m) < 0, -1.0, 1.0)
+    b = hand[:, None] * np.cross(m, t)
+    out = n[:, :1] * t + n[:, 1:2] * b + n[:, 2:] * m
+    size = np.linalg.norm(out, axis=1, keepdims=True)
+    good = ok & (size[:, 0] > 0) & np.isfinite(size[:, 0])
+    return np.where(good[:, None], out / np.where(size > 0, size, 1.0), m)

@@ -79,6 +79,10 @@ def alternative_model(model: type[BaseModel], alt: Alternative) -> type[BaseMode
 def _as_definition(model: type[BaseModel]) -> core_schema.CoreSchema:
     """`model` as a reference to its definition, so that the schema names it (`$ref`) instead of inlining it."""
     schema = model.__pydantic_core_schema__
+    if schema["type"] == "definitions":       # a model that uses a model twice carries its definitions
+        inner = schema["schema"]
+        return core_schema.definitions_schema(core_schema.definition_reference_schema(inner["ref"]),
+                                              [inner, *schema["definitions"]])
     return core_schema.definitions_schema(core_schema.definition_reference_schema(schema["ref"]), [schema])
 
 

@@ -10,9 +10,10 @@ that the frame plan draws them instanced.
 
 `part_objects` turns the parts into one internal `Mesh` object each: the
 object's transform composed with the part's node matrix, and the part's
-material, texture and bump map — unless the object gives its own. The
-rule, written once: a field the client wrote on the object (`material`,
-`texture`, `bump`) wins over what the file says, for every part.
+material, texture, bump or normal map and emission map — unless the object
+gives its own. The rule, written once: a field the client wrote on the
+object (`material`, `texture`, `bump`, `emission_map`) wins over what the
+file says, for every part.
 """
 from __future__ import annotations
 
@@ -85,6 +86,8 @@ def read_parts(data: str, fmt: Optional[str], files: Optional[dict], entry: Opti
                               part.name))
     materials = {id(p.material): p.material for p in model.parts if p.material is not None}
     notes = [f"material {m.name!r}: {what} not drawn" for m in materials.values() for what in m.left_out]
+    notes += [f"material {m.name!r}: bump map not drawn (its normal map is: a material has one perturbation)"
+              for m in materials.values() if m.normal_map is not None and m.bump is not None]
     notes += [f"material {m.name!r}: alpha mode {m.alpha_mode} drawn opaque" for m in materials.values()
               if m.alpha_mode != "OPAQUE"]
     # Hill's x⁰ = 1: a highlight of exponent 0 lights every lit pixel fully (exporters write Ns 0 for
@@ -133,17 +136,26 @@ def part_objects(mesh) -> list:
             if key not in textures:
                 textures[key] = _texture(mat.texture, Texture, f"the texture of material {mat.name!r}", mode="modulate")
             texture = textures[key]
-        if "bump" not in given and mat is not None and mat.bump is not None:
-            key = id(mat.bump)
+        perturbation = None if mat is None else mat.normal_map or mat.bump
+        if "bump" not in given and perturbation is not None:
+            key = id(perturbation)
             if key not in textures:
-                height = _texture(mat.bump[0], TextureSource, f"the bump map of material {mat.name!r}")
-                textures[key] = Bump.model_validate({"height": height, "strength": mat.bump[1]})
+                kind = "normal" if perturbation is mat.normal_map else "height"
+                what = "normal map" if kind == "normal" else "bump map"
+                source = _texture(perturbation[0], TextureSource, f"the {what} of material {mat.name!r}")
+                textures[key] = Bump.model_validate({kind: source, "strength": perturbation[1]})
             bump = textures[key]
-        if (texture is not None or bump is not None) and part.arrays[3] is None:
-            if "texture" in given or "bump" in given:
+        emission_map = mesh.emission_map
+        if "emission_map" not in given and mat is not None and mat.emission_map is not None:
+            key = id(mat.emission_map)
+            if key not in textures:
+                textures[key] = _texture(mat.emission_map, TextureSource, f"the emission map of material {mat.name!r}")
+            emission_map = textures[key]
+        if (texture is not None or bump is not None or emission_map is not None) and part.arrays[3] is None:
+            if given & {"texture", "bump", "emission_map"}:
                 raise ValueError(f"part {part.name!r} of this file has no texture coordinates, so the object's "
-                                 "texture or bump map cannot apply to it")
-            texture = bump = None
+                                 "texture, bump or emission map cannot apply to it")
+            texture = bump = emission_map = None
         m = world @ part.matrix
         try:
             transform = Transform.model_validate({"matrix": tuple(float(x) for x in m.ravel())})
@@ -151,7 +163,8 @@ def part_objects(mesh) -> list:
             raise ValueError(f"part {part.name!r} of this file is placed by a matrix that, with the object's "
                              "transform, is not invertible or holds numbers past the limit") from None
         obj = type(mesh).model_construct(shape="mesh", transform=transform, material=material, shading=mesh.shading,
-                                   texture=texture, bump=bump, cast_shadows=mesh.cast_shadows,
+                                   texture=texture, bump=bump, emission_map=emission_map,
+                                   cast_shadows=mesh.cast_shadows,
                                    receive_shadows=mesh.receive_shadows)
         obj._arrays, obj._digest = part.arrays, part.digest
         out.append(obj)

@@ -135,6 +135,11 @@ def _glb(raw: bytes) -> tuple[dict, bytes | None]:
     return _json(chunks[0][1], "the GLB file"), binary
 
 
+def _plain(transform: dict) -> dict:
+    """A KHR_texture_transform less its texCoord: what it does to the coordinates it is given."""
+    return {k: v for k, v in transform.items() if k != "texCoord"}
+
+
 def _show(v) -> str:
     text = repr(v)
     return text if len(text) <= 40 else text[:37] + "..."
@@ -512,9 +517,12 @@ class _Reader:
         transform = self.obj(self.obj(info, "extensions", name), "KHR_texture_transform", name)
         set_index = self.integer(transform, "texCoord", name, self.integer(info, "texCoord", name, 0))
         textured = bool(info) and f"TEXCOORD_{set_index}" in attributes
-        key = (index, textured)
+        sets = tuple(sorted(k for k in attributes if k.startswith("TEXCOORD_")))
+        key = (index, textured, sets)
         if key not in self.materials:
-            self.materials[key] = self.build_material(index, mat, pbr, info, textured, set_index, name)
+            uv_source = (set_index, _plain(transform)) if textured else (0, {})
+            self.materials[key] = self.build_material(index, mat, pbr, info, textured, set_index, name, sets,
+                                                      uv_source)
         if not textured:
             set_index, transform = 0, {}
         if not transform:
@@ -522,8 +530,27 @@ class _Reader:
         offset, scale = self.nums(transform, "offset", name, (0.0, 0.0)), self.nums(transform, "scale", name, (1, 1))
         return self.materials[key], set_index, (*offset, self.num(transform, "rotation", name, 0.0), *scale)
 
+    def other_map(self, mat: dict, slot: str, name: str, sets: tuple, uv_source: tuple, left: list):
+        """The texture of `slot` ("normalTexture", "emissiveTexture") when it reads the part's one set of
+        texture coordinates (the base colour's, with its transform), else None with a note in `left`."""
+        info = self.obj(mat, slot, name)
+        if not info:
+            return None, info
+        transform = self.obj(self.obj(info, "extensions", name), "KHR_texture_transform", name)
+        set_index = self.integer(transform, "texCoord", name, self.integer(info, "texCoord", name, 0))
+        if f"TEXCOORD_{set_index}" not in sets:
+            left.append(f"{slot} (the primitive has no TEXCOORD_{set_index})")
+            return None, info
+        if (set_index, _plain(transform)) != uv_source:
+            # A part carries one set of texture coordinates, the base colour's with its transform baked in.
+            left.append(f"{slot} (its texture coordinates differ from the base colour texture's)")
+            return None, info
+        texture, notes = self.texture(info.get("index"), name, slot)
+        left += notes
+        return texture, info
+
     def build_material(self, index, mat: dict, pbr: dict, info: dict, textured: bool, set_index: int,
-                       name: str) -> FileMaterial:
+                       name: str, sets: tuple = (), uv_source: tuple = (0, {})) -> FileMaterial:
         c = np.clip(self.nums(pbr, "baseColorFactor", name, (1.0, 1.0, 1.0, 1.0)), 0.0, 1.0)
         metal = min(max(self.num(pbr, "metallicFactor", name, 1.0), 0.0), 1.0)
         rough = min(max(self.num(pbr, "roughnessFactor", name, 1.0), 0.0), 1.0)
@@ -534,7 +561,7 @@ class _Reader:
         strong = self.obj(extensions, "KHR_materials_emissive_strength", name)
         strength = self.num(strong, "emissiveStrength", name, 1.0)
         emission = np.clip(self.nums(mat, "emissiveFactor", name, (0.0, 0.0, 0.0)), 0.0, 1.0) * max(strength, 0.0)
-        left = [k for k in ("normalTexture", "occlusionTexture", "emissiveTexture") if k in mat]
+        left = ["occlusionTexture"] * ("occlusionTexture" in mat)
         left += ["metallicRoughnessTexture"] * ("metallicRoughnessTexture" in pbr)
         left += sorted(k for k in extensions if k.startswith("KHR_materials_") and k not in _SUPPORTED)
         if c[3] < 1:
@@ -545,6 +572,8 @@ class _Reader:
         elif info:
             texture, notes = self.texture(info.get("index"), name)
             left += notes
+        normal_map, normal_info = self.other_map(mat, "normalTexture", name, sets, uv_source, left)
+        emission_map, _ = self.other_map(mat, "emissiveTexture", name, sets, uv_source, left)
         mode = mat.get("alphaMode", "OPAQUE")
         if mode not in ("OPAQUE", "MASK", "BLEND"):
             self.fail(f"{name} has alphaMode {_show(mode)}, not OPAQUE, MASK or BLEND")
@@ -554,16 +583,19 @@ class _Reader:
         return FileMaterial(
             name=str(mat.get("name") or (name if index is not None else "default")), ambient=triple(c[:3]),
             diffuse=triple((1 - metal) * c[:3]), specular=triple(np.minimum(f0 * (shininess + 8) / 8, 1.0)),
-            shininess=float(shininess), emission=triple(emission), texture=texture, alpha_mode=mode,
+            shininess=float(shininess), emission=triple(emission), texture=texture,
+            normal_map=None if normal_map is None else (normal_map, self.num(normal_info, "scale", name, 1.0)),
+            emission_map=emission_map,
+            alpha_mode=mode,
             alpha_cutoff=max(self.num(mat, "alphaCutoff", name, 0.5), 0.0), double_sided=mat.get("doubleSided") is True,
-            left_out=tuple(left))
+            left_out=tuple(dict.fromkeys(left)))
 
-    def texture(self, index, what: str) -> tuple[FileTexture | None, list[str]]:
-        tex = self.item("textures", index, f"{what}'s baseColorTexture")
+    def texture(self, index, what: str, slot: str = "baseColorTexture") -> tuple[FileTexture | None, list[str]]:
+        tex = self.item("textures", index, f"{what}'s {slot}")
         source = tex.get("source", self.obj(self.obj(tex, "extensions", f"texture {index}"),
                                             "EXT_texture_webp", f"texture {index}").get("source"))
         if source is None:
-            return None, [f"baseColorTexture (texture {index} has no PNG, JPEG or WebP source)"]
+            return None, [f"{slot} (texture {index} has no PNG, JPEG or WebP source)"]
         sampler = self.item("samplers", tex["sampler"], f"texture {index}") if "sampler" in tex else {}
         s, t = sampler.get("wrapS", 10497), sampler.get("wrapT", 10497)
         if s not in _WRAPS or t not in _WRAPS:

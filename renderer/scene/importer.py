@@ -74,7 +74,7 @@ def _object_json(obj) -> dict:
     if obj.texture is not None:
         out["texture"] = _texture_json(obj.texture)
     if obj.bump is not None:
-        out["bump"] = {"height": _texture_json(obj.bump.height), "strength": obj.bump.strength}
+        out["bump"] = {obj.bump.field: _texture_json(obj.bump.source), "strength": obj.bump.strength}
     out["cast_shadows"], out["receive_shadows"] = obj.cast_shadows, obj.receive_shadows
     return out
 

@@ -47,7 +47,9 @@ class FileMaterial:
 
     ambient, diffuse, specular, emission: (3,) triples used as given (the scene's Material with
     `color` white); shininess: the Phong exponent; texture: the colour map, applied as `modulate`;
-    bump: (height map, strength) for Blinn's perturbation; alpha_mode: "OPAQUE" | "MASK" | "BLEND";
+    bump: (height map, strength) for Blinn's perturbation; normal_map: (tangent-space normal map,
+    scale), drawn in the bump's place (a material has one perturbation); emission_map: the map that
+    scales the emission (glTF's emissiveTexture, MTL's map_Ke); alpha_mode: "OPAQUE" | "MASK" | "BLEND";
     alpha_cutoff: MASK's threshold; double_sided: whether back faces are lit as front faces.
     """
     name: str
@@ -58,6 +60,8 @@ class FileMaterial:
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)
     texture: Optional[FileTexture] = None
     bump: Optional[tuple[FileTexture, float]] = None
+    normal_map: Optional[tuple[FileTexture, float]] = None
+    emission_map: Optional[FileTexture] = None
     alpha_mode: str = "OPAQUE"
     alpha_cutoff: float = 0.5
     double_sided: bool = False

@@ -18,8 +18,9 @@ points) are not drawn. The faces become one `FilePart` per material, in the
 order the file first uses each, their corners de-duplicated per (v, vt, vn).
 
 MTL: `newmtl`, `Ka`, `Kd`, `Ks`, `Ke`, `Ns`, `d`/`Tr`, `illum`, `map_Kd` (with
-`-o`/`-s`, applied to the part's texture coordinates, and `-clamp`) and
-`bump`/`map_Bump` (with `-bm`). What a material asks for that is not drawn
+`-o`/`-s`, applied to the part's texture coordinates, and `-clamp`),
+`bump`/`map_Bump` (a height map, with `-bm`), `norm` (a tangent-space normal
+map, with `-bm` as its scale) and `map_Ke` (the emission map). What a material asks for that is not drawn
 (`map_Ks`, transparency, …) is named in its `left_out`.
 """
 from __future__ import annotations
@@ -442,7 +443,7 @@ _MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-boost": 1, "-cc": 1, "-clamp": 1, 
                 "-texres": 1, "-type": 1, "-bm": 1, "-o": 3, "-s": 3, "-t": 3}
 _NUMERIC_OPTIONS = ("-boost", "-mm", "-bm", "-o", "-s", "-t")
 _BUMPS = ("bump", "map_bump")
-_NOT_DRAWN_MAPS = ("disp", "decal", "refl", "norm")
+_NOT_DRAWN_MAPS = ("disp", "decal", "refl")
 
 
 def file_image(raw: bytes, name: str, what: str) -> FileImage:
@@ -480,7 +481,7 @@ class _Materials:
         file names them (the caller refuses companions a file never names), but an absent one is no error."""
         for name, spec in self.specs.items():
             if name not in self.made:
-                for key in ("map_kd", "bump"):
+                for key in ("map_kd", "bump", "norm", "map_ke"):
                     if key in spec:
                         _, written, folder = spec[key]
                         try:
@@ -511,20 +512,24 @@ class _Materials:
             texture = FileTexture(self._image(folder, written, f"material {echo(name)} (map_Kd)"),
                                   wrap="clamp" if opts.get("-clamp") == ["on"] else "repeat")
             transform = _transform(opts)
-        if "bump" in spec:
-            opts, written, folder = spec["bump"]
-            tex = FileTexture(self._image(folder, written, f"material {echo(name)} (bump)"),
+        maps = {}
+        for key, label in (("bump", "bump"), ("norm", "norm"), ("map_ke", "map_Ke")):
+            if key not in spec:
+                continue
+            opts, written, folder = spec[key]
+            tex = FileTexture(self._image(folder, written, f"material {echo(name)} ({label})"),
                               wrap="clamp" if opts.get("-clamp") == ["on"] else "repeat")
-            bump = (tex, opts["-bm"][0] if "-bm" in opts else 1.0)
+            maps[key] = tex if key == "map_ke" else (tex, opts["-bm"][0] if "-bm" in opts else 1.0)
             own = _transform(opts)
             if transform is None:
                 transform = own
             elif own is not None and not np.array_equal(own, transform):
-                left.append("bump -o/-s (unlike map_Kd's)")   # one set of texture coordinates serves both
+                left.append(f"{label} -o/-s (unlike map_Kd's)")   # one set of texture coordinates serves all
         return FileMaterial(
             name, ambient=spec.get("ka", tuple(0.2 * c for c in kd)), diffuse=kd, specular=ks,
             shininess=max(spec.get("ns", 32.0), 0.0), emission=spec.get("ke", (0.0, 0.0, 0.0)),
-            texture=texture, bump=bump, left_out=tuple(dict.fromkeys(left))), transform
+            texture=texture, bump=maps.get("bump"), normal_map=maps.get("norm"), emission_map=maps.get("map_ke"),
+            left_out=tuple(dict.fromkeys(left))), transform
 
 
 def _transform(opts: dict) -> Optional[np.ndarray]:
@@ -584,9 +589,9 @@ def _parse_mtl(raw: bytes, file: str) -> dict[str, dict]:
             if not values:
                 raise ValueError(f"{where}: {words[0]} needs a number")
             spec[key] = _number(values[0], where)
-        elif key == "map_kd" or key in _BUMPS:
+        elif key in ("map_kd", "norm", "map_ke") or key in _BUMPS:
             opts, written = _map_statement(rest, where)
-            spec["map_kd" if key == "map_kd" else "bump"] = (opts, written, folder)
+            spec["bump" if key in _BUMPS else key] = (opts, written, folder)
         elif key.startswith("map_") or key in _NOT_DRAWN_MAPS:
             spec["left_out"].append(words[0])
     return specs

@@ -13,7 +13,7 @@ from . import budget
 from .base import StrictModel, errors_of, known_tag
 from .material import Material
 from .mesh_arrays import checked_arrays, digest_of, with_normals
-from .texture import Bump, Texture
+from .texture import Bump, Texture, TextureSource
 from .transform import Transform
 from .types import MAX_MAGNITUDE, Positive, check_finite_rows
 
@@ -29,9 +29,24 @@ class ObjectBase(StrictModel):
     material: Material = Field(default_factory=Material, description="Reflection coefficients.")
     shading: Optional[Shading] = Field(None, description="Shading mode; the scene's `shading` when absent.")
     texture: Optional[Texture] = Field(None, description="A bitmap or procedural texture.")
-    bump: Optional[Bump] = Field(None, description="Bump mapping by Blinn's normal perturbation.")
+    bump: Optional[Bump] = Field(None, description="Bump mapping: Blinn's normal perturbation or a normal map.")
+    emission_map: Optional[TextureSource] = Field(
+        None, description="A map of the emission: the emission term is emission ⊙ E(s, t), E an image's colour "
+                          "(decoded as a colour texture is) or a procedural's.")
     cast_shadows: bool = Field(True, strict=True, description="Whether this object occludes shadow-casting lights.")
     receive_shadows: bool = Field(True, strict=True, description="Whether shadows darken this object.")
+
+    def texture_sources(self) -> list[tuple[tuple, TextureSource]]:
+        """(the path of its source within the object, texture source) of each map it reads, in a fixed order:
+        the colour texture, the bump's height or normal map, the emission map."""
+        out: list[tuple[tuple, TextureSource]] = []
+        if self.texture is not None:
+            out.append((("texture",), self.texture))
+        if self.bump is not None:
+            out.append((("bump", self.bump.field), self.bump.source))
+        if self.emission_map is not None:
+            out.append((("emission_map",), self.emission_map))
+        return out
 
     @model_validator(mode="after")
     def _segment_limit(self):
@@ -249,8 +264,9 @@ class Mesh(OneOfSchema, ObjectBase):
             raise ValueError("give `normals` or `crease_angle`, not both")
         self._arrays, self._digest = checked_arrays(*with_normals(
             self.vertices, self.faces, normals, self.uvs, self.colors, angle or "smooth"))
-        if (self.texture is not None or self.bump is not None) and self._arrays[3] is None:
-            raise ValueError("this mesh has no texture coordinates (uvs), so it cannot take a texture or bump map")
+        if self.texture_sources() and self._arrays[3] is None:
+            raise ValueError("this mesh has no texture coordinates (uvs), so it cannot take a texture, bump map or "
+                             "emission map")
         if self.up_axis != "y" or self.unit is not None:
             self._drawn = file_objects(self)
         return self

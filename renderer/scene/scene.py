@@ -156,19 +156,14 @@ class Scene(StrictModel):
         return scene
 
     def _texture_sources(self) -> Iterator[tuple[tuple, Any]]:
-        """(loc of the `image` field, texture source) of every object's texture and bump height, in order."""
+        """(loc of the `image` field, texture source) of every map of every object, in order."""
         for k, obj in enumerate(self.drawables):
             i = self._sources[k]
-            if self.objects[i] is not obj:      # a model file's part: its images came in `data` or `files`
-                if obj.texture is not None:
-                    yield ("objects", i, obj.shape, "data"), obj.texture
-                if obj.bump is not None:
-                    yield ("objects", i, obj.shape, "data"), obj.bump.height
-                continue
-            if obj.texture is not None:
-                yield ("objects", i, obj.shape, "texture", "image"), obj.texture
-            if obj.bump is not None:
-                yield ("objects", i, obj.shape, "bump", "height", "image"), obj.bump.height
+            for path, src in obj.texture_sources():
+                if self.objects[i] is not obj:      # a model file's part: its images came in `data` or `files`
+                    yield ("objects", i, obj.shape, "data"), src
+                else:
+                    yield ("objects", i, obj.shape, *path, "image"), src
 
     def _shadow_buffers(self) -> int:
         """Square shadow buffers the casting lights need (a point light: six faces)."""

@@ -109,9 +109,50 @@ class Texture(TextureSource):
                     "I = T ⊙ (emission + ambient + diffuse) + specular.")
 
 
-class Bump(StrictModel):
-    height: TextureSource = Field(description="The height field h(s, t): an image (luminance) or procedural.")
-    strength: Finite = Field(1.0, description="h = strength · height(s, t).")
+class Bump(OneOfSchema):
+    """Perturbation of the shading normal: Blinn's, by a height field, or a tangent-space normal map."""
+
+    # A height field is Blinn's bump mapping (the lecture's); a normal map, what glTF's normalTexture and an
+    # MTL `norm` hold, gives the perturbed normal itself in the frame (P_s, P_t, m) (docs/textures.md).
+    schema_alternatives = (
+        Alternative("HeightBump", "Blinn's perturbation by a height field h(s, t).", required=("height",),
+                    leaves_out=("normal",)),
+        Alternative("NormalMapBump", "A tangent-space normal map: the perturbed normal read from an image.",
+                    required=("normal",), leaves_out=("height",)))
+
+    height: Optional[TextureSource] = Field(
+        None, description="The height field h(s, t): an image (luminance) or procedural.")
+    normal: Optional[TextureSource] = Field(
+        None, description="A tangent-space normal map (an image; its stored values, never sRGB-decoded): "
+                          "n = 2·rgb − 1 in the frame (P_s, P_t, m), as glTF's normalTexture.")
+    strength: Finite = Field(
+        1.0, description="Height: h = strength · height(s, t). Normal map: n's s and t components are "
+                         "multiplied by it (glTF's normalTexture.scale).")
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        if (self.height is None) == (self.normal is None):
+            raise ValueError("give exactly one of `height` and `normal`")
+        if self.normal is not None and self.normal.image is None:
+            raise ValueError("`normal` is an image: a normal map is read from stored texels, not computed")
+        return self
+
+    @property
+    def source(self) -> TextureSource:
+        """The texture source that is read: the height field or the normal map."""
+        return self.height if self.height is not None else self.normal
+
+    @property
+    def field(self) -> str:
+        """The field that holds the source, as the client writes it: "height" or "normal"."""
+        return "height" if self.height is not None else "normal"
+
+
+def texture_state(obj) -> tuple:
+    """What an object's programs bind of its maps (colour texture, bump, emission map): objects whose states
+    are equal bind them once and may share a draw (renderer/frame_plan.py); admission prices each distinct
+    state (renderer/cost.py)."""
+    return (binding_state(obj.texture), binding_state(obj.bump), binding_state(obj.emission_map))
 
 
 def binding_state(src) -> Optional[str]:
@@ -121,6 +162,6 @@ def binding_state(src) -> Optional[str]:
     (renderer/frame_plan.py); admission prices each distinct state (renderer/cost.py)."""
     if src is None:
         return None
-    if isinstance(src, Bump):                      # its strength and height source
-        return repr((src.strength, binding_state(src.height)))
+    if isinstance(src, Bump):                      # its strength, kind and source
+        return repr((src.strength, src.field, binding_state(src.source)))
     return repr((src.model_dump(exclude={"image"}), src.digest or src.image))

@@ -1,6 +1,7 @@
 // Bump mapping: Blinn's perturbation of the shading normal by a height field
-// h(s, t) = strength · luminance(height source at (s, t)). It runs where the
-// lighting's normal is: the vertex stage for gouraud, the fragment stage else.
+// h(s, t) = strength · luminance(height source at (s, t)), or (BUMP_NORMAL) the
+// normal read from a tangent-space normal map. It runs where the lighting's
+// normal is: the vertex stage for gouraud, the fragment stage else.
 #if defined(USE_BUMP) && ((defined(SHADING_GOURAUD) && defined(SHADER_STAGE_VERTEX)) || (!defined(SHADING_GOURAUD) && defined(SHADER_STAGE_FRAGMENT)))
 #define BUMP_IN_THIS_STAGE
 #endif
@@ -9,7 +10,7 @@
 uniform vec4 u_bump_st;             // xy: repeat, zw: offset of the height source
 uniform float u_bump_strength;
 uniform vec2 u_bump_delta;          // central-difference steps (δs, δt)
-#ifdef BUMP_IMAGE
+#if defined(BUMP_IMAGE) || defined(BUMP_NORMAL)
 uniform sampler2D u_bump_map;       // stored values / 255, never sRGB-decoded
 uniform vec2 u_bump_mirror;
 #else
@@ -19,6 +20,32 @@ uniform vec3 u_bump_color1;
 uniform int u_bump_seed;
 #endif
 
+#ifdef BUMP_NORMAL
+// m' = normalize(n_s·T + n_t·B + n_z·m) for n = (2·rgb − 1) ⊙ (strength, strength, 1) read at the
+// texture coordinate uv: T is P_s made orthogonal to m, B = ±(m × T) on P_t's side (the sign of
+// (P_s × P_t)·m, as MikkTSpace's bitangent sign), for the unit normal m before the two-sided flip;
+// Pu, Pv: world-space ∂P/∂u, ∂P/∂v (P_s = P_u / repeat_u: only its direction matters).
+vec3 bump_normal(vec3 m, vec3 Pu, vec3 Pv, vec2 uv, vec2 dx, vec2 dy) {
+    vec2 st = u_bump_st.zw + u_bump_st.xy * uv;
+#ifdef SHADER_STAGE_VERTEX
+    vec3 c = textureLod(u_bump_map, fold_mirror(st, u_bump_mirror), 0.0).rgb;
+#else
+    vec3 c = textureGrad(u_bump_map, fold_mirror(st, u_bump_mirror), dx, dy).rgb;
+#endif
+    vec3 n = (2.0 * c - 1.0) * vec3(u_bump_strength, u_bump_strength, 1.0);
+    float sigma = max(max3(abs(Pu)), max3(abs(Pv)));
+    if (!(sigma > 0.0)) return m;
+    vec3 ps = Pu / sigma * sign(u_bump_st.x);
+    vec3 pt = Pv / sigma * sign(u_bump_st.y);
+    vec3 t = ps - m * dot(m, ps);
+    float len_t = length(t);
+    // No s direction on the surface (a zero repeat, degenerate uvs, P_s along m): unperturbed.
+    if (!(len_t > 1e-6)) return m;
+    t /= len_t;
+    vec3 b = (dot(cross(ps, pt), m) < 0.0 ? -1.0 : 1.0) * cross(m, t);
+    return safe_normalize(n.x * t + n.y * b + n.z * m, m);
+}
+#else
 // h(s, t); dx, dy: screen-space derivatives of st for the mip level (fragment stage).
 float bump_height(vec2 st, vec2 dx, vec2 dy) {
 #if defined(BUMP_IMAGE)
@@ -63,4 +90,5 @@ vec3 bump_normal(vec3 m, vec3 Pu, vec3 Pv, vec2 uv, vec2 dx, vec2 dy) {
     vec3 g = cross(m, pv) * (hs * abs(r.x) * sign(r.y)) - cross(m, pu) * (ht * abs(r.y) * sign(r.x));
     return safe_normalize(m * (area * sigma) + g, m);
 }
+#endif  // BUMP_NORMAL
 #endif

@@ -1,5 +1,8 @@
     // The terms of the equation, each with its material coefficients.
     vec3 ambient_term = u_ambient_term;
+#ifdef USE_EMISSION_MAP
+    ambient_term += emission_term;     // k_e ⊙ E: u_ambient_term holds the ambient part alone
+#endif
 #ifdef USE_DIFFUSE
     vec3 diffuse_term = min(u_kd * direct.diffuse, vec3(BIG));
 #else

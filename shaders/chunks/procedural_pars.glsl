@@ -1,7 +1,7 @@
 // Procedural textures: analytic functions of the lookup point (s, t),
 // evaluated per pixel (per vertex for gouraud heights), never baked.
 // `wrap` does not apply to them. Definitions in the README.
-#if defined(BUMP_CHECKER) || (defined(TEXTURE_CHECKER) && defined(SHADER_STAGE_FRAGMENT))
+#if defined(BUMP_CHECKER) || ((defined(TEXTURE_CHECKER) || defined(EMISSION_MAP_CHECKER)) && defined(SHADER_STAGE_FRAGMENT))
 // colors[0] where ⌊s·scale⌋ + ⌊t·scale⌋ is even.
 vec3 procedural_checker(vec2 st, float scale, vec3 c0, vec3 c1) {
     vec2 cell = floor(st * scale);
@@ -9,14 +9,14 @@ vec3 procedural_checker(vec2 st, float scale, vec3 c0, vec3 c1) {
 }
 #endif
 
-#if defined(BUMP_STRIPES) || (defined(TEXTURE_STRIPES) && defined(SHADER_STAGE_FRAGMENT))
+#if defined(BUMP_STRIPES) || ((defined(TEXTURE_STRIPES) || defined(EMISSION_MAP_STRIPES)) && defined(SHADER_STAGE_FRAGMENT))
 // colors[0] where ⌊s·scale⌋ is even.
 vec3 procedural_stripes(vec2 st, float scale, vec3 c0, vec3 c1) {
     return mod(floor(st.x * scale), 2.0) < 0.5 ? c0 : c1;
 }
 #endif
 
-#if defined(BUMP_FAKE_SPHERE) || (defined(TEXTURE_FAKE_SPHERE) && defined(SHADER_STAGE_FRAGMENT))
+#if defined(BUMP_FAKE_SPHERE) || ((defined(TEXTURE_FAKE_SPHERE) || defined(EMISSION_MAP_FAKE_SPHERE)) && defined(SHADER_STAGE_FRAGMENT))
 // The lecture's fake sphere: grey 1 − r/0.3 inside r = |(s, t) − (0.5, 0.5)| < 0.3, else 0.2.
 vec3 procedural_fake_sphere(vec2 st) {
     float r = length(st - vec2(0.5));
@@ -24,7 +24,7 @@ vec3 procedural_fake_sphere(vec2 st) {
 }
 #endif
 
-#if defined(BUMP_NOISE) || (defined(TEXTURE_NOISE) && defined(SHADER_STAGE_FRAGMENT))
+#if defined(BUMP_NOISE) || ((defined(TEXTURE_NOISE) || defined(EMISSION_MAP_NOISE)) && defined(SHADER_STAGE_FRAGMENT))
 // Lattice value n(i, j) = hash(i, j, seed) / 2²⁴ (uint arithmetic wraps mod 2³²).
 float noise_lattice(int i, int j, uint seed) {
     uint h = (uint(i) * 0x8da6b343u) ^ (uint(j) * 0xd8163841u) ^ (seed * 0xcb1ab31fu);

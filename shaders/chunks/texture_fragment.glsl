@@ -5,3 +5,8 @@
 #ifdef USE_TEXTURE
     vec3 texture_color = texture_value(lookup_st, dFdx(lookup_st), dFdy(lookup_st));
 #endif
+#ifdef USE_EMISSION_MAP
+    vec2 emission_st = u_emission_st.zw + u_emission_st.xy * v_uv;
+    vec3 emission_term = min(u_emission_k * emission_value(emission_st, dFdx(emission_st), dFdy(emission_st)),
+                             vec3(BIG));
+#endif
