@@ -37,6 +37,7 @@ class Features:
     uv: bool = False                       # texture coordinates are read (texture, bump or uv layer)
     bump: Optional[str] = None             # normal (a normal map) or the height source: image | checker | …
     emission_map: Optional[str] = None     # image | checker | stripes | fake_sphere | noise
+    alpha_cutoff: bool = False             # the texture's alpha cuts holes (every layer, every pass)
     vertex_color: bool = False             # a mesh's per-vertex colour C is read (lit layers it colours)
     # Shadows (see renderer.shadows.participants): shadowed lights per type that this object receives
     # (0 when it does not receive), the technique and the map filter.
@@ -124,6 +125,7 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
                 else src.procedural.kind
         # The emission map shows where the emission does: the ambient term, of an object that is lit (a replaced
         # one shows T alone) and that emits at all.
+        cutout = tex is not None and tex.cuts
         emission_map = None
         src = obj.emission_map
         if src is not None and layer in ("combined", "ambient") and not replace and max(obj.material.emission) > 0:
@@ -141,8 +143,9 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
             encoding=scene.output.encoding,
             texture=texture,
             texture_mode=tex.mode if texture is not None else None,
-            uv=texture is not None or bump is not None or emission_map is not None or layer == "uv",
+            uv=texture is not None or bump is not None or emission_map is not None or cutout or layer == "uv",
             emission_map=emission_map,
+            alpha_cutoff=cutout,
             bump=bump,
             vertex_color=(obj.shape == "mesh" and obj.arrays[4] is not None and not replace
                           and layer in ("combined", "ambient", "diffuse")),

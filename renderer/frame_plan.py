@@ -171,7 +171,7 @@ def _group(scene: Scene, features: list[Features]) -> list[list[int]]:
     groups: dict[tuple, list[int]] = {}
     for i, (obj, feat) in enumerate(zip(scene.drawables, features)):
         textured = feat.texture is not None or feat.bump is not None or feat.emission_map is not None \
-            or feat.layer == "uv"
+            or feat.alpha_cutoff or feat.layer == "uv"
         state = texture_state(obj) if textured else None
         groups.setdefault((geometry_key(obj), feat, state), []).append(i)
     return list(groups.values())
@@ -221,7 +221,8 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
         emission = np.array([m.emission for m in mats], dtype=np.float64).reshape(-1, 3)
         k_a = np.array([m.k_a() for m in mats], dtype=np.float64).reshape(-1, 3)
         batches.append(Batch(
-            feat, key, program, vao, geo, bound, geo.surface.closed, objs, index, models,
+            # A cut-out's holes open its surface: its back faces show through them and cast.
+            feat, key, program, vao, geo, bound, geo.surface.closed and not feat.alpha_cutoff, objs, index, models,
             normals_all[index], box_corners(geo.local_bounds, world),
             ambient=np.minimum((0.0 if feat.emission_map else emission) + k_a * amb_sum, AMBIENT_MAX),
             kd=np.minimum(np.array([m.k_d() for m in mats], dtype=np.float64).reshape(-1, 3), COEFFICIENT_MAX),

@@ -17,6 +17,7 @@
 #include <procedural_pars>
 #include <texture_pars_fragment>
 #include <emission_map_pars_fragment>
+#include <alpha_cutoff_pars_fragment>
 #include <bump_pars>
 #include <bump_pars_fragment>
 #include <gouraud_pars_fragment>
@@ -25,6 +26,9 @@
 out vec4 frag_color;
 
 void main() {
+#ifdef USE_ALPHA_CUTOFF
+    alpha_cutoff_test(v_uv);
+#endif
 #include <normal_fragment>
 #include <bump_fragment>
 #include <shadowmap_fragment>

@@ -62,6 +62,9 @@ SAMPLES = {
     "TextureTransformTest.gltf": model("gltf/TextureTransformTest.gltf", "TextureTransformTest.bin", "UV.png",
                                        "Arrow.png", "Correct.png", "NotSupported.png", "Error.png"),
     "triangle_mesh_quantized.gltf": model("gltf/triangle_mesh_quantized.gltf"),
+    "CesiumMilkTruck.glb": model("gltf/CesiumMilkTruck.glb"),
+    "AlphaBlendModeTest.glb": model("gltf/AlphaBlendModeTest.glb"),
+    "pbr_cubes_emissive_spec_gloss.zip": model("gltf/pbr_cubes_emissive_spec_gloss.zip"),
     "fuze.obj": model("obj/fuze.obj", "fuze.obj.mtl", "fuze uv.jpg"),
     "cube.obj": model("obj/cube.obj", "cube.mtl"),
     "cube-vertexcol.obj": model("obj/cube-vertexcol.obj", "cube.mtl"),
@@ -74,7 +77,8 @@ SAMPLES = {
     "7_8ths_cube.stl": model("stl/7_8ths_cube.stl"),
     "multibody.stl": model("stl/multibody.stl"),
 }
-TEXTURED = ("Duck.glb", "BoxTextured.glb", "BoxTextured.gltf", "TextureTransformTest.gltf", "fuze.obj", "fuze.ply")
+TEXTURED = ("Duck.glb", "BoxTextured.glb", "BoxTextured.gltf", "TextureTransformTest.gltf", "fuze.obj", "fuze.ply",
+            "CesiumMilkTruck.glb")
 
 
 @pytest.mark.parametrize("name", list(SAMPLES))
@@ -89,7 +93,10 @@ def test_each_sample_matches_the_reference(name):
 @pytest.mark.parametrize("name", TEXTURED)
 def test_a_textured_sample_shows_its_texture(name):
     s = Scene.model_validate(scene_of(SAMPLES[name], output={"layer": "diffuse"}))
-    assert all(o.texture is not None and o.texture.pixels is not None for o in s.drawables)
+    textured = [o for o in s.drawables if o.texture is not None]
+    # Every part of these samples is textured, but the truck's glass and window trim, which have a colour alone.
+    assert len(textured) == len(s.drawables) - 2 * (name == "CesiumMilkTruck.glb")
+    assert all(o.texture.pixels is not None for o in textured)
     img = renderer.render(s)[..., :3].astype(float)
     on = img.max(-1) > 8
     # Hue varies across the object: a grey (untextured) render has r = g = b everywhere.
@@ -233,3 +240,29 @@ def test_shaded_import_writes_a_scene_that_renders(tmp_path):
     img = renderer.render(Scene.model_validate(scene))
     assert img.shape[:2] == (64, 64) and (img[..., :3].max(-1) > 0).mean() > 0.05
     Image.fromarray(img[..., :3]).save(tmp_path / "import.png")
+
+
+def test_the_alpha_mode_sample_cuts_at_each_cutoff_and_maps_its_normals():
+    s = Scene.model_validate(scene_of(SAMPLES["AlphaBlendModeTest.glb"]))
+    cutoffs = sorted(o.texture.alpha_cutoff for o in s.drawables if o.texture and o.texture.alpha_cutoff is not None)
+    assert cutoffs == [0.25, 0.5, 0.75]               # MatCutoff25, MatCutoffDefault (glTF's 0.5), MatCutoff75
+    assert all(o.texture.cuts for o in s.drawables if o.texture and o.texture.alpha_cutoff is not None)
+    assert [o.bump.field for o in s.drawables if o.bump is not None] == ["normal"]     # MatBed's normalTexture
+    # Each panel's texture is opaque at the bottom and clear at the top, with the cutoffs marked beside it:
+    # the higher the cutoff, the less of its panel is drawn.
+    ref = render_reference(s)
+    drawn = {o.texture.alpha_cutoff: int((ref.ids == i).sum()) for i, o in enumerate(s.drawables)
+             if o.texture and o.texture.alpha_cutoff is not None}
+    assert drawn[0.25] > drawn[0.5] > drawn[0.75] > 0
+
+
+def test_an_emission_map_from_a_zipped_gltf_shows_its_image():
+    s = Scene.model_validate(scene_of(SAMPLES["pbr_cubes_emissive_spec_gloss.zip"], output={"layer": "ambient"}))
+    (emissive,) = [i for i, o in enumerate(s.drawables) if o.emission_map is not None]
+    assert s.drawables[emissive].material.emission == (1.0, 1.0, 1.0)
+    img = renderer.render(s)[..., :3].astype(int)
+    ref = render_reference(s)
+    cube = img[ref.ids == emissive]
+    # green_rectangular_texture.png: dark green rectangles, mean (0, 59.5, 1.5) levels, where a plain emission
+    # would be white; the cube is a few pixels wide, so its mipmapped texels average the image.
+    assert np.allclose(cube.mean(axis=0), (0.0, 59.5, 1.5), atol=8)

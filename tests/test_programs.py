@@ -29,6 +29,7 @@ VALUES = {
     "uv": [False, True],
     "bump": [None, "image", "normal", "checker", "stripes", "fake_sphere", "noise"],
     "emission_map": [None, "image", "checker", "stripes", "fake_sphere", "noise"],
+    "alpha_cutoff": [False, True],
     "num_dir_light_shadows": [0, 1],
     "num_point_light_shadows": [0, 1],
     "num_spot_light_shadows": [0, 2],
@@ -91,6 +92,19 @@ def _texture_combinations():
         yield Features(shading=shading, encoding=enc, emission_map=kind, layer=layer, uv=True,
                        texture="image", texture_mode="modulate", bump="normal" if lit else None,
                        num_point_lights=int(lit), diffuse=lit, specular=lit)
+    # Cut-outs in every shading mode and layer (those that show the texture and those that do not),
+    # instanced or not, with shadows received.
+    for shading, layer, instanced, technique in itertools.product(VALUES["shading"], VALUES["layer"],
+                                                                  VALUES["instanced"], [None, "map", "planar"]):
+        shows = layer in ("combined", "ambient", "diffuse")
+        lit = layer in ("combined", "diffuse", "specular")
+        yield Features(shading=shading, layer=layer, alpha_cutoff=True, uv=True, instanced=instanced,
+                       texture="image" if shows else None, texture_mode="modulate" if shows else None,
+                       num_point_lights=int(lit), diffuse=layer in ("combined", "diffuse"),
+                       specular=layer in ("combined", "specular"), shadow_technique=technique,
+                       num_point_light_shadows=int(technique is not None and lit),
+                       shadow_filter="pcf" if technique == "map" else None,
+                       shadow_offset="normal" if technique == "map" else None)
 
 
 def _vertex_colour_combinations():
@@ -140,6 +154,8 @@ def test_every_combination_compiles():
         for f in _combinations():
             r.program_for(f)
             n += 1
+        for planar, instanced, cutout in itertools.product([False, True], repeat=3):
+            r.shaders.caster(planar, instanced, cutout)
     finally:
         r.release()
     assert n > 200

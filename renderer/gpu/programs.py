@@ -65,13 +65,14 @@ class Programs:
         """The main pass's program of one `Features`."""
         return self._get(("main",) + features.key(), "main.vert", "main.frag", features.defines)
 
-    def caster(self, planar: bool, instanced: bool = False) -> tuple[tuple, moderngl.Program]:
+    def caster(self, planar: bool, instanced: bool = False, cutout: bool = False) -> tuple[tuple, moderngl.Program]:
         """The depth pass's program, or the planar-mask pass's; instanced: the model matrix
-        is a per-instance attribute (USE_INSTANCED)."""
-        if planar:
-            return self._get(PLANAR_PROGRAM_KEY, "shadow_depth.vert", "shadow_depth.frag",
-                             {"USE_PLANAR_PROJECTION": ""})
-        if instanced:
-            return self._get(DEPTH_PROGRAM_KEY + ("instanced",), "shadow_depth.vert", "shadow_depth.frag",
-                             {"USE_INSTANCED": ""})
-        return self._get(DEPTH_PROGRAM_KEY, "shadow_depth.vert", "shadow_depth.frag", {})
+        is a per-instance attribute (USE_INSTANCED); cutout: the caster's texture cuts holes
+        (USE_ALPHA_CUTOFF), so its uvs and texture are read."""
+        key = PLANAR_PROGRAM_KEY if planar else DEPTH_PROGRAM_KEY
+        defines = {"USE_PLANAR_PROJECTION": ""} if planar else {}
+        if instanced and not planar:
+            key, defines = key + ("instanced",), {**defines, "USE_INSTANCED": ""}
+        if cutout:
+            key, defines = key + ("cutout",), {**defines, "USE_ALPHA_CUTOFF": ""}
+        return self._get(key, "shadow_depth.vert", "shadow_depth.frag", defines)

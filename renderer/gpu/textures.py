@@ -173,6 +173,12 @@ class ObjectTextures:
     bump_strength: float
     uv_st: tuple[float, float, float, float]    # the uv layer's lookup transform
     emission: Optional[SourceBinding] = None
+    alpha_cutoff: Optional[float] = None        # the colour texture's cut-out (its binding is `color`)
+
+    def apply_cutout(self, program: moderngl.Program) -> None:
+        """What a caster's program reads of the cut-out: the colour texture and the cutoff."""
+        self.color.apply(program)
+        _set(program, "u_alpha_cutoff", self.alpha_cutoff)
 
     def apply(self, program: moderngl.Program) -> None:
         _set(program, "u_texture_st", self.uv_st)
@@ -183,6 +189,8 @@ class ObjectTextures:
             _set(program, "u_bump_strength", self.bump_strength)
         if self.emission is not None:
             self.emission.apply(program)
+        if self.alpha_cutoff is not None:
+            _set(program, "u_alpha_cutoff", self.alpha_cutoff)
 
 
 def _binding(cache: TextureCache, prefix: str, unit: int, src: TextureSource, srgb: bool) -> SourceBinding:
@@ -195,14 +203,15 @@ def _binding(cache: TextureCache, prefix: str, unit: int, src: TextureSource, sr
 def object_textures(cache: TextureCache, obj, features: Features) -> Optional[ObjectTextures]:
     """The texture state `obj`'s program needs (None when it reads none), uploading images on first use."""
     if features.texture is None and features.bump is None and features.emission_map is None \
-            and features.layer != "uv":
+            and not features.alpha_cutoff and features.layer != "uv":
         return None
     color = bump = emission = None
-    if features.texture is not None:
+    if features.texture is not None or features.alpha_cutoff:
         color = _binding(cache, "u_texture", COLOR_UNIT, obj.texture, srgb=features.encoding == "srgb")
     if features.bump is not None:
         bump = _binding(cache, "u_bump", HEIGHT_UNIT, obj.bump.source, srgb=False)
     if features.emission_map is not None:
         emission = _binding(cache, "u_emission", EMISSION_UNIT, obj.emission_map, srgb=features.encoding == "srgb")
     return ObjectTextures(color, bump, float(obj.bump.strength) if obj.bump is not None else 0.0,
-                          _st(obj.texture), emission)
+                          _st(obj.texture), emission,
+                          float(obj.texture.alpha_cutoff) if features.alpha_cutoff else None)

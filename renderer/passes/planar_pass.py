@@ -26,10 +26,16 @@ def render_masks(ctx: moderngl.Context, plan: FramePlan, programs: Programs,
     scene, camera, lights = plan.scene, plan.camera, plan.shadowed_lights
     plane = scene.shadows.plane
     pi = planar.plane_vector(plane, camera.eye)
-    key, program = programs.caster(planar=True)
-    casters = [(it.model, it.geometry.vertex_array(program, key, flat=False))
-               for it in plan.items if it.obj.cast_shadows and not planar.planar_receiver(it.obj, plane)]
-    program["u_plane"].value = tuple(float(x) for x in pi)
+    # (program, model, vertex arrays, the batch's textures where its texture cuts holes) per caster.
+    casters = []
+    for b in plan.batches:
+        cutout = b.textures if b.features.alpha_cutoff else None
+        key, program = programs.caster(planar=True, cutout=cutout is not None)
+        for k, obj in enumerate(b.objects):
+            if obj.cast_shadows and not planar.planar_receiver(obj, plane):
+                casters.append((program, b.models[k], b.geometry.vertex_array(program, key, flat=False), cutout))
+    for program in {id(c[0]): c[0] for c in casters}.values():
+        program["u_plane"].value = tuple(float(x) for x in pi)
     size = (scene.width, scene.height)
     textures = []
     ctx.disable(moderngl.DEPTH_TEST)
@@ -45,9 +51,12 @@ def render_masks(ctx: moderngl.Context, plan: FramePlan, programs: Programs,
                     continue
                 fbo.color_mask = tuple(c == k % 4 for c in range(4))
                 fbo.use()   # the mask takes effect when the framebuffer is bound
-                program["u_caster_view_proj"].write(f32(camera.view_proj @ proj))
-                for model, vao in casters:
+                for program in {id(c[0]): c[0] for c in casters}.values():
+                    program["u_caster_view_proj"].write(f32(camera.view_proj @ proj))
+                for program, model, vao, cutout in casters:
                     program["u_model"].write(f32(model))
+                    if cutout is not None:
+                        cutout.apply_cutout(program)
                     vao.render()
             fbo.color_mask = (True, True, True, True)
             textures.append(tex)

@@ -125,11 +125,13 @@ def render(ctx: moderngl.Context, plan: FramePlan, programs: Programs, targets: 
                 ctx.viewport = viewport
                 for program in {id(c[0]): c[0] for c in calls}.values():
                     program["u_caster_view_proj"].write(f32(vp))
-                for program, model, vaos, count, back, front in calls:
+                for program, model, vaos, count, back, front, cutout in calls:
                     (ctx.enable if back else ctx.disable)(moderngl.CULL_FACE)
                     ctx.front_face = front
                     if model is not None:
                         program["u_model"].write(model)
+                    if cutout is not None:
+                        cutout.apply_cutout(program)
                     vaos.render(count)
             textures.append(tex)
     finally:
@@ -148,7 +150,8 @@ CASTER_LAYOUT = InstanceLayout([("i_model", 16)])
 def _depth_calls(ctx: moderngl.Context, plan: FramePlan, programs: Programs, keep: dict, light,
                  exact_depths: bool, made: list) -> list[tuple]:
     """One light's depth draws in the plan's order: (program, model bytes or None, vertex arrays,
-    instances, cull back faces, front face). keep: per batch (by id) the member positions drawn.
+    instances, cull back faces, front face, the batch's textures where its texture cuts holes, else
+    None). keep: per batch (by id) the member positions drawn.
 
     An instanced batch's run draws its members with one call, their model matrices in an
     instance buffer (appended, with its vertex arrays, to `made` for the caller to release).
@@ -158,12 +161,13 @@ def _depth_calls(ctx: moderngl.Context, plan: FramePlan, programs: Programs, kee
         cull = exact_depths and batch.closed and culling.outside_box(light, batch.corners[members])
         cull = np.broadcast_to(cull, members.shape)
         front = "cw" if batch.mirrored[members[0]] else "ccw"
+        cutout = batch.textures if batch.features.alpha_cutoff else None
         if not batch.instanced:
-            key, program = programs.caster(planar=False)
+            key, program = programs.caster(planar=False, cutout=cutout is not None)
             calls.append((program, f32(batch.models[members[0]]),
-                          batch.geometry.vertex_array(program, key, flat=False), 1, bool(cull[0]), front))
+                          batch.geometry.vertex_array(program, key, flat=False), 1, bool(cull[0]), front, cutout))
             continue
-        key, program = programs.caster(planar=False, instanced=True)
+        key, program = programs.caster(planar=False, instanced=True, cutout=cutout is not None)
         # Culling is decided per caster: a run splits where it changes.
         for back in (False, True):
             sel = members[cull == back]
@@ -172,5 +176,5 @@ def _depth_calls(ctx: moderngl.Context, plan: FramePlan, programs: Programs, kee
             buf = CASTER_LAYOUT.upload(ctx, {"i_model": batch.models[sel].transpose(0, 2, 1).reshape(-1, 16)})
             vaos = batch.geometry.instanced_arrays(program, False, buf, CASTER_LAYOUT)
             made.extend([buf, vaos])
-            calls.append((program, None, vaos, len(sel), back, front))
+            calls.append((program, None, vaos, len(sel), back, front, cutout))
     return calls

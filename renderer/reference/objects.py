@@ -72,9 +72,26 @@ class PreparedObject:
         return o @ A.T + self.Minv[:3, 3], d @ A.T
 
     def intersect(self, o, d, t_min, t_max):
-        """World rays → (t (n,), part (n,)); t is the world ray's parameter."""
+        """World rays → (t (n,), part (n,)); t is the world ray's parameter. Hits in a cut-out's holes
+        are passed through: the ray goes on to the object's next surface (camera and shadow rays alike,
+        as the GL path's passes all discard them)."""
         oo, dd = self.to_object(o, d)
-        return self.shape.intersect(oo, dd, t_min, t_max)
+        t, part = self.shape.intersect(oo, dd, t_min, t_max)
+        if self.texture is None or self.texture.alpha is None:
+            return t, part
+        cutoff = self.obj.texture.alpha_cutoff
+        todo = np.flatnonzero(np.isfinite(t))
+        for _ in range(MAX_CUTOUT_LAYERS):
+            if len(todo) == 0:
+                return t, part
+            uv = self.shape.surface(oo[todo] + t[todo, None] * dd[todo], part[todo]).uv
+            todo = todo[self.texture.alpha_value(self.texture.lookup(uv)) < cutoff]
+            if len(todo) == 0:
+                return t, part
+            t[todo], part[todo] = self.shape.intersect(oo[todo], dd[todo], np.nextafter(t[todo], np.inf), t_max[todo])
+            todo = todo[np.isfinite(t[todo])]
+        t[todo] = np.inf           # past as many layers as any model stacks: seen through
+        return t, part
 
     def world_corners(self) -> np.ndarray:
         b = self.shape.bounds()
@@ -88,6 +105,9 @@ class PreparedObject:
     def normals_to_world(self, n: np.ndarray) -> np.ndarray:
         return n @ self.normal_matrix.T
 
+
+# Surfaces a ray passes through in one object's cut-out holes before it counts as seen through.
+MAX_CUTOUT_LAYERS = 64
 
 # The primitives whose polygons are not their exact surface (a box's and a plane's are).
 CURVED = ("sphere", "cylinder", "cone", "torus")

@@ -68,6 +68,33 @@ def _neighbour_differs(a: np.ndarray) -> np.ndarray:
     return out
 
 
+def _mesh_seams(objs: list[PreparedObject], ids: np.ndarray, parts: np.ndarray) -> np.ndarray:
+    """Pixels (h, w) beside a 4-neighbour on the same smooth-shaded mesh whose triangle shares no vertex with
+    theirs: a seam where the file split its vertices (a crease's normals, a texture's uv seam), across which
+    the shading may jump as it does across a flat-shaded facet's edge. ids, parts: (h, w) object and triangle.
+    (Two triangles that do not touch, under one pixel's step, count too: smaller than a pixel, the surface
+    there is no interior either.)"""
+    out = np.zeros(ids.shape, dtype=bool)
+    for obj in objs:
+        if not obj.is_mesh or obj.mode == "flat":
+            continue                     # flat: every triangle boundary is an edge already
+        f = obj.shape.f
+        for a, b, sa, sb in ((ids[:, 1:], ids[:, :-1], np.s_[:, 1:], np.s_[:, :-1]),
+                             (ids[1:], ids[:-1], np.s_[1:], np.s_[:-1])):
+            both = (a == obj.index) & (b == obj.index)
+            pa, pb = parts[sa][both], parts[sb][both]
+            differ = pa != pb
+            fa, fb = f[pa[differ]], f[pb[differ]]
+            apart = ~(fa[:, :, None] == fb[:, None, :]).any(axis=(1, 2))
+            seam = np.zeros(both.sum(), dtype=bool)
+            seam[np.flatnonzero(differ)[apart]] = True
+            mark = np.zeros(both.shape, dtype=bool)
+            mark[both] = seam
+            out[sa] |= mark
+            out[sb] |= mark
+    return out
+
+
 class _Caster:
     """Rays into the scene: nearest hit over all objects."""
 
@@ -222,6 +249,7 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
     vis_acc = np.zeros((h * w, n_lights))
     ids_all = np.zeros((len(offsets), h * w), dtype=np.int64)
     parts0 = np.zeros(h * w, dtype=np.int64)
+    hit_part = np.zeros(h * w, dtype=np.int64)      # every hit's part (triangle of a mesh), first sample
     # Boundaries between parts count as edges where the value may jump across them: box faces,
     # caps, flat-shaded triangles; smooth-shaded mesh triangles meet continuously.
     faceted = np.array([not o.is_mesh or o.mode == "flat" for o in objs] + [False])
@@ -246,6 +274,7 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
             if si == 0:
                 depth0[sl] = np.where(hit, cam.eye_depth(P), np.inf)
                 parts0[sl] = np.where(faceted[ids], part, 0)
+                hit_part[sl] = part
             for obj in objs:
                 sel = np.nonzero(ids == obj.index)[0]
                 if len(sel) == 0:
@@ -299,7 +328,8 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
     vis_img = (vis_acc / len(offsets)).reshape(h, w, n_lights)
     ids_img = ids_all[0].reshape(h, w)
     mixed = (ids_all != ids_all[:1]).any(0).reshape(h, w)
-    edges = _neighbour_differs(np.stack([ids_img, parts0.reshape(h, w)], -1)) | mixed
+    edges = _neighbour_differs(np.stack([ids_img, parts0.reshape(h, w)], -1)) | mixed \
+        | _mesh_seams(objs, ids_img, hit_part.reshape(h, w))
     lights = casting_lights(scene)
     if lights:
         v = vis_img[..., lights]

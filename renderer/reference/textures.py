@@ -103,7 +103,10 @@ class TextureSampler:
         self.offset = np.asarray(src.offset, dtype=np.float64)
         self.proc = src.procedural
         self.levels = None
+        self.alpha = None          # (rows, cols, 1) stored alpha / 255 at full resolution, for a cut-out
         if src.image is not None:
+            if getattr(src, "alpha_cutoff", None) is not None:
+                self.alpha = src.pixels[..., 3:].astype(np.float64) / 255.0
             tex = src.pixels[..., :3].astype(np.float64) / 255.0
             if decode_srgb:
                 tex = srgb_decode(tex)     # the spec's curve (renderer.encode), as the GPU's sRGB texture decodes
@@ -155,6 +158,16 @@ class TextureSampler:
                 res[sel] = a * (1 - fr[sel]) + b * fr[sel]
             out[mini] = res
         return out
+
+    def alpha_value(self, st: np.ndarray) -> np.ndarray:
+        """The image's alpha (n,) at lookup points st (n, 2), at full resolution with the texture's
+        addressing and filter (`mipmap` reads level 0 linearly): what a cut-out tests."""
+        s, t = st[:, 0], st[:, 1]
+        wrap = self.src.wrap
+        if wrap == "mirror":
+            s, t, wrap = fold_mirror(s), fold_mirror(t), "clamp"
+        sample = _nearest if self.src.filter == "nearest" else _linear
+        return sample(self.alpha, s, t, wrap)[:, 0]
 
     def cells(self, st: np.ndarray) -> np.ndarray | None:
         """Which constant piece of a discontinuous texture each point st (n, 2) lies in, (n,) int64.

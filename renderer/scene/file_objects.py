@@ -89,13 +89,29 @@ def read_parts(data: str, fmt: Optional[str], files: Optional[dict], entry: Opti
     notes += [f"material {m.name!r}: bump map not drawn (its normal map is: a material has one perturbation)"
               for m in materials.values() if m.normal_map is not None and m.bump is not None]
     notes += [f"material {m.name!r}: alpha mode {m.alpha_mode} drawn opaque" for m in materials.values()
-              if m.alpha_mode != "OPAQUE"]
+              if m.alpha_mode == "BLEND"]
+    notes += [f"material {m.name!r}: alpha mode MASK with opacity {m.opacity:g} under the cutoff "
+              f"{m.alpha_cutoff:g}: not drawn" for m in materials.values() if mask_cutoff(m) == HIDDEN]
     # Hill's x⁰ = 1: a highlight of exponent 0 lights every lit pixel fully (exporters write Ns 0 for
     # "unset"; the material is drawn as written, and the note says why it looks washed out).
     notes += [f"material {m.name!r}: specular {max(m.specular):g} with exponent 0 adds the full highlight to "
               "every lit pixel (x⁰ = 1); set the object's material to draw it otherwise"
               for m in materials.values() if m.shininess == 0 and max(m.specular) > 0]
     return FileParts(out, list(model.lights), list(model.cameras), model.format, notes)
+
+
+HIDDEN = -1.0    # mask_cutoff's answer for a material that its alpha mode hides wholly
+
+
+def mask_cutoff(m: FileMaterial) -> Optional[float]:
+    """The colour texture's `alpha_cutoff` that draws glTF's alphaMode MASK, None where nothing is cut, or
+    HIDDEN where every fragment is: a fragment is drawn where opacity × T_α ≥ cutoff, that is
+    T_α ≥ cutoff / opacity (without a texture, T_α = 1)."""
+    if m.alpha_mode != "MASK" or m.alpha_cutoff <= 0:
+        return None
+    if m.opacity <= 0 or m.alpha_cutoff > m.opacity:
+        return HIDDEN
+    return m.alpha_cutoff / m.opacity if m.texture is not None else None
 
 
 def _data_uri(raw: bytes) -> str:
@@ -131,10 +147,14 @@ def part_objects(mesh) -> list:
         mat = part.material
         material = mesh.material if "material" in given or mat is None else material_of(mat)
         texture, bump = mesh.texture, mesh.bump
+        cutoff = None if mat is None or "texture" in given else mask_cutoff(mat)
+        if cutoff == HIDDEN:
+            continue                     # its alpha mode hides every fragment (read_parts notes it)
         if "texture" not in given and mat is not None and mat.texture is not None:
-            key = id(mat.texture)
+            key = (id(mat.texture), cutoff)
             if key not in textures:
-                textures[key] = _texture(mat.texture, Texture, f"the texture of material {mat.name!r}", mode="modulate")
+                textures[key] = _texture(mat.texture, Texture, f"the texture of material {mat.name!r}", mode="modulate",
+                                         **({} if cutoff is None else {"alpha_cutoff": cutoff}))
             texture = textures[key]
         perturbation = None if mat is None else mat.normal_map or mat.bump
         if "bump" not in given and perturbation is not None:

@@ -564,7 +564,8 @@ class _Reader:
         left = ["occlusionTexture"] * ("occlusionTexture" in mat)
         left += ["metallicRoughnessTexture"] * ("metallicRoughnessTexture" in pbr)
         left += sorted(k for k in extensions if k.startswith("KHR_materials_") and k not in _SUPPORTED)
-        if c[3] < 1:
+        mode = mat.get("alphaMode", "OPAQUE")
+        if c[3] < 1 and mode == "BLEND":
             left.append(f"baseColorFactor alpha {c[3]:g}")
         texture = None
         if info and not textured:
@@ -574,7 +575,6 @@ class _Reader:
             left += notes
         normal_map, normal_info = self.other_map(mat, "normalTexture", name, sets, uv_source, left)
         emission_map, _ = self.other_map(mat, "emissiveTexture", name, sets, uv_source, left)
-        mode = mat.get("alphaMode", "OPAQUE")
         if mode not in ("OPAQUE", "MASK", "BLEND"):
             self.fail(f"{name} has alphaMode {_show(mode)}, not OPAQUE, MASK or BLEND")
         def triple(a):
@@ -586,7 +586,7 @@ class _Reader:
             shininess=float(shininess), emission=triple(emission), texture=texture,
             normal_map=None if normal_map is None else (normal_map, self.num(normal_info, "scale", name, 1.0)),
             emission_map=emission_map,
-            alpha_mode=mode,
+            alpha_mode=mode, opacity=float(c[3]),
             alpha_cutoff=max(self.num(mat, "alphaCutoff", name, 0.5), 0.0), double_sided=mat.get("doubleSided") is True,
             left_out=tuple(dict.fromkeys(left)))
 

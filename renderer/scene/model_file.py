@@ -50,7 +50,7 @@ class FileMaterial:
     bump: (height map, strength) for Blinn's perturbation; normal_map: (tangent-space normal map,
     scale), drawn in the bump's place (a material has one perturbation); emission_map: the map that
     scales the emission (glTF's emissiveTexture, MTL's map_Ke); alpha_mode: "OPAQUE" | "MASK" | "BLEND";
-    alpha_cutoff: MASK's threshold; double_sided: whether back faces are lit as front faces.
+    alpha_cutoff: MASK's threshold, against opacity × the texture's alpha; double_sided: whether back faces are lit as front faces.
     """
     name: str
     ambient: tuple[float, float, float] = (0.2, 0.2, 0.2)
@@ -64,6 +64,7 @@ class FileMaterial:
     emission_map: Optional[FileTexture] = None
     alpha_mode: str = "OPAQUE"
     alpha_cutoff: float = 0.5
+    opacity: float = 1.0          # the base colour's alpha factor (glTF baseColorFactor[3], MTL d)
     double_sided: bool = False
     # What the file asked for that this material does not draw (a normal map, an emissive texture,
     # map_Ks), named for the import's notes.

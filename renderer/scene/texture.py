@@ -100,13 +100,34 @@ class TextureSource(OneOfSchema):
 class Texture(TextureSource):
     """A texture: a source of colours and how they combine with the lighting."""
 
-    schema_alternatives = _image_or_procedural(
-        ("ImageTexture", "A texture read from a PNG, JPEG or WebP image."),
-        ("ProceduralTexture", "A texture computed by a procedural function of (s, t)."))
+    schema_alternatives = (
+        Alternative("ImageTexture", "A texture read from a PNG, JPEG or WebP image.", required=("image",),
+                    leaves_out=("procedural",)),
+        Alternative("ProceduralTexture", "A texture computed by a procedural function of (s, t).",
+                    required=("procedural",), leaves_out=("image", "alpha_cutoff")))
     mode: Literal["modulate", "replace"] = Field(
         "modulate",
         description="replace: I = T, no lighting (a glowing object). modulate: "
                     "I = T ⊙ (emission + ambient + diffuse) + specular.")
+    alpha_cutoff: Optional[float] = Field(
+        None, ge=0.0, le=1.0, allow_inf_nan=False,
+        description="A cut-out: where the image's alpha (stored value / 255, read at full resolution with the "
+                    "texture's filter) is below this, the surface is absent: not drawn and casting no shadow "
+                    "(glTF's alphaMode MASK).")
+
+    @model_validator(mode="after")
+    def _cutout(self):
+        if self.alpha_cutoff is not None and self.image is None:
+            raise ValueError("`alpha_cutoff` applies to an image texture (a procedural texture is opaque)")
+        return self
+
+    @property
+    def cuts(self) -> bool:
+        """Whether the cut-out removes anything: some texel's alpha is below the cutoff (filtering only
+        blends texels, so no lookup falls below the smallest)."""
+        if self.alpha_cutoff is None or self.pixels is None:
+            return False
+        return int(self.pixels[..., 3].min()) < self.alpha_cutoff * 255.0
 
 
 class Bump(OneOfSchema):
