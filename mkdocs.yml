@@ -62,7 +62,7 @@ nav:
       - Gallery: gallery.md
   - How it renders:
       - Lighting and decisions: lighting.md
-      - Textures, bump, normal and emission maps: textures.md
+      - Textures, bump and normal maps, cut-outs, blending: textures.md
       - Shadows: shadows.md
   - Accuracy: accuracy.md
   - Explaining a pixel: probe.md

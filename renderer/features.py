@@ -15,6 +15,7 @@ import dataclasses
 from typing import Optional
 
 from .scene import DirectionalLight, PointLight, Scene, SpotLight
+from .scene.blending import blend_kind
 from .shadows.participants import buffered_objects, shadow_features, shadowed_lights
 
 _LIT_LAYERS = ("combined", "ambient", "diffuse", "specular", "shadow")
@@ -38,6 +39,7 @@ class Features:
     bump: Optional[str] = None             # normal (a normal map) or the height source: image | checker | …
     emission_map: Optional[str] = None     # image | checker | stripes | fake_sphere | noise
     alpha_cutoff: bool = False             # the texture's alpha cuts holes (every layer, every pass)
+    blend: Optional[str] = None            # constant | texture: α of a blended object (scene/blending.py)
     vertex_color: bool = False             # a mesh's per-vertex colour C is read (lit layers it colours)
     # Shadows (see renderer.shadows.participants): shadowed lights per type that this object receives
     # (0 when it does not receive), the technique and the map filter.
@@ -126,6 +128,7 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
         # The emission map shows where the emission does: the ambient term, of an object that is lit (a replaced
         # one shows T alone) and that emits at all.
         cutout = tex is not None and tex.cuts
+        blend = blend_kind(obj)
         emission_map = None
         src = obj.emission_map
         if src is not None and layer in ("combined", "ambient") and not replace and max(obj.material.emission) > 0:
@@ -143,9 +146,11 @@ def derive_features(scene: Scene, buffered: Optional[list] = None) -> list[Featu
             encoding=scene.output.encoding,
             texture=texture,
             texture_mode=tex.mode if texture is not None else None,
-            uv=texture is not None or bump is not None or emission_map is not None or cutout or layer == "uv",
+            uv=texture is not None or bump is not None or emission_map is not None or cutout or blend == "texture"
+            or layer == "uv",
             emission_map=emission_map,
             alpha_cutoff=cutout,
+            blend=blend,
             bump=bump,
             vertex_color=(obj.shape == "mesh" and obj.arrays[4] is not None and not replace
                           and layer in ("combined", "ambient", "diffuse")),

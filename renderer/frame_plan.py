@@ -47,8 +47,10 @@ def instanceable(features: Features) -> bool:
     """Whether objects of `features` can draw instanced: the per-instance attributes (10 locations:
     model, normal matrix, ambient, k_d, k_s with shininess) and the vertex attributes fit in the
     16 vertex inputs GL guarantees. A flat bump-mapped program reads 7 locations of its own. An
-    emission-mapped program reads its emission as a uniform (the instanced ambient term holds it)."""
-    return not (features.shading == "flat" and features.bump is not None) and features.emission_map is None
+    emission-mapped program reads its emission as a uniform (the instanced ambient term holds it); a
+    blended object draws alone, in the blending order."""
+    return not (features.shading == "flat" and features.bump is not None) and features.emission_map is None \
+        and features.blend is None
 
 
 @dataclasses.dataclass
@@ -78,6 +80,7 @@ class Batch:
     shininess: np.ndarray
     mirrored: np.ndarray
     emission: Optional[np.ndarray] = None
+    opacity: Optional[np.ndarray] = None          # (n,) blended members' opacities
     cull_back: Optional[np.ndarray] = None
 
     @property
@@ -171,7 +174,7 @@ def _group(scene: Scene, features: list[Features]) -> list[list[int]]:
     groups: dict[tuple, list[int]] = {}
     for i, (obj, feat) in enumerate(zip(scene.drawables, features)):
         textured = feat.texture is not None or feat.bump is not None or feat.emission_map is not None \
-            or feat.alpha_cutoff or feat.layer == "uv"
+            or feat.alpha_cutoff or feat.blend == "texture" or feat.layer == "uv"
         state = texture_state(obj) if textured else None
         groups.setdefault((geometry_key(obj), feat, state), []).append(i)
     return list(groups.values())
@@ -228,7 +231,8 @@ def plan_frame(scene: Scene, programs: Programs, geometry_for: Callable[[object]
             kd=np.minimum(np.array([m.k_d() for m in mats], dtype=np.float64).reshape(-1, 3), COEFFICIENT_MAX),
             ks=np.minimum(np.array([m.k_s() for m in mats], dtype=np.float64).reshape(-1, 3), COEFFICIENT_MAX),
             shininess=np.array([m.shininess for m in mats], dtype=np.float64),
-            mirrored=mirrored_all[index], emission=np.minimum(emission, AMBIENT_MAX)))
+            mirrored=mirrored_all[index], emission=np.minimum(emission, AMBIENT_MAX),
+            opacity=np.array([o.blend.opacity if o.blend is not None else 1.0 for o in objs])))
     drawn = np.concatenate([b.index for b in batches]) if batches else np.zeros(0, dtype=int)
     corners = np.concatenate([b.corners for b in batches]) if batches else np.zeros((0, 8, 3))
     camera = setup_camera(scene.camera, scene.width, scene.height, corners[np.argsort(drawn, kind="stable")])

@@ -17,7 +17,7 @@
 #include <procedural_pars>
 #include <texture_pars_fragment>
 #include <emission_map_pars_fragment>
-#include <alpha_cutoff_pars_fragment>
+#include <alpha_pars_fragment>
 #include <bump_pars>
 #include <bump_pars_fragment>
 #include <gouraud_pars_fragment>

@@ -4,7 +4,7 @@
 #ifdef USE_ALPHA_CUTOFF
 in vec2 v_uv;
 #include <image_pars>
-#include <alpha_cutoff_pars_fragment>
+#include <alpha_pars_fragment>
 #endif
 
 void main() {

@@ -523,9 +523,10 @@ def test_sample_files_are_real_bytes():
         assert glb.read_bytes()[:4] == b"glTF", glb
     for png in DATA.glob("*.png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png
-    assert sorted(p.name for p in DATA.iterdir() if p.suffix in (".glb", ".gltf")) == [
-        "Box.gltf", "BoxTextured.glb", "BoxTextured.gltf", "BoxVertexColors.gltf", "Duck.glb",
-        "SimpleSparseAccessor.gltf", "TextureTransformTest.gltf", "triangle_mesh_quantized.gltf"]
+    assert sorted(p.name for p in DATA.iterdir() if p.suffix in (".glb", ".gltf", ".zip")) == [
+        "AlphaBlendModeTest.glb", "Box.gltf", "BoxTextured.glb", "BoxTextured.gltf", "BoxVertexColors.gltf",
+        "CesiumMilkTruck.glb", "Duck.glb", "SimpleSparseAccessor.gltf", "TextureTransformTest.gltf",
+        "pbr_cubes_emissive_spec_gloss.zip", "triangle_mesh_quantized.gltf"]
     licences = (DATA / "LICENSES.md").read_text()
     assert all(p.name in licences for p in DATA.iterdir() if p.name != "LICENSES.md")
 

@@ -305,7 +305,8 @@ disp height.png
     assert m.texture.image.raw == png()
     tex, strength = m.bump
     assert tex.image.name == "bump.png" and tex.wrap == "repeat" and strength == pytest.approx(0.3)
-    assert m.left_out == ("map_Ks", "disp", "d (transparency)")
+    assert m.left_out == ("map_Ks", "disp")
+    assert (m.alpha_mode, m.opacity, m.texture_alpha) == ("BLEND", 0.5, False)     # d 0.5: blended, map_Kd's alpha not
     assert part.uvs.tolist() == [[0.5, 0.25], [2.5, 4.25], [0.5, 0.25]]     # s = o_u + s_u·u, t = o_v + s_v·v
 
 
@@ -313,8 +314,8 @@ def test_bump_defaults_tr_and_shared_images():
     mtl = b"newmtl a\nbump -imfchan r b.png\nTr 0.25\nnewmtl b\nmap_Kd b.png\nTr 1\n"
     text = "mtllib m.mtl\n" + SQUARE + "usemtl a\nf 1 2 3\nusemtl b\nf 1 3 4\n"
     a, b = (p.material for p in obj(text, files(m__mtl=mtl, b__png=png())).parts)
-    assert a.bump[1] == 1.0 and a.left_out == ("d (transparency)",)
-    assert b.left_out == ()                     # `Tr 1`: MeshLab's opaque
+    assert a.bump[1] == 1.0 and a.left_out == () and (a.alpha_mode, a.opacity) == ("BLEND", 0.75)   # Tr = 1 − d
+    assert b.left_out == () and b.alpha_mode == "OPAQUE"     # `Tr 1`: MeshLab's opaque
     assert a.bump[0].image is b.texture.image   # one image read once
 
 

@@ -30,6 +30,7 @@ VALUES = {
     "bump": [None, "image", "normal", "checker", "stripes", "fake_sphere", "noise"],
     "emission_map": [None, "image", "checker", "stripes", "fake_sphere", "noise"],
     "alpha_cutoff": [False, True],
+    "blend": [None, "constant", "texture"],
     "num_dir_light_shadows": [0, 1],
     "num_point_light_shadows": [0, 1],
     "num_spot_light_shadows": [0, 2],
@@ -92,6 +93,15 @@ def _texture_combinations():
         yield Features(shading=shading, encoding=enc, emission_map=kind, layer=layer, uv=True,
                        texture="image", texture_mode="modulate", bump="normal" if lit else None,
                        num_point_lights=int(lit), diffuse=lit, specular=lit)
+    # Blending, constant and by the texture's alpha, in every shading mode and layer, with a cut-out too.
+    for shading, layer, blend, cutout in itertools.product(VALUES["shading"], VALUES["layer"], VALUES["blend"][1:],
+                                                           [False, True]):
+        shows = layer in ("combined", "ambient", "diffuse")
+        yield Features(shading=shading, layer=layer, blend=blend, alpha_cutoff=cutout,
+                       uv=shows or blend == "texture" or cutout or layer == "uv",
+                       texture="image" if shows else None, texture_mode="modulate" if shows else None,
+                       num_point_lights=1, diffuse=layer in ("combined", "diffuse"),
+                       specular=layer in ("combined", "specular"))
     # Cut-outs in every shading mode and layer (those that show the texture and those that do not),
     # instanced or not, with shadows received.
     for shading, layer, instanced, technique in itertools.product(VALUES["shading"], VALUES["layer"],

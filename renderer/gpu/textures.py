@@ -203,10 +203,10 @@ def _binding(cache: TextureCache, prefix: str, unit: int, src: TextureSource, sr
 def object_textures(cache: TextureCache, obj, features: Features) -> Optional[ObjectTextures]:
     """The texture state `obj`'s program needs (None when it reads none), uploading images on first use."""
     if features.texture is None and features.bump is None and features.emission_map is None \
-            and not features.alpha_cutoff and features.layer != "uv":
+            and not features.alpha_cutoff and features.blend != "texture" and features.layer != "uv":
         return None
     color = bump = emission = None
-    if features.texture is not None or features.alpha_cutoff:
+    if features.texture is not None or features.alpha_cutoff or features.blend == "texture":
         color = _binding(cache, "u_texture", COLOR_UNIT, obj.texture, srgb=features.encoding == "srgb")
     if features.bump is not None:
         bump = _binding(cache, "u_bump", HEIGHT_UNIT, obj.bump.source, srgb=False)

@@ -5,6 +5,7 @@ import dataclasses
 
 import numpy as np
 
+from ..scene.blending import blend_kind
 from ..scene import Scene
 from . import shapes
 from .mesh import TriangleMesh
@@ -57,6 +58,7 @@ class PreparedObject:
     texture: TextureSampler | None
     bump: TextureSampler | None
     emission: TextureSampler | None = None     # the emission map
+    blends: str | None = None                   # scene.blending.blend_kind: "constant" | "texture" | None
 
     @property
     def samplers(self) -> tuple:
@@ -135,10 +137,12 @@ def prepare(scene: Scene, surface: str = "lecture") -> list[PreparedObject]:
             (surface == "lecture" and mode in ("flat", "gouraud")) or (surface == "polygons" and obj.shape in CURVED))
         shape = polygon_mesh(obj) if polygons else make_shape(obj)
         mode = mode if isinstance(shape, TriangleMesh) else "exact"
-        tex = TextureSampler(obj.texture, decode_srgb=srgb) if obj.texture is not None else None
+        blends = blend_kind(obj)
+        tex = TextureSampler(obj.texture, decode_srgb=srgb, keep_alpha=blends == "texture") \
+            if obj.texture is not None else None
         bump = TextureSampler(obj.bump.source) if obj.bump is not None else None
         emission = TextureSampler(obj.emission_map, decode_srgb=srgb) if obj.emission_map is not None else None
-        out.append(PreparedObject(i, obj, shape, M, Minv, Minv[:3, :3].T, mode, tex, bump, emission))
+        out.append(PreparedObject(i, obj, shape, M, Minv, Minv[:3, :3].T, mode, tex, bump, emission, blends))
     return out
 
 

@@ -21,6 +21,7 @@ from .camera import RayCamera
 from ..vectors import unit
 from .deadline import ReferenceTimeout, ReferenceTooCostly
 from .objects import PreparedObject, prepare, scene_scale, tessellation_matters
+from ..scene.blending import blend_order
 from .shadows import casting_lights
 from .stages import fragment_stage
 
@@ -227,7 +228,11 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
     cam = RayCamera.from_scene(scene)
     objs = prepare(scene, surface)
     _admit(scene, objs, max(int(supersample), 1))
-    caster = _Caster(objs)
+    # Blended objects are composited after the opaque ones, farthest first; every caster casts as opaque.
+    order = blend_order(scene)
+    blended = [objs[i] for i in order]
+    opaque = [o for o in objs if o.blends is None]
+    caster = _Caster(opaque)
     casters = [o for o in objs if o.obj.cast_shadows]
     scale = scene_scale(objs, cam.eye)
     depth_range = cam.depth_range([o.world_corners() for o in objs])
@@ -255,6 +260,9 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
     faceted = np.array([not o.is_mesh or o.mode == "flat" for o in objs] + [False])
     depth0 = np.full(h * w, np.inf)
     tex_edges = np.zeros(h * w, dtype=bool)
+    # Per blended object, 0 where the first sample's ray does not show it, else 1 + its part where its
+    # parts' boundaries are edges: its silhouettes and facets are edges of the image too.
+    blend_hits = np.zeros((h * w, len(blended)), dtype=np.int64)
     for si, off in enumerate(offsets):
         o_all, d_all = cam.rays(off)
         if mip or (si == 0 and any(jumps)):
@@ -275,15 +283,13 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
                 depth0[sl] = np.where(hit, cam.eye_depth(P), np.inf)
                 parts0[sl] = np.where(faceted[ids], part, 0)
                 hit_part[sl] = part
-            for obj in objs:
-                sel = np.nonzero(ids == obj.index)[0]
-                if len(sel) == 0:
-                    continue
+            def shade(obj, sel, P_sel, part_sel, jump_edges: bool):
+                """Encoded colours (n, 3) in [0, 1], visibility (n, lights) and the colour texture's
+                footprint (n,) or None of the hits P_sel (n, 3) on `obj`; chunk rows `sel`."""
                 check()
-                p_obj = P[sel] @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
+                p_obj = P_sel @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
                 g = sel + start
                 surf = None
-
                 uv_diff = None
 
                 def st_differentials(sampler):
@@ -293,12 +299,12 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
                     # coordinate, as the GL path's dFdx/dFdy of a constant give.
                     nonlocal surf, uv_diff
                     if surf is None:
-                        surf = obj.shape.surface(p_obj, part[sel])
+                        surf = obj.shape.surface(p_obj, part_sel)
                     if uv_diff is None:
                         Ng = unit(obj.normals_to_world(surf.normal))
                         pu = obj.vectors_to_world(surf.dpdu)
                         pv = obj.vectors_to_world(surf.dpdv)
-                        uv_diff = _uv_differentials(P[sel], Ng, pu, pv, o_dx[g], d_dx[g], o_dy[g], d_dy[g])
+                        uv_diff = _uv_differentials(P_sel, Ng, pu, pv, o_dx[g], d_dx[g], o_dy[g], d_dy[g])
                     return uv_diff[0] * sampler.repeat, uv_diff[1] * sampler.repeat
 
                 # Each mipmapped sampler's footprint in its own texels (colour, bump and emission maps differ).
@@ -309,26 +315,61 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
                         rows, cols = sampler.levels[0].shape[:2]
                         fp = _footprint(*st_differentials(sampler), (cols, rows))
                     fps.append(fp)
-                if si == 0 and jumps[obj.index]:
+                if jump_edges:
                     if surf is None:
-                        surf = obj.shape.surface(p_obj, part[sel])
-                    tex_edges[g] = _near_texture_jump(obj.texture, surf.uv, *st_differentials(obj.texture))
-                frag = fragment_stage(scene, cam, obj, P[sel], part[sel], casters, scale, depth_range, *fps)
+                        surf = obj.shape.surface(p_obj, part_sel)
+                    tex_edges[g] |= _near_texture_jump(obj.texture, surf.uv, *st_differentials(obj.texture))
+                frag = fragment_stage(scene, cam, obj, P_sel, part_sel, casters, scale, depth_range, *fps)
                 c = np.nan_to_num(frag.color, nan=0.0, posinf=1.0, neginf=0.0)
                 c = np.clip(c, 0.0, 1.0)
                 if srgb:
                     c = srgb_encode(c)
+                if surf is None and obj.blends == "texture":
+                    surf = obj.shape.surface(p_obj, part_sel)
+                return c, frag.vis, fps[0], surf
+
+            for obj in opaque:
+                sel = np.nonzero(ids == obj.index)[0]
+                if len(sel) == 0:
+                    continue
+                c, v, _, _ = shade(obj, sel, P[sel], part[sel], si == 0 and jumps[obj.index])
                 color[sel, :3] = c
                 if alpha:
                     color[sel, 3] = 1.0
-                vis[sel] = frag.vis
+                vis[sel] = v
+            # Blended objects farthest first, each its nearest surface in front of what is drawn (the GL
+            # path's depth pass then colour pass per object), composited over it (scene/blending.py).
+            near = np.where(hit, t, t_max)
+            for j, obj in enumerate(blended):
+                check()
+                tb, pb = obj.intersect(o, d, t_min, np.minimum(t_max, near))
+                sel = np.nonzero(np.isfinite(tb) & (tb <= near))[0]
+                if si == 0:
+                    blend_hits[sl, j] = 0
+                if len(sel) == 0:
+                    continue
+                Pb = o[sel] + tb[sel, None] * d[sel]
+                c, _, fp, surf = shade(obj, sel, Pb, pb[sel], si == 0 and jumps[obj.index])
+                a = np.full(len(sel), obj.obj.blend.opacity)
+                if obj.blends == "texture":
+                    a = a * obj.texture.blend_alpha(obj.texture.lookup(surf.uv), fp)
+                a = np.clip(a, 0.0, 1.0)[:, None]
+                color[sel, :3] = a * c + (1.0 - a) * color[sel, :3]
+                if alpha:
+                    color[sel, 3:] = a + (1.0 - a) * color[sel, 3:]
+                near[sel] = tb[sel]
+                ids_all[si, sl][sel] = obj.index
+                if si == 0:
+                    blend_hits[sl, j][sel] = 1 + (pb[sel] if faceted[obj.index] else 0)
+                    hit_part[sl][sel] = pb[sel]          # the nearest surface's, as ids_all holds its object
             acc[sl] += color
             vis_acc[sl] += vis
     color = (acc / len(offsets)).reshape(h, w, ch)
     vis_img = (vis_acc / len(offsets)).reshape(h, w, n_lights)
     ids_img = ids_all[0].reshape(h, w)
     mixed = (ids_all != ids_all[:1]).any(0).reshape(h, w)
-    edges = _neighbour_differs(np.stack([ids_img, parts0.reshape(h, w)], -1)) | mixed \
+    edges = _neighbour_differs(np.concatenate([np.stack([ids_img, parts0.reshape(h, w)], -1),
+                                               blend_hits.reshape(h, w, -1)], -1)) | mixed \
         | _mesh_seams(objs, ids_img, hit_part.reshape(h, w))
     lights = casting_lights(scene)
     if lights:

@@ -97,7 +97,7 @@ class TextureSampler:
     `decode_srgb`: colour textures under `output.encoding = "srgb"` (never bump heights).
     """
 
-    def __init__(self, src: TextureSource, decode_srgb: bool = False):
+    def __init__(self, src: TextureSource, decode_srgb: bool = False, keep_alpha: bool = False):
         self.src = src
         self.repeat = np.asarray(src.repeat, dtype=np.float64)
         self.offset = np.asarray(src.offset, dtype=np.float64)
@@ -110,6 +110,8 @@ class TextureSampler:
             tex = src.pixels[..., :3].astype(np.float64) / 255.0
             if decode_srgb:
                 tex = srgb_decode(tex)     # the spec's curve (renderer.encode), as the GPU's sRGB texture decodes
+            if keep_alpha:                 # a blended object's α: filtered with the colour, never decoded
+                tex = np.concatenate([tex, src.pixels[..., 3:].astype(np.float64) / 255.0], axis=-1)
             self.levels = mip_pyramid(tex) if src.filter == "mipmap" else [tex]
         # Piecewise constant: point sampling resolves its jumps only to the coordinates' precision.
         self.discontinuous = (src.filter == "nearest") if src.image is not None \
@@ -131,6 +133,13 @@ class TextureSampler:
 
     def value(self, st: np.ndarray, footprint: np.ndarray | None = None) -> np.ndarray:
         """RGB (n, 3) at lookup points st (n, 2). footprint: ρ per point (mipmap only)."""
+        return self._sample(st, footprint)[:, :3]
+
+    def blend_alpha(self, st: np.ndarray, footprint: np.ndarray | None = None) -> np.ndarray:
+        """The image's alpha (n,) filtered as its colour is (`keep_alpha` samplers): a blended object's α."""
+        return self._sample(st, footprint)[:, 3]
+
+    def _sample(self, st: np.ndarray, footprint: np.ndarray | None) -> np.ndarray:
         s, t = st[:, 0], st[:, 1]
         if self.levels is None:
             return procedural(self.proc, s, t)
@@ -150,7 +159,7 @@ class TextureSampler:
             k0 = np.floor(lm).astype(np.int64)
             fr = (lm - k0)[:, None]
             sm, tm = s[mini], t[mini]
-            res = np.zeros((len(sm), 3))
+            res = np.zeros((len(sm), out.shape[1]))
             for k in np.unique(k0):
                 sel = k0 == k
                 a = _linear(self.levels[k], sm[sel], tm[sel], wrap)

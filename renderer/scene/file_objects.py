@@ -12,8 +12,8 @@ that the frame plan draws them instanced.
 object's transform composed with the part's node matrix, and the part's
 material, texture, bump or normal map and emission map — unless the object
 gives its own. The rule, written once: a field the client wrote on the
-object (`material`, `texture`, `bump`, `emission_map`) wins over what the
-file says, for every part.
+object (`material`, `texture`, `bump`, `emission_map`, `blend`) wins over
+what the file says, for every part.
 """
 from __future__ import annotations
 
@@ -26,6 +26,7 @@ from pydantic import ValidationError
 
 from ..geometry.creases import DEFAULT_CREASE_DEG
 from ..limits import get_limits
+from .blending import Blend
 from .material import Material
 from .mesh_arrays import checked_arrays, model_matrix, with_normals
 from .model_file import FileMaterial, FileTexture
@@ -88,8 +89,6 @@ def read_parts(data: str, fmt: Optional[str], files: Optional[dict], entry: Opti
     notes = [f"material {m.name!r}: {what} not drawn" for m in materials.values() for what in m.left_out]
     notes += [f"material {m.name!r}: bump map not drawn (its normal map is: a material has one perturbation)"
               for m in materials.values() if m.normal_map is not None and m.bump is not None]
-    notes += [f"material {m.name!r}: alpha mode {m.alpha_mode} drawn opaque" for m in materials.values()
-              if m.alpha_mode == "BLEND"]
     notes += [f"material {m.name!r}: alpha mode MASK with opacity {m.opacity:g} under the cutoff "
               f"{m.alpha_cutoff:g}: not drawn" for m in materials.values() if mask_cutoff(m) == HIDDEN]
     # Hill's x⁰ = 1: a highlight of exponent 0 lights every lit pixel fully (exporters write Ns 0 for
@@ -182,8 +181,11 @@ def part_objects(mesh) -> list:
         except ValidationError:
             raise ValueError(f"part {part.name!r} of this file is placed by a matrix that, with the object's "
                              "transform, is not invertible or holds numbers past the limit") from None
+        blend = mesh.blend
+        if "blend" not in given and mat is not None and mat.alpha_mode == "BLEND":
+            blend = Blend(opacity=min(max(mat.opacity, 0.0), 1.0), texture_alpha=mat.texture_alpha)
         obj = type(mesh).model_construct(shape="mesh", transform=transform, material=material, shading=mesh.shading,
-                                   texture=texture, bump=bump, emission_map=emission_map,
+                                   texture=texture, bump=bump, emission_map=emission_map, blend=blend,
                                    cast_shadows=mesh.cast_shadows,
                                    receive_shadows=mesh.receive_shadows)
         obj._arrays, obj._digest = part.arrays, part.digest

@@ -565,8 +565,6 @@ class _Reader:
         left += ["metallicRoughnessTexture"] * ("metallicRoughnessTexture" in pbr)
         left += sorted(k for k in extensions if k.startswith("KHR_materials_") and k not in _SUPPORTED)
         mode = mat.get("alphaMode", "OPAQUE")
-        if c[3] < 1 and mode == "BLEND":
-            left.append(f"baseColorFactor alpha {c[3]:g}")
         texture = None
         if info and not textured:
             left.append(f"baseColorTexture (the primitive has no TEXCOORD_{set_index})")

@@ -65,6 +65,7 @@ class FileMaterial:
     alpha_mode: str = "OPAQUE"
     alpha_cutoff: float = 0.5
     opacity: float = 1.0          # the base colour's alpha factor (glTF baseColorFactor[3], MTL d)
+    texture_alpha: bool = True    # BLEND's α is also the texture's alpha (glTF: yes; MTL's d: no)
     double_sided: bool = False
     # What the file asked for that this material does not draw (a normal map, an emissive texture,
     # map_Ks), named for the import's notes.

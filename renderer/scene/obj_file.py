@@ -504,8 +504,8 @@ class _Materials:
             # Tr is 1 - d; but MeshLab and others write `Tr 1` for opaque, and an invisible material is no
             # one's intent, so a Tr of 1 reads as opaque.
             d = 1.0 - spec["tr"] if spec["tr"] < 1.0 else 1.0
-        if d is not None and d < 1.0:
-            left.append("d (transparency)")
+        # d below 1 is a blended material of that opacity (map_Kd's own alpha is no part of MTL's d).
+        blended = d is not None and d < 1.0
         texture, bump, transform = None, None, None
         if "map_kd" in spec:
             opts, written, folder = spec["map_kd"]
@@ -529,6 +529,8 @@ class _Materials:
             name, ambient=spec.get("ka", tuple(0.2 * c for c in kd)), diffuse=kd, specular=ks,
             shininess=max(spec.get("ns", 32.0), 0.0), emission=spec.get("ke", (0.0, 0.0, 0.0)),
             texture=texture, bump=maps.get("bump"), normal_map=maps.get("norm"), emission_map=maps.get("map_ke"),
+            alpha_mode="BLEND" if blended else "OPAQUE", opacity=max(float(d), 0.0) if blended else 1.0,
+            texture_alpha=False,
             left_out=tuple(dict.fromkeys(left))), transform
 
 

@@ -11,6 +11,7 @@ from ..limits import Limits, get_limits
 from .alternatives import Alternative, OneOfSchema
 from . import budget
 from .base import StrictModel, errors_of, known_tag
+from .blending import Blend
 from .material import Material
 from .mesh_arrays import checked_arrays, digest_of, with_normals
 from .texture import Bump, Texture, TextureSource
@@ -33,6 +34,8 @@ class ObjectBase(StrictModel):
     emission_map: Optional[TextureSource] = Field(
         None, description="A map of the emission: the emission term is emission ⊙ E(s, t), E an image's colour "
                           "(decoded as a colour texture is) or a procedural's.")
+    blend: Optional[Blend] = Field(
+        None, description="Translucency: composited over what is behind it, blended objects farthest first.")
     cast_shadows: bool = Field(True, strict=True, description="Whether this object occludes shadow-casting lights.")
     receive_shadows: bool = Field(True, strict=True, description="Whether shadows darken this object.")
 

@@ -1,6 +1,6 @@
 // Addressing of texture images shared by colour textures, bump and emission maps.
 #if (defined(TEXTURE_IMAGE) && defined(SHADER_STAGE_FRAGMENT)) || defined(BUMP_IMAGE) || defined(BUMP_NORMAL) || \
-    defined(EMISSION_MAP_IMAGE) || (defined(USE_ALPHA_CUTOFF) && defined(SHADER_STAGE_FRAGMENT))
+    defined(EMISSION_MAP_IMAGE) || ((defined(USE_ALPHA_CUTOFF) || defined(BLEND_TEXTURE)) && defined(SHADER_STAGE_FRAGMENT))
 // wrap = "mirror": s' = 1 − |(s mod 2) − 1| per coordinate where `mirror` is 1,
 // then read with clamp-to-edge addressing (so s' = 1 reads the last texel).
 // repeat and clamp are the sampler's GL_REPEAT and GL_CLAMP_TO_EDGE.

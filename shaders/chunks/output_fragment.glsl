@@ -4,4 +4,8 @@
 #ifdef ENCODING_SRGB
     color = srgb_encode(color);
 #endif
+#ifdef USE_BLEND
+    frag_color = vec4(color, clamp(blend_alpha(), 0.0, 1.0));
+#else
     frag_color = vec4(color, 1.0);
+#endif
