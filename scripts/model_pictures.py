@@ -29,6 +29,9 @@ PICTURES = {
     "obj-materials": ("obj/cube.obj", ["cube.mtl"], {"camera": {"fit": True, "position": [4, 3, -3]}}),
     "ply-texture": ("ply/fuze.ply", ["fuze uv.jpg"], {}),
     "stl-bodies": ("stl/multibody.stl", [], {"objects_extra": {"up_axis": "z"}}),
+    "milk-truck": ("gltf/CesiumMilkTruck.glb", [], {}),
+    "alpha-modes": ("gltf/AlphaBlendModeTest.glb", [], {"camera": {"fit": True, "position": [0, 1.5, 6]}}),
+    "emission-map": ("gltf/pbr_cubes_emissive_spec_gloss.zip", [], {}),
 }
 
 

@@ -120,8 +120,19 @@ export const ADDRESSING = [
   f("filter", "select", "Filter (images)", { def: "linear", options: ["nearest", "linear", "mipmap"] }),
 ];
 
+// A cut-out reads an image's alpha (renderer/scene/texture.py): a procedural texture is opaque.
+const imageOnly = (get, base) => (get(`${base}.image`) == null ? "an image texture's alpha cuts holes; a procedural one is opaque" : null);
+
 export const TEXTURE_MODE = [
   f("mode", "select", "Mode", { def: "modulate", options: ["modulate", "replace"] }),
+  f("alpha_cutoff", "optnum", "Alpha cutoff (holes where alpha is below)", { def: null, auto: "none", start: 0.5, when: imageOnly }),
+];
+
+// An object's translucency (renderer/scene/blending.py).
+export const BLEND_OBJECT = [
+  f("opacity", "num", "Opacity α", { def: 1, min: 0, max: 1, step: 0.01,
+    hint: "Below 1 the object is composited over what is behind it (blended objects draw farthest first)." }),
+  f("texture_alpha", "bool", "Times the image texture's alpha", { def: true }),
 ];
 
 export const BUMP = [

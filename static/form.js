@@ -133,7 +133,7 @@ export class Form {
     } else if (d.kind === "optnum") {
       const box = el("input", { type: "number", step: "any", id, "data-path": path, "aria-describedby": err.id });
       const auto = el("input", { type: "checkbox", id: id + "-auto" });
-      auto.addEventListener("change", () => set(auto.checked ? undefined : 1));
+      auto.addEventListener("change", () => set(auto.checked ? undefined : (d.start ?? 1)));
       box.addEventListener("input", () => set(parseNumber(box.value)));
       update = (force = false) => { const v = current(); auto.checked = v == null; box.disabled = v == null; if (force || document.activeElement !== box) box.value = fmt(v); };
       row.append(label, el("div", { class: "pair" }, box, el("span", { class: "check" }, auto, el("label", { for: id + "-auto" }, d.auto)), resetBtn));
@@ -296,6 +296,8 @@ export class Form {
         fileNote,
         this.group(fromFile ? "Material (the file's unless set)" : "Material", `${base}.material`, F.MATERIAL),
         this.texture(`${base}.texture`, o, "texture", "Texture", F.TEXTURE_MODE),
+        this.texture(`${base}.emission_map`, o, "emission", "Emission map", []),
+        this.group("Blending", `${base}.blend`, F.BLEND_OBJECT),
         this.texture(`${base}.bump.${o.bump && o.bump.normal ? "normal" : "height"}`, o, "bump", "Bump map", []),
         remove]);
     });
@@ -314,7 +316,8 @@ export class Form {
   texture(path, obj, which, title, extra) {
     const s = this.getScene();
     const isBump = which === "bump";
-    const holder = isBump ? obj.bump : obj.texture;
+    const key = which === "emission" ? "emission_map" : "texture";
+    const holder = isBump ? obj.bump : obj[key];
     const normalMap = isBump && !!(holder && holder.normal);
     const src = isBump ? holder && (holder.normal || holder.height) : holder;
     const bumpPath = path.replace(/\.(height|normal)$/, "");
@@ -323,7 +326,7 @@ export class Form {
     on.addEventListener("change", () => {
       const fresh = { procedural: { kind: isBump ? "noise" : "checker", ...(isBump ? { scale: 24 } : {}) } };
       if (isBump) { if (on.checked) obj.bump = { height: fresh, strength: 0.01 }; else delete obj.bump; }
-      else if (on.checked) obj.texture = fresh; else delete obj.texture;
+      else if (on.checked) obj[key] = fresh; else delete obj[key];
       this.onStructure();
     });
     const rows = [el("div", { class: "row", "data-path": isBump ? bumpPath : path },

@@ -224,3 +224,53 @@ def test_scene_in_the_url_fragment(server, browser):
     assert page.input_value("#c-objects-0-material-shininess") == "7"
     assert page.evaluate("document.getElementById('view').naturalWidth") == 96
     page.close()
+
+
+def test_emission_map_blending_and_cutoff_controls(server, browser):
+    page, problems = open_playground(browser, server, width=1400, height=1100)
+    n = renders(page)
+    page.select_option("#preset", "still-life")
+    wait_next_render(page, n)
+
+    def sent():
+        return json.loads(page.input_value("#json"))
+
+    for key in ("objects.1", "objects.1.material", "objects.1.emission_map", "objects.1.blend", "objects.0",
+                "objects.0.texture"):
+        open_section(page, key)
+    # The floor's texture is procedural: an alpha cutoff (an image's) does not apply to it.
+    assert page.is_disabled("#c-objects-0-texture-alpha_cutoff")
+
+    # An emission map scales the emission: give the object an emission, then the map.
+    before = image_pixels(page)
+    n = renders(page)
+    page.fill("#c-objects-1-material-emission", "0.6, 0.3, 0.1")
+    wait_next_render(page, n)
+    lit = image_pixels(page)
+    n = renders(page)
+    page.check("#c-objects-1-emission_map-on")
+    wait_next_render(page, n)
+    assert sent()["objects"][1]["emission_map"] == {"procedural": {"kind": "checker"}}
+    open_section(page, "objects.1.emission_map")
+    n = renders(page)
+    page.select_option("#c-objects-1-emission_map-procedural-kind", "stripes")
+    wait_next_render(page, n)
+    assert sent()["objects"][1]["emission_map"]["procedural"]["kind"] == "stripes"
+    mapped = image_pixels(page)
+    assert len({bytes(before), bytes(lit), bytes(mapped)}) == 3
+
+    # Opacity below 1 blends the object; the texture's alpha is the other factor.
+    open_section(page, "objects.1.blend")
+    n = renders(page)
+    page.fill("#c-objects-1-blend-opacity", "0.4")
+    wait_next_render(page, n)
+    assert sent()["objects"][1]["blend"] == {"opacity": 0.4}
+    assert image_pixels(page) != mapped
+    n = renders(page)
+    page.uncheck("#c-objects-1-blend-texture_alpha")
+    wait_next_render(page, n)
+    assert sent()["objects"][1]["blend"] == {"opacity": 0.4, "texture_alpha": False}
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "playground-emission-blend.png"), full_page=True)
+    assert problems == [], problems
+    page.close()
