@@ -137,14 +137,17 @@ def strip_images(page, count: int) -> list[list[int]]:
     })""")
 
 
-def test_texture_bump_and_shadow_controls(server, browser, tmp_path):
+def _still_life(browser, server):
+    """The playground showing the still-life preset: (page, problems, sent), sent() the scene JSON it sends."""
     page, problems = open_playground(browser, server, width=1400, height=1100)
     n = renders(page)
     page.select_option("#preset", "still-life")
     wait_next_render(page, n)
+    return page, problems, lambda: json.loads(page.input_value("#json"))
 
-    def sent():
-        return json.loads(page.input_value("#json"))
+
+def test_texture_bump_and_shadow_controls(server, browser, tmp_path):
+    page, problems, sent = _still_life(browser, server)
 
     # The floor's procedural texture and its bump map show the preset's values.
     for key in ("objects.0", "objects.0.texture", "objects.0.bump.height"):
@@ -227,13 +230,7 @@ def test_scene_in_the_url_fragment(server, browser):
 
 
 def test_emission_map_blending_and_cutoff_controls(server, browser):
-    page, problems = open_playground(browser, server, width=1400, height=1100)
-    n = renders(page)
-    page.select_option("#preset", "still-life")
-    wait_next_render(page, n)
-
-    def sent():
-        return json.loads(page.input_value("#json"))
+    page, problems, sent = _still_life(browser, server)
 
     for key in ("objects.1", "objects.1.material", "objects.1.emission_map", "objects.1.blend", "objects.0",
                 "objects.0.texture"):
