@@ -143,11 +143,19 @@ class ProbeMaterial(BaseModel):
 
 
 class ProbeTerms(BaseModel):
-    emission: Vec = Field(description="Emission (⊙ T under modulate).")
+    emission: Vec = Field(description="Emission (⊙ E under an emission map, ⊙ T under modulate).")
+    emission_map: Optional[Vec] = Field(None, description="E, the emission map's value, where one scales the emission.")
+    vertex_color: Optional[Vec] = Field(None, description="A mesh's vertex colour C at the hit, where it scales "
+                                                          "k_a and k_d.")
     global_ambient: Vec = Field(description="k_a ⊙ I_a (⊙ T under modulate).")
     lights: list[ProbeLight]
     texture: Optional[ProbeTexture]
     material: ProbeMaterial
+
+
+class ProbeBlendLayer(BaseModel):
+    object: int = Field(description="The index in `objects` of a blended object drawn over the pixel.")
+    alpha: float = Field(description="Its α at the pixel: value = α·its colour + (1 − α)·what was behind.")
 
 
 class ProbePixel(BaseModel):
@@ -161,6 +169,9 @@ class ProbePixel(BaseModel):
     value: list[int] = Field(description="The reference's 8-bit value: clamped, encoded, rounded (alpha last "
                                          "under output.alpha).")
     gpu: list[int] = Field(description="The GPU image's value at the pixel.")
+    blend: Optional[list[ProbeBlendLayer]] = Field(
+        None, description="The blended objects composited at the pixel, farthest first; `hit` explains the last "
+                          "(the nearest), and `value` is the composite.")
 
 
 class ProbeResponse(BaseModel):

@@ -59,6 +59,7 @@ from .camera_setup import setup_camera
 from .features import derive_features
 from .geometry import box_corners, geometry_key, shape_bounds
 from .scene import DirectionalLight, PointLight, Scene
+from .scene.blending import blend_kind
 from .scene.texture import texture_state
 from .scene.transform import world_matrices
 
@@ -246,7 +247,9 @@ def estimate(scene: Scene) -> Cost:
     camera = setup_camera(scene.camera, w, h, list(boxes))
     covered = projected_coverage(boxes - eye, camera.view_proj, w, h)              # (N,) pixels
     # Shaded fragments: each object's covered pixels, and a quad per triangle of an object in view.
-    front = np.array([0.5 if o.shape in CLOSED_SHAPES else 1.0 for o in objs])
+    # A cut-out's holes open its surface (no culling); a blended object draws twice (its depth, its colour).
+    front = np.array([(0.5 if o.shape in CLOSED_SHAPES and not (o.texture is not None and o.texture.cuts) else 1.0)
+                      * (2.0 if blend_kind(o) else 1.0) for o in objs])
     quads = QUAD_FRAGMENTS_MSAA if scene.output.samples > 1 else QUAD_FRAGMENTS
     shaded = covered + np.where(covered > 0, quads * front * tris, 0.0)
     fragments = float(shaded.sum())

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .scene import Scene
+from .scene.blending import blend_kind
 from .shadows.participants import light_side
 from .shadows.planar import planar_receiver
 from .vectors import unit
@@ -17,6 +18,27 @@ from .vectors import unit
 
 def scene_warnings(scene: Scene) -> list[str]:
     """The scene's warnings, in field order; [] for a scene whose every request shows."""
+    return _shadow_warnings(scene) + _object_warnings(scene)
+
+
+def _object_warnings(scene: Scene) -> list[str]:
+    """Maps and translucency an object asks for that change nothing in its image (its own fields, as written:
+    a model file's materials are the file's)."""
+    out: list[str] = []
+    for i, obj in enumerate(scene.objects):
+        at = f"objects.{i}"
+        from_file = getattr(obj, "data", None) is not None
+        if obj.emission_map is not None and not from_file and max(obj.material.emission) == 0:
+            out.append(f"{at}.emission_map: the material's emission is 0, so the map scales nothing")
+        tex = obj.texture
+        if tex is not None and tex.alpha_cutoff is not None and tex.alpha_cutoff > 0 and not tex.cuts:
+            out.append(f"{at}.texture.alpha_cutoff: no texel's alpha is below {tex.alpha_cutoff:g}, so nothing is cut")
+        if obj.blend is not None and not from_file and blend_kind(obj) is None:
+            out.append(f"{at}.blend: α is 1 everywhere (opacity 1, no texture alpha below 1), so it draws opaque")
+    return out
+
+
+def _shadow_warnings(scene: Scene) -> list[str]:
     out: list[str] = []
     sh = scene.shadows
     casting = [i for i, light in enumerate(scene.lights) if light.cast_shadows]

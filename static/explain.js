@@ -188,7 +188,9 @@ export function pixelColumn(p, n, answer, scene) {
   const step = coefficientLine(scene, h, m);
   if (step) col.append(step);
   col.append(
-    lineOf(sym("I", "e"), ...mulT(tex), " = ", q("emission", rgb(t.emission))),
+    lineOf(sym("I", "e"), ...mulT(tex), " = ", ...(t.emission_map ? [rgb(m.emission), " ⊙ E (the emission map: ",
+      q("emission_map", rgb(t.emission_map)), ")", ...(tex && tex.mode === "modulate" ? [" ⊙ ", rgb(tex.color)] : []), " = "] : []),
+      q("emission", rgb(t.emission))),
     lineOf(sym("k", "a"), " ⊙ ", sym("I", "a"), ...mulT(tex), " = ", rgb(m.ambient), " ⊙ ", rgb(globalAmbient(scene)),
       ...(tex && tex.mode === "modulate" ? [" ⊙ ", rgb(tex.color)] : []), " = ", q("global_ambient", rgb(t.global_ambient))));
   const own = lightValues(scene);
@@ -267,9 +269,13 @@ function valueLines(p, answer) {
   const clamped = p.color.map((c) => Math.min(1, Math.max(0, c)));
   const enc = answer.encoding === "srgb" ? "round(255 · sRGB(clamped))" : "round(255 · clamped)";
   const diff = Math.max(...p.value.map((v, i) => Math.abs(v - p.gpu[i])));
+  // Blended objects over the pixel (farthest first): the nearest is explained above, the value is their mix.
+  const blend = p.blend ? [lineOf("blended: ", q("blend", p.blend.map((b) => `object ${b.object + 1} at α = ${num(b.alpha)}`)
+    .join(", then ")), " (each α·I + (1 − α)·behind)")] : [];
   return [
     lineOf("clamped to [0, 1]: ", q("clamped", rgb(clamped))),
-    lineOf(`value = ${enc} = `, el("strong", {}, q("value", p.value.join(", ")))),
+    ...blend,
+    lineOf(`value = ${p.blend ? "the mix of " : ""}${enc} = `, el("strong", {}, q("value", p.value.join(", ")))),
     lineOf("GPU image: ", q("gpu", p.gpu.join(", ")), diff === 0 ? " (equal)"
       : ` (differs by ${diff}; within ${answer.tolerance} on interior pixels, more on silhouettes and shadow edges)`),
   ];

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from support.exact import shade, unit
+from support.texturing import png_uri
 from support.gpu_reference_suite import IMAGE, NOISE, _grid_mesh, _uv_sphere_mesh
 from renderer.reference import render_reference
 from renderer.reference.metrics import interior_mask
@@ -62,6 +63,13 @@ def _scene(mode: str, lighting: str, light: str, shadow: str, texture: str, bump
             "lights": [LIGHTS[light], FILL], "objects": [ball, ground], "shadows": SHADOWS[shadow]}
 
 
+def _holes() -> np.ndarray:
+    """RGBA (8, 8, 4): a grey floor tile with a checker of transparent cells."""
+    img = np.full((8, 8, 4), 180, np.uint8)
+    img[..., 3] = np.where((np.indices((8, 8)) // 2).sum(axis=0) % 2 == 0, 255, 0)
+    return img
+
+
 MODES = ("flat", "gouraud", "phong")
 LIGHT_TYPES = ("point", "directional", "spot")
 # Two orthogonal Latin squares over (mode, light type): every mode and every light type meets every
@@ -79,6 +87,16 @@ ANALYTIC = [  # analytic shapes (exact in every mode) under other outputs and la
         {"shape": "sphere", "segments": 256, "rings": 128, "material": {"specular": 0.6, "shininess": 30},
          "texture": {"image": IMAGE, "filter": "linear"}}],
        "lights": [POINT, FILL], "output": {"layer": layer}} for layer in ("ambient", "diffuse", "specular")),
+    # A normal-mapped, emission-mapped, blended sphere over a cut-out floor: the probe explains the nearest
+    # surface, names what it was blended over, and its value is the reference's composite.
+    {"width": SIDE, "height": SIDE, "objects": [
+        {"shape": "sphere", "segments": 256, "rings": 128,
+         "material": {"specular": 0.5, "shininess": 20, "emission": [0.5, 0.4, 0.3]},
+         "emission_map": {"procedural": {"kind": "stripes", "scale": 5}},
+         "bump": {"normal": {"image": IMAGE, "filter": "linear"}, "strength": 0.6}, "blend": {"opacity": 0.6}},
+        {"shape": "plane", "size": [4, 4], "transform": {"translate": [0, -1, 0]},
+         "texture": {"image": png_uri(_holes()), "filter": "nearest", "alpha_cutoff": 0.5}}],
+     "camera": {"position": [0, 1.5, 4]}, "background": [0.1, 0.2, 0.4], "lights": [SPOT, FILL]},
 ]
 
 
@@ -130,7 +148,8 @@ def _probe(client, scene: dict, pixels: list) -> dict:
 
 
 @pytest.mark.parametrize("case", MATRIX + ANALYTIC, ids=[f"{m}-{l}-{t}-{s}-{x}{'-bump' * b}" for m, l, t, s, x, b in MATRIX]
-                         + ["analytic-srgb-alpha", "layer-ambient", "layer-diffuse", "layer-specular"])
+                         + ["analytic-srgb-alpha", "layer-ambient", "layer-diffuse", "layer-specular",
+                            "maps-blend-cutout"])
 def test_terms_sum_to_color_and_value_matches_reference_and_gpu(client, case):
     raw = _scene(*case) if isinstance(case, tuple) else case
     scene = Scene.model_validate(raw)

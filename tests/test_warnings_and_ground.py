@@ -91,3 +91,33 @@ def test_a_scene_that_shows_what_it_asks_has_no_warning_and_an_animation_carries
     assert anim.status_code == 200, anim.text
     assert json.loads(anim.headers["x-render-warnings"]) == [
         'lights.0.cast_shadows: shadows.technique is "none", so no light casts a shadow']
+
+
+def _opaque_png() -> str:
+    import base64
+    import io
+
+    from PIL import Image
+    buf = io.BytesIO()
+    Image.new("RGBA", (4, 4), (200, 100, 50, 200)).save(buf, format="PNG")
+    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
+
+
+@pytest.mark.parametrize("obj,fragment", [
+    ({"shape": "sphere", "emission_map": {"procedural": {"kind": "checker"}}},
+     "objects.0.emission_map: the material's emission is 0, so the map scales nothing"),
+    ({"shape": "sphere", "texture": {"image": "@png", "alpha_cutoff": 0.5}},
+     "objects.0.texture.alpha_cutoff: no texel's alpha is below 0.5, so nothing is cut"),
+    ({"shape": "sphere", "blend": {"opacity": 1.0}},
+     "objects.0.blend: α is 1 everywhere (opacity 1, no texture alpha below 1), so it draws opaque"),
+])
+def test_a_map_or_blend_that_changes_nothing_is_a_warning(obj, fragment):
+    if "texture" in obj:
+        obj = {**obj, "texture": {**obj["texture"], "image": _opaque_png()}}
+    scene = {**SCENE, "shadows": {"technique": "none"}, "lights": [{**LIGHT, "cast_shadows": False}], "objects": [obj]}
+    assert scene_warnings(Scene.model_validate(scene)) == [fragment]
+    # The same fields where they do change the image: no warning.
+    live = {**obj, "material": {"emission": [0.5, 0.5, 0.5]}, "blend": {"opacity": 0.5}}
+    if "texture" in live:
+        live["texture"] = {**live["texture"], "alpha_cutoff": 0.9}
+    assert scene_warnings(Scene.model_validate({**scene, "objects": [live]})) == []

@@ -34,6 +34,7 @@ from ..vectors import unit
 from .lighting import _HUGE
 from .objects import PreparedObject, prepare, scene_scale
 from ..encode import srgb_encode
+from ..scene.blending import blend_order
 from .render import _Caster, _footprint, _uv_differentials
 from .stages import Breakdown, fragment_stage
 
@@ -43,14 +44,6 @@ EXPLAINED_LAYERS = ("combined", "ambient", "diffuse", "specular")
 
 def _vec(a) -> list[float]:
     return [float(x) + 0.0 for x in np.asarray(a, dtype=np.float64).ravel()]     # + 0.0: no −0
-
-
-def _encode(color: np.ndarray, srgb: bool) -> np.ndarray:
-    """The 8-bit value of colours (n, 3) as the reference image stores them: clamp, encoding, rounding."""
-    c = np.clip(np.nan_to_num(color, nan=0.0, posinf=1.0, neginf=0.0), 0.0, 1.0)
-    if srgb:
-        c = srgb_encode(c)
-    return np.floor(c * 255.0 + 0.5)
 
 
 def _footprints(obj: PreparedObject, P, p_obj, part, dx_rays, dy_rays) -> list:
@@ -103,6 +96,7 @@ def _explain_hit(scene: Scene, prep: PreparedObject, bd: Breakdown, vis: np.ndar
     mat = prep.obj.material
     k_a, k_d, k_s = (np.asarray(c, dtype=np.float64) for c in (mat.k_a(), mat.k_d(), mat.k_s()))
     emission = np.asarray(mat.emission, dtype=np.float64)
+    shown_emission = emission if bd.emission_map is None else _bounded(emission, bd.emission_map[j])
     zero = np.zeros(3)
     modulate = bd.texture is not None and not bd.replace
     t = bd.texture[j] if modulate else 1.0
@@ -165,7 +159,8 @@ def _explain_hit(scene: Scene, prep: PreparedObject, bd: Breakdown, vis: np.ndar
            "shape": prep.obj.shape, "triangle": int(part) if prep.is_mesh else None,
            "point": _vec(P), "normal": _vec(normal[j]), "uv": _vec(bd.uv[j]), "front": bool(bd.front[j])}
     terms = {
-        "emission": _vec(emission * t if ambient_shown else zero),
+        "emission": _vec(shown_emission * t if ambient_shown else zero),
+        **({"emission_map": _vec(bd.emission_map[j])} if bd.emission_map is not None else {}),
         "global_ambient": _vec(k_a * np.asarray(scene.ambient, dtype=np.float64) * t if ambient_shown else zero),
         "lights": lights,
         "texture": texture,
@@ -189,6 +184,12 @@ def probe(scene: Scene, pixels: Sequence[Sequence[int]], deadline: float | None 
         return _probe(scene, np.asarray(pixels, dtype=np.int64).reshape(-1, 2))
 
 
+def _stored(color: np.ndarray, srgb: bool) -> np.ndarray:
+    """Colours (n, 3) as the reference image holds them before rounding: clamped, encoded."""
+    c = np.clip(np.nan_to_num(color, nan=0.0, posinf=1.0, neginf=0.0), 0.0, 1.0)
+    return srgb_encode(c) if srgb else c
+
+
 def _probe(scene: Scene, px: np.ndarray) -> list[dict]:
     cam = RayCamera.from_scene(scene)
     objs = prepare(scene)
@@ -201,31 +202,57 @@ def _probe(scene: Scene, px: np.ndarray) -> list[dict]:
     o, d = cam.rays((0.5, 0.5), px)
     dx_rays, dy_rays = cam.rays((1.5, 0.5), px), cam.rays((0.5, 1.5), px)
     t_min, t_max = cam.t_range(d)
-    t, ids, part = _Caster(objs).nearest(o, d, t_min, t_max)
+    # The opaque surface first, then the blended objects over it, farthest first (as the image is made).
+    blended = [objs[i] for i in blend_order(scene)]
+    t, ids, part = _Caster([ob for ob in objs if ob.blends is None]).nearest(o, d, t_min, t_max)
     hit = ids >= 0
     P = o + np.where(hit, t, 0.0)[:, None] * d
+    bg = np.asarray(scene.background, dtype=np.float64)
+    stored = np.tile(np.concatenate([_stored(bg[None], srgb)[0], [0.0]]), (len(px), 1))
+    layers: list[list[dict]] = [[] for _ in range(len(px))]
 
     answers: list[dict | None] = [None] * len(px)
+
+    def explain(obj, sel, P_sel, part_sel):
+        clock.check()
+        p_obj = P_sel @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
+        fps = _footprints(obj, P_sel, p_obj, part_sel, (dx_rays[0][sel], dx_rays[1][sel]),
+                          (dy_rays[0][sel], dy_rays[1][sel]))
+        frag = fragment_stage(scene, cam, obj, P_sel, part_sel, casters, scale, depth_range, *fps, explain=True)
+        for j, g in enumerate(sel):
+            answers[g] = _explain_hit(scene, obj, frag.breakdown, frag.vis, frag.normal, frag.color[j], P_sel[j],
+                                      part_sel[j], j)
+        return _stored(frag.color, srgb), fps[0], frag.breakdown
+
     for obj in objs:
         sel = np.nonzero(ids == obj.index)[0]
+        if len(sel) == 0 or obj.blends is not None:
+            continue
+        stored[sel, :3], _, _ = explain(obj, sel, P[sel], part[sel])
+        stored[sel, 3] = 1.0
+    near = np.where(hit, t, t_max)
+    for obj in blended:
+        tb, pb = obj.intersect(o, d, t_min, np.minimum(t_max, near))
+        sel = np.nonzero(np.isfinite(tb) & (tb <= near))[0]
         if len(sel) == 0:
             continue
-        clock.check()
-        p_obj = P[sel] @ obj.Minv[:3, :3].T + obj.Minv[:3, 3]
-        fps = _footprints(obj, P[sel], p_obj, part[sel], (dx_rays[0][sel], dx_rays[1][sel]),
-                          (dy_rays[0][sel], dy_rays[1][sel]))
-        frag = fragment_stage(scene, cam, obj, P[sel], part[sel], casters, scale, depth_range, *fps, explain=True)
-        values = _encode(frag.color, srgb)
+        c, fp, bd = explain(obj, sel, o[sel] + tb[sel, None] * d[sel], pb[sel])
+        a = np.full(len(sel), obj.obj.blend.opacity)
+        if obj.blends == "texture":
+            a = a * obj.texture.blend_alpha(obj.texture.lookup(bd.uv), fp)
+        a = np.clip(a, 0.0, 1.0)
+        stored[sel, :3] = a[:, None] * c + (1.0 - a[:, None]) * stored[sel, :3]
+        stored[sel, 3] = a + (1.0 - a) * stored[sel, 3]
+        near[sel] = tb[sel]
         for j, g in enumerate(sel):
-            a = _explain_hit(scene, obj, frag.breakdown, frag.vis, frag.normal, frag.color[j], P[g], part[g], j)
-            a["value"] = [int(v) for v in values[j]] + ([255] if alpha else [])
-            answers[g] = a
+            layers[g].append({"object": scene.source_of(obj.index), "alpha": float(a[j])})
 
-    bg = np.asarray(scene.background, dtype=np.float64)
-    bg_value = [int(v) for v in _encode(bg[None], srgb)[0]] + ([0] if alpha else [])
+    values = np.floor(stored * 255.0 + 0.5).astype(int)
     out = []
     for g, (x, y) in enumerate(px):
-        a = answers[g] or {"hit": None, "view": None, "shading": None, "terms": None, "color": _vec(bg),
-                           "value": bg_value}
+        a = answers[g] or {"hit": None, "view": None, "shading": None, "terms": None, "color": _vec(bg)}
+        # The nearest surface is explained; blended layers (farthest first) say what it was mixed with.
+        a = {**a, "value": [int(v) for v in values[g][:4 if alpha else 3]],
+             **({"blend": layers[g]} if layers[g] else {})}
         out.append({"pixel": [int(x), int(y)], **a})
     return out

@@ -61,6 +61,7 @@ class Breakdown:
     normals: np.ndarray | None
     weights: np.ndarray | None
     vertex_color: np.ndarray | None = None      # (n, 3): a mesh's vertex colour C at the hits, or None
+    emission_map: np.ndarray | None = None      # (n, 3): E at the hits where an emission map scales k_e, or None
 
 
 @dataclasses.dataclass
@@ -213,6 +214,7 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         _, corner_n = vertex_stage(scene, cam, prep, part, front, False)
         N = unit(np.einsum("ij,ijk->ik", bary, corner_n))
     ambient = np.broadcast_to(ambient_term(scene, mat), P.shape).copy()
+    E = None
     # The emission map scales the emission where the ambient term shows (emission_map_pars_fragment.glsl),
     # sampled per pixel as a colour texture is.
     if prep.emission is not None and layer in ("combined", "ambient") and not replace:
@@ -270,5 +272,5 @@ def fragment_stage(scene: Scene, cam: RayCamera, prep: PreparedObject, P: np.nda
         textured = T is not None and layer != "uv"
         breakdown = Breakdown(surf.uv, V, front, ambient_term(scene, mat), T if textured else None,
                               tex.lookup(surf.uv) if textured else None, replace, with_specular, terms, factors,
-                              points, views, normals, bary if gouraud else None, C)
+                              points, views, normals, bary if gouraud else None, C, E)
     return Fragments(np.asarray(color, dtype=np.float64), N, vis, breakdown)

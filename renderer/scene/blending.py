@@ -22,13 +22,13 @@ import numpy as np
 from pydantic import Field
 
 from .base import StrictModel
+from .types import UnitInterval
 
 
 class Blend(StrictModel):
     """Translucency: the object is composited over what lies behind it."""
 
-    opacity: float = Field(1.0, ge=0.0, le=1.0, allow_inf_nan=False,
-                           description="α's constant factor (glTF's baseColorFactor alpha, an MTL d).")
+    opacity: UnitInterval = Field(1.0, description="α's constant factor (glTF's baseColorFactor alpha, an MTL d).")
     texture_alpha: bool = Field(True, strict=True,
                                 description="Whether α is also multiplied by the image texture's alpha "
                                             "(filtered as its colour is).")
@@ -41,7 +41,7 @@ def blend_kind(obj) -> Optional[str]:
     if b is None:
         return None
     tex = obj.texture
-    if b.texture_alpha and tex is not None and tex.pixels is not None and int(tex.pixels[..., 3].min()) < 255:
+    if b.texture_alpha and tex is not None and tex.min_alpha < 255:
         return "texture"
     return "constant" if b.opacity < 1.0 else None
 

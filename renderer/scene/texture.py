@@ -19,7 +19,7 @@ from . import budget
 from .alternatives import Alternative, OneOfSchema
 from .base import StrictModel, errors_of
 from .images import EncodedImage, read_image
-from .types import Color, Finite, Positive, Vec2
+from .types import Color, Finite, Positive, UnitInterval, Vec2
 
 
 class Procedural(StrictModel):
@@ -57,6 +57,7 @@ class TextureSource(OneOfSchema):
         "linear", description="Image filter: nearest, linear, or mipmap (trilinear).")
 
     _pixels: Optional[np.ndarray] = PrivateAttr(None)
+    _min_alpha: Optional[int] = PrivateAttr(None)
     _digest: Optional[str] = PrivateAttr(None)
     _pending: Optional[EncodedImage] = PrivateAttr(None)
 
@@ -84,12 +85,21 @@ class TextureSource(OneOfSchema):
 
     def take_pixels(self, pixels: np.ndarray, digest: str) -> None:
         """Hold the decoded texels (shared with every source of the same image) and their digest."""
-        self._pixels, self._digest, self._pending = pixels, digest, None
+        self._pixels, self._digest, self._pending, self._min_alpha = pixels, digest, None, None
 
     @property
     def pixels(self) -> Optional[np.ndarray]:
         """RGBA8 texels, shape (rows, columns, 4), row 0 at the bottom; None for procedural."""
         return self._pixels
+
+    @property
+    def min_alpha(self) -> int:
+        """The image's smallest stored alpha (0 … 255), read once; 255 for procedural sources (opaque)."""
+        if self._pixels is None:
+            return 255
+        if self._min_alpha is None:
+            self._min_alpha = int(self._pixels[..., 3].min())
+        return self._min_alpha
 
     @property
     def digest(self) -> Optional[str]:
@@ -109,8 +119,8 @@ class Texture(TextureSource):
         "modulate",
         description="replace: I = T, no lighting (a glowing object). modulate: "
                     "I = T ⊙ (emission + ambient + diffuse) + specular.")
-    alpha_cutoff: Optional[float] = Field(
-        None, ge=0.0, le=1.0, allow_inf_nan=False,
+    alpha_cutoff: Optional[UnitInterval] = Field(
+        None,
         description="A cut-out: where the image's alpha (stored value / 255, read at full resolution with the "
                     "texture's filter) is below this, the surface is absent: not drawn and casting no shadow "
                     "(glTF's alphaMode MASK).")
@@ -127,7 +137,7 @@ class Texture(TextureSource):
         blends texels, so no lookup falls below the smallest)."""
         if self.alpha_cutoff is None or self.pixels is None:
             return False
-        return int(self.pixels[..., 3].min()) < self.alpha_cutoff * 255.0
+        return self.min_alpha < self.alpha_cutoff * 255.0
 
 
 class Bump(OneOfSchema):

@@ -55,6 +55,8 @@ NonNegative = Annotated[
     float, Field(strict=True, ge=0, allow_inf_nan=False, json_schema_extra=_magnitude_bounds("maximum")),
     BeforeValidator(_reject_bool), AfterValidator(_check_magnitude)
 ]
+# A fraction: an opacity, an alpha cutoff.
+UnitInterval = Annotated[float, Field(strict=True, ge=0, le=1, allow_inf_nan=False)]
 Positive = Annotated[
     float, Field(strict=True, ge=MIN_SIZE, allow_inf_nan=False, json_schema_extra=_magnitude_bounds("maximum")),
     BeforeValidator(_reject_bool), AfterValidator(_check_magnitude)
