@@ -41,12 +41,15 @@ from .base import StrictModel
 
 @dataclass(frozen=True)
 class Alternative:
-    """One branch: its schema name, what it is, the fields it needs and those it does not take."""
+    """One branch: its schema name, what it is, the fields it needs and those it does not take; types: (field,
+    schema model) pairs where the branch takes only one alternative of a field's type (a normal map is an
+    image source)."""
 
     name: str
     description: str
     required: tuple[str, ...]
     leaves_out: tuple[str, ...]
+    types: tuple[tuple[str, Any], ...] = ()
 
 
 def _without_none(annotation: Any) -> Any:
@@ -65,10 +68,13 @@ def alternative_model(model: type[BaseModel], alt: Alternative) -> type[BaseMode
     if missing:
         raise TypeError(f"{alt.name}: {model.__name__} has no field {missing[0]!r}")
     fields: dict[str, Any] = {}
+    narrowed = dict(alt.types)
     for name, info in model.model_fields.items():
         if name in alt.leaves_out:
             continue
-        if name in alt.required:
+        if name in narrowed:
+            fields[name] = (narrowed[name], Field(description=info.description))
+        elif name in alt.required:
             fields[name] = (_without_none(info.annotation), Field(description=info.description))
         else:
             fields[name] = (info.annotation, info)

@@ -149,7 +149,8 @@ class Bump(OneOfSchema):
         Alternative("HeightBump", "Blinn's perturbation by a height field h(s, t).", required=("height",),
                     leaves_out=("normal",)),
         Alternative("NormalMapBump", "A tangent-space normal map: the perturbed normal read from an image.",
-                    required=("normal",), leaves_out=("height",)))
+                    required=("normal",), leaves_out=("height",),
+                    types=(("normal", TextureSource._schema_models[0]),)))   # ImageSource alone
 
     height: Optional[TextureSource] = Field(
         None, description="The height field h(s, t): an image (luminance) or procedural.")
