@@ -603,3 +603,15 @@ def test_texture_transform_sample():
         assert decodes(texture) == (256, 256)
     markers = [p for p in parts if p.mesh == "mesh6/prim0"]   # the "Correct" marker, placed by three nodes
     assert len(markers) == 3 and markers[0].vertices is markers[1].vertices is markers[2].vertices
+
+
+def test_vertex_alpha_under_mask_or_blend_is_named_as_not_drawn():
+    g = Gltf()
+    g.mesh(TRIANGLE, material=0, COLOR_0=g.accessor([[1, 0, 0, 0.5], [0, 1, 0, 1], [0, 0, 1, 1]]))
+    g.node(mesh=0)
+    g.doc["materials"] = [{"alphaMode": "BLEND"}]
+    model = read(g.glb())
+    assert model.parts[0].colors.shape == (3, 3)
+    assert model.notes == ["mesh 0 primitive 0: COLOR_0 alpha not drawn (its material's alpha mode is BLEND)"]
+    g.doc["materials"] = [{}]                       # OPAQUE ignores alpha, as glTF says: nothing to name
+    assert read(g.glb()).notes == []

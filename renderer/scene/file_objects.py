@@ -86,7 +86,8 @@ def read_parts(data: str, fmt: Optional[str], files: Optional[dict], entry: Opti
         out.append(PartArrays(arrays, digest, np.asarray(part.matrix, dtype=np.float64), part.material,
                               part.name))
     materials = {id(p.material): p.material for p in model.parts if p.material is not None}
-    notes = [f"material {m.name!r}: {what} not drawn" for m in materials.values() for what in m.left_out]
+    notes = list(model.notes)
+    notes += [f"material {m.name!r}: {what} not drawn" for m in materials.values() for what in m.left_out]
     notes += [f"material {m.name!r}: bump map not drawn (its normal map is: a material has one perturbation)"
               for m in materials.values() if m.normal_map is not None and m.bump is not None]
     notes += [f"material {m.name!r}: alpha mode MASK with opacity {m.opacity:g} under the cutoff "

@@ -155,6 +155,7 @@ class _Reader:
         self.images: dict[int, FileImage] = {}
         self.textures: dict[int, FileTexture] = {}
         self.materials: dict[tuple, FileMaterial] = {}
+        self.notes: list[str] = []      # what the file holds that is not drawn, beyond its materials' own
 
     # --- JSON access that names what is wrong ----------------------------------------------------------
     def fail(self, what: str):
@@ -248,7 +249,8 @@ class _Reader:
         if placing > self.limits.max_mesh_file_parts:
             self.fail(f"scene has {placing} parts, over the limit of {self.limits.max_mesh_file_parts}")
         instances = self.instances()
-        return ModelFile(fmt, self.parts(instances), *self.lights_and_cameras(instances))
+        parts = self.parts(instances)
+        return ModelFile(fmt, parts, *self.lights_and_cameras(instances), notes=list(dict.fromkeys(self.notes)))
 
     def elements(self, view_index, offset: int, count: int, dtype: np.dtype, width: int, what: str) -> np.ndarray:
         """(count, width) elements of `dtype` from a buffer view (its byteStride apart, else packed), bounds
@@ -497,9 +499,13 @@ class _Reader:
         faces = _triangles(corners, prim.get("mode", 4))
         normals = attribute("NORMAL", ("VEC3",))
         colors = attribute("COLOR_0", ("VEC3", "VEC4"))
-        if colors is not None:
-            colors = np.clip(colors[:, :3], 0.0, 1.0)
         material, set_index, transform = self.material(prim.get("material"), attributes, what)
+        if colors is not None:
+            if colors.shape[1] == 4 and material.alpha_mode != "OPAQUE" and colors[:, 3].min(initial=1.0) < 1.0:
+                # glTF multiplies COLOR_0's alpha into MASK's and BLEND's; the vertex colour here is C alone.
+                self.notes.append(f"{what}: COLOR_0 alpha not drawn (its material's alpha mode is "
+                                  f"{material.alpha_mode})")
+            colors = np.clip(colors[:, :3], 0.0, 1.0)
         uvs = attribute(f"TEXCOORD_{set_index}", ("VEC2",))
         if uvs is not None:
             uvs = _flip(uvs, transform)

@@ -135,11 +135,13 @@ class FileCamera:
 
 @dataclasses.dataclass
 class ModelFile:
-    """What one model file holds: format "obj" | "ply" | "stl" | "glb" | "gltf"."""
+    """What one model file holds: format "obj" | "ply" | "stl" | "glb" | "gltf"; notes: what it holds that
+    is not drawn beyond its materials' `left_out` (one phrase each)."""
     format: str
     parts: list[FilePart]
     lights: list[FileLight] = dataclasses.field(default_factory=list)
     cameras: list[FileCamera] = dataclasses.field(default_factory=list)
+    notes: list[str] = dataclasses.field(default_factory=list)
 
 
 class Companions:
