@@ -33,9 +33,8 @@ from .camera import RayCamera
 from ..vectors import unit
 from .lighting import _HUGE
 from .objects import PreparedObject, prepare, scene_scale
-from ..encode import srgb_encode
 from ..scene.blending import blend_order
-from .render import _Caster, _footprint, _uv_differentials
+from .render import _Caster, _footprint, _uv_differentials, composite_over, layer_alpha, stored_color
 from .stages import Breakdown, fragment_stage
 
 # The layers whose colour is the lighting equation (or part of it): the ones a probe explains.
@@ -184,12 +183,6 @@ def probe(scene: Scene, pixels: Sequence[Sequence[int]], deadline: float | None 
         return _probe(scene, np.asarray(pixels, dtype=np.int64).reshape(-1, 2))
 
 
-def _stored(color: np.ndarray, srgb: bool) -> np.ndarray:
-    """Colours (n, 3) as the reference image holds them before rounding: clamped, encoded."""
-    c = np.clip(np.nan_to_num(color, nan=0.0, posinf=1.0, neginf=0.0), 0.0, 1.0)
-    return srgb_encode(c) if srgb else c
-
-
 def _probe(scene: Scene, px: np.ndarray) -> list[dict]:
     cam = RayCamera.from_scene(scene)
     objs = prepare(scene)
@@ -208,7 +201,7 @@ def _probe(scene: Scene, px: np.ndarray) -> list[dict]:
     hit = ids >= 0
     P = o + np.where(hit, t, 0.0)[:, None] * d
     bg = np.asarray(scene.background, dtype=np.float64)
-    stored = np.tile(np.concatenate([_stored(bg[None], srgb)[0], [0.0]]), (len(px), 1))
+    stored = np.tile(np.concatenate([stored_color(bg[None], srgb)[0], [0.0]]), (len(px), 1))
     layers: list[list[dict]] = [[] for _ in range(len(px))]
 
     answers: list[dict | None] = [None] * len(px)
@@ -222,7 +215,7 @@ def _probe(scene: Scene, px: np.ndarray) -> list[dict]:
         for j, g in enumerate(sel):
             answers[g] = _explain_hit(scene, obj, frag.breakdown, frag.vis, frag.normal, frag.color[j], P_sel[j],
                                       part_sel[j], j)
-        return _stored(frag.color, srgb), fps[0], frag.breakdown
+        return stored_color(frag.color, srgb), fps[0], frag.breakdown
 
     for obj in objs:
         sel = np.nonzero(ids == obj.index)[0]
@@ -237,12 +230,8 @@ def _probe(scene: Scene, px: np.ndarray) -> list[dict]:
         if len(sel) == 0:
             continue
         c, fp, bd = explain(obj, sel, o[sel] + tb[sel, None] * d[sel], pb[sel])
-        a = np.full(len(sel), obj.obj.blend.opacity)
-        if obj.blends == "texture":
-            a = a * obj.texture.blend_alpha(obj.texture.lookup(bd.uv), fp)
-        a = np.clip(a, 0.0, 1.0)
-        stored[sel, :3] = a[:, None] * c + (1.0 - a[:, None]) * stored[sel, :3]
-        stored[sel, 3] = a + (1.0 - a) * stored[sel, 3]
+        a = layer_alpha(obj, bd.uv, fp)
+        stored[sel] = composite_over(stored[sel], c, a)
         near[sel] = tb[sel]
         for j, g in enumerate(sel):
             layers[g].append({"object": scene.source_of(obj.index), "alpha": float(a[j])})

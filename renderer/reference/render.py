@@ -69,6 +69,32 @@ def _neighbour_differs(a: np.ndarray) -> np.ndarray:
     return out
 
 
+def stored_color(color: np.ndarray, srgb: bool) -> np.ndarray:
+    """Colours (n, 3) as the image holds them before rounding: NaN to 0, clamped, encoded."""
+    c = np.clip(np.nan_to_num(color, nan=0.0, posinf=1.0, neginf=0.0), 0.0, 1.0)
+    return srgb_encode(c) if srgb else c
+
+
+def layer_alpha(obj: PreparedObject, uv: np.ndarray, footprint: np.ndarray | None) -> np.ndarray:
+    """A blended object's α (n,) at texture coordinates uv (n, 2): its opacity, times its image texture's
+    alpha filtered as its colour is (footprint: the colour texture's, for its mipmap) when it reads it."""
+    a = np.full(len(uv), obj.obj.blend.opacity)
+    if obj.blends == "texture":
+        a = a * obj.texture.blend_alpha(obj.texture.lookup(uv), footprint)
+    return np.clip(a, 0.0, 1.0)
+
+
+def composite_over(behind: np.ndarray, c: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """α·c + (1 − α)·behind for stored colours behind (n, 3 or 4) and c (n, 3); an alpha channel becomes
+    α + (1 − α)·behind's (the over operator, as the GL path's blend function has it)."""
+    a = a[:, None]
+    out = behind.copy()
+    out[:, :3] = a * c + (1.0 - a) * behind[:, :3]
+    if behind.shape[1] == 4:
+        out[:, 3:] = a + (1.0 - a) * behind[:, 3:]
+    return out
+
+
 def _mesh_seams(objs: list[PreparedObject], ids: np.ndarray, parts: np.ndarray) -> np.ndarray:
     """Pixels (h, w) beside a 4-neighbour on the same smooth-shaded mesh whose triangle shares no vertex with
     theirs: a seam where the file split its vertices (a crease's normals, a texture's uv seam), across which
@@ -320,11 +346,8 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
                         surf = obj.shape.surface(p_obj, part_sel)
                     tex_edges[g] |= _near_texture_jump(obj.texture, surf.uv, *st_differentials(obj.texture))
                 frag = fragment_stage(scene, cam, obj, P_sel, part_sel, casters, scale, depth_range, *fps)
-                c = np.nan_to_num(frag.color, nan=0.0, posinf=1.0, neginf=0.0)
-                c = np.clip(c, 0.0, 1.0)
-                if srgb:
-                    c = srgb_encode(c)
-                if surf is None and obj.blends == "texture":
+                c = stored_color(frag.color, srgb)
+                if surf is None and obj.blends is not None:       # a blended layer's α reads its uv
                     surf = obj.shape.surface(p_obj, part_sel)
                 return c, frag.vis, fps[0], surf
 
@@ -350,13 +373,7 @@ def _render(scene: Scene, supersample: int, surface: str = "lecture") -> Referen
                     continue
                 Pb = o[sel] + tb[sel, None] * d[sel]
                 c, _, fp, surf = shade(obj, sel, Pb, pb[sel], si == 0 and jumps[obj.index])
-                a = np.full(len(sel), obj.obj.blend.opacity)
-                if obj.blends == "texture":
-                    a = a * obj.texture.blend_alpha(obj.texture.lookup(surf.uv), fp)
-                a = np.clip(a, 0.0, 1.0)[:, None]
-                color[sel, :3] = a * c + (1.0 - a) * color[sel, :3]
-                if alpha:
-                    color[sel, 3:] = a + (1.0 - a) * color[sel, 3:]
+                color[sel] = composite_over(color[sel], c, layer_alpha(obj, surf.uv, fp))
                 near[sel] = tb[sel]
                 ids_all[si, sl][sel] = obj.index
                 if si == 0:
